@@ -1,0 +1,93 @@
+cmake_minimum_required(VERSION 3.25)
+project(pvn3d_vk VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PVN3D_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PVN3D_BUILD_BENCH "Build the benchmark tools" ON)
+option(PVN3D_BUILD_CLI "Build the pvn3d command-line tool" ON)
+
+# --- dependencies (Debian packages; scripts/setup.sh installs them) ---------------------------
+macro(pvn3d_require found what package)
+  if(NOT ${found})
+    message(FATAL_ERROR "${what} not found: install the Debian package ${package} (scripts/setup.sh)")
+  endif()
+endmacro()
+
+# Headers only: the loader is opened at run time (runtime/vulkan_api.cpp).
+find_package(Vulkan QUIET)
+pvn3d_require(Vulkan_INCLUDE_DIR "Vulkan headers" libvulkan-dev)
+find_program(PVN3D_GLSLANG glslangValidator)
+pvn3d_require(PVN3D_GLSLANG "glslangValidator" glslang-tools)
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+pvn3d_require(Eigen3_FOUND "Eigen3" libeigen3-dev)
+find_package(nlohmann_json 3 QUIET)
+pvn3d_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+find_package(PkgConfig QUIET)
+pvn3d_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
+pkg_check_modules(STB QUIET stb)
+pvn3d_require(STB_FOUND "stb" libstb-dev)
+find_package(Threads REQUIRED)
+if(PVN3D_BUILD_CLI)
+  find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+  pvn3d_require(OpenCV_FOUND "OpenCV" libopencv-dev)
+endif()
+if(PVN3D_BUILD_TESTS)
+  find_package(GTest QUIET)
+  pvn3d_require(GTest_FOUND "GoogleTest" libgtest-dev)
+endif()
+
+# Our own code compiles warning-free; third-party headers are included as system headers.
+function(pvn3d_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  # GCC 12 reports -Wrestrict inside libstdc++ for `"literal" + std::string` at -O2 and above, a
+  # known false positive (GCC bug 105651, fixed in GCC 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+endfunction()
+
+# --- the library: runtime <- kernels <- host (dependencies point one way) -----------------------
+file(GLOB runtime_sources CONFIGURE_DEPENDS runtime/*.cpp)
+add_library(pvn3d_runtime STATIC ${runtime_sources})
+target_include_directories(pvn3d_runtime PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pvn3d_runtime SYSTEM PUBLIC "${Vulkan_INCLUDE_DIR}")
+target_link_libraries(pvn3d_runtime PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+pvn3d_warnings(pvn3d_runtime)
+
+include(cmake/shaders.cmake)
+pvn3d_add_shader_library(pvn3d_shaders "${PROJECT_SOURCE_DIR}/shaders")
+
+file(GLOB kernel_sources CONFIGURE_DEPENDS kernels/*.cpp)
+add_library(pvn3d_kernels STATIC ${kernel_sources})
+target_link_libraries(pvn3d_kernels PUBLIC pvn3d_runtime PRIVATE pvn3d_shaders)
+pvn3d_warnings(pvn3d_kernels)
+
+file(GLOB host_sources CONFIGURE_DEPENDS host/*.cpp)
+add_library(pvn3d STATIC ${host_sources})
+target_include_directories(pvn3d PUBLIC "${PROJECT_SOURCE_DIR}/include")
+target_link_libraries(pvn3d PUBLIC pvn3d_kernels Eigen3::Eigen nlohmann_json::nlohmann_json)
+pvn3d_warnings(pvn3d)
+
+if(PVN3D_BUILD_CLI)
+  file(GLOB cli_sources CONFIGURE_DEPENDS host/cli/*.cpp)
+  add_executable(pvn3d_cli ${cli_sources})
+  set_target_properties(pvn3d_cli PROPERTIES OUTPUT_NAME pvn3d)
+  target_link_libraries(pvn3d_cli PRIVATE pvn3d)
+  pvn3d_warnings(pvn3d_cli)
+endif()
+
+if(PVN3D_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+if(PVN3D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

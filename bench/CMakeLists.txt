@@ -1,0 +1,3 @@
+add_executable(pvn3d-bench-ops bench_ops.cpp)
+target_link_libraries(pvn3d-bench-ops PRIVATE pvn3d_kernels)
+pvn3d_warnings(pvn3d-bench-ops)

@@ -1,0 +1,175 @@
+// pvn3d-bench-ops: times single ops on the device with GPU timestamps.
+//
+//   pvn3d-bench-ops gemm [--m 1024] [--k 1792] [--n 12288] [--variant auto|texel|tiled]
+//                        [--relu] [--reps 5] [--warmup 1] [--json]
+//
+// The result is checked at 256 sampled outputs against a double-precision dot product before any
+// number is printed: a fast wrong kernel is not a result.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "kernels/gemm.h"
+#include "runtime/context.h"
+#include "runtime/plan.h"
+
+namespace {
+
+using namespace pvn3d;
+
+struct Args {
+  std::string op;
+  int64_t m = 1024, k = 1792, n = 12288;
+  kernels::GemmVariant variant = kernels::GemmVariant::kAuto;
+  bool relu = false;
+  int reps = 5, warmup = 1;
+  bool json = false;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::cerr << "pvn3d-bench-ops: " << why
+            << "\nusage: pvn3d-bench-ops gemm [--m M] [--k K] [--n N] "
+               "[--variant auto|texel|tiled] [--relu] [--reps R] [--warmup W] [--json]\n";
+  std::exit(2);
+}
+
+int64_t positive(const std::string& flag, const char* value) {
+  char* end = nullptr;
+  long long v = std::strtoll(value, &end, 10);
+  if (end == value || *end != '\0' || v <= 0)
+    usage(flag + " needs a positive integer, got '" + value + "'");
+  return v;
+}
+
+Args parse(int argc, char** argv) {
+  if (argc < 2) usage("no op given");
+  Args a;
+  a.op = argv[1];
+  if (a.op != "gemm") usage("unknown op '" + a.op + "'");
+  for (int i = 2; i < argc; ++i) {
+    std::string f = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) usage(f + " needs a value");
+      return argv[++i];
+    };
+    if (f == "--m")
+      a.m = positive(f, next());
+    else if (f == "--k")
+      a.k = positive(f, next());
+    else if (f == "--n")
+      a.n = positive(f, next());
+    else if (f == "--reps")
+      a.reps = static_cast<int>(positive(f, next()));
+    else if (f == "--warmup")
+      a.warmup = static_cast<int>(std::strtol(next(), nullptr, 10));
+    else if (f == "--variant") {
+      try {
+        a.variant = kernels::parse_gemm_variant(next());
+      } catch (const std::exception& e) {
+        usage(e.what());
+      }
+    } else if (f == "--relu")
+      a.relu = true;
+    else if (f == "--json")
+      a.json = true;
+    else
+      usage("unknown flag '" + f + "'");
+  }
+  return a;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+int bench_gemm(const Args& a) {
+  Context ctx;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
+  std::vector<float> x(a.k * a.n), w(a.m * a.k), b(a.m);
+  for (float& v : x)
+    v = dist(rng);
+  for (float& v : w)
+    v = dist(rng) / std::sqrt(static_cast<float>(a.k));
+  for (float& v : b)
+    v = dist(rng);
+
+  Graph g;
+  TensorId xt = g.input("x", f32({a.k, a.n}));
+  TensorId y =
+      kernels::add_gemm(g, "gemm", xt, w, b, a.m, a.k, {.relu = a.relu, .variant = a.variant});
+  g.output("y", y);
+  Plan plan(ctx, std::move(g), {.profile = true});
+  plan.set_input("x", x);
+
+  std::vector<double> gpu_ms, wall_ms;
+  for (int r = 0; r < a.warmup + a.reps; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    plan.run();
+    double wall =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (r < a.warmup) continue;
+    wall_ms.push_back(wall);
+    gpu_ms.push_back(plan.profile().at(0).ms);
+  }
+
+  // Spot check.
+  std::vector<float> out = plan.output("y");
+  std::uniform_int_distribution<int64_t> pick_m(0, a.m - 1), pick_n(0, a.n - 1);
+  double worst = 0;
+  for (int s = 0; s < 256; ++s) {
+    const int64_t i = pick_m(rng), j = pick_n(rng);
+    double ref = b[i];
+    for (int64_t c = 0; c < a.k; ++c)
+      ref += static_cast<double>(w[i * a.k + c]) * x[c * a.n + j];
+    if (a.relu) ref = std::max(ref, 0.0);
+    const double err = std::fabs(out[i * a.n + j] - ref) / std::max(1.0, std::fabs(ref));
+    worst = std::max(worst, std::isnan(out[i * a.n + j]) ? INFINITY : err);
+  }
+  if (!(worst <= 1e-3)) {
+    std::cerr << "pvn3d-bench-ops: gemm result is wrong (relative error " << worst << ")\n";
+    return 1;
+  }
+
+  const double flop = 2.0 * a.m * a.k * a.n;
+  const double gpu = median(gpu_ms), wall = median(wall_ms);
+  const char* variant = kernels::gemm_variant_name(a.variant);
+  if (a.json) {
+    std::printf(
+        "{\"op\":\"gemm\",\"device\":\"%s\",\"driver\":\"%s\",\"variant\":\"%s\",\"m\":%lld,"
+        "\"k\":%lld,\"n\":%lld,\"reps\":%d,\"gpu_ms\":%.3f,\"wall_ms\":%.3f,\"gflops\":%.2f}\n",
+        ctx.info().name.c_str(), ctx.info().driver_info.c_str(), variant,
+        static_cast<long long>(a.m), static_cast<long long>(a.k), static_cast<long long>(a.n),
+        a.reps, gpu, wall, flop / gpu / 1e6);
+  } else {
+    std::printf("device   %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
+    std::printf("gemm     M=%lld K=%lld N=%lld%s, variant %s (env PVN3D_GEMM=%s)\n",
+                static_cast<long long>(a.m), static_cast<long long>(a.k),
+                static_cast<long long>(a.n), a.relu ? " relu" : "", variant,
+                std::getenv("PVN3D_GEMM") ? std::getenv("PVN3D_GEMM") : "");
+    std::printf("time     %.2f ms GPU (median of %d), %.2f ms wall, min GPU %.2f ms\n", gpu, a.reps,
+                wall, *std::min_element(gpu_ms.begin(), gpu_ms.end()));
+    std::printf("rate     %.2f GFLOP/s (median), %.2f GFLOP/s (best)\n", flop / gpu / 1e6,
+                flop / *std::min_element(gpu_ms.begin(), gpu_ms.end()) / 1e6);
+    std::printf("check    256 sampled outputs, max relative error %.2e\n", worst);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a = parse(argc, argv);
+  try {
+    return bench_gemm(a);
+  } catch (const std::exception& e) {
+    std::cerr << "pvn3d-bench-ops: " << e.what() << "\n";
+    return 1;
+  }
+}

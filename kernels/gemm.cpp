@@ -1,0 +1,192 @@
+#include "kernels/gemm.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+
+#include "kernels/shader_library.h"
+#include "runtime/error.h"
+
+namespace pvn3d::kernels {
+
+namespace {
+
+// gemm_texel: each invocation owns 8 x 8 outputs; 8 x 8 invocations per workgroup keep one
+// workgroup's slices of X and W (64 columns, 64 rows) hot in the cache across its K loop.
+constexpr uint32_t kTexelBlock = 8;
+constexpr uint32_t kTexelLocalX = 8;
+constexpr uint32_t kTexelLocalY = 8;
+// gemm_tiled: fixed in the shader.
+constexpr uint32_t kTiledBlock = 64;
+
+uint32_t checked_u32(int64_t v, const char* what) {
+  if (v < 0 || v > static_cast<int64_t>(UINT32_MAX))
+    throw std::invalid_argument(std::string(what) + " = " + std::to_string(v) + " is out of range");
+  return static_cast<uint32_t>(v);
+}
+
+uint32_t ceil_div(uint64_t a, uint64_t b) {
+  return static_cast<uint32_t>((a + b - 1) / b);
+}
+
+}  // namespace
+
+const char* gemm_variant_name(GemmVariant v) {
+  switch (v) {
+    case GemmVariant::kAuto:
+      return "auto";
+    case GemmVariant::kTexel:
+      return "texel";
+    case GemmVariant::kTiled:
+      return "tiled";
+  }
+  return "?";
+}
+
+GemmVariant parse_gemm_variant(const std::string& name) {
+  if (name == "auto") return GemmVariant::kAuto;
+  if (name == "texel") return GemmVariant::kTexel;
+  if (name == "tiled") return GemmVariant::kTiled;
+  throw std::invalid_argument("unknown GEMM variant '" + name + "' (use auto, texel or tiled)");
+}
+
+int64_t gemm_padded_rows(int64_t m) {
+  return (m + 7) / 8 * 8;
+}
+
+GemmOp::GemmOp(int64_t m, int64_t k, GemmOptions options)
+    : m_(m), k_(k), mpad_(gemm_padded_rows(m)), options_(options) {
+  if (m <= 0 || k <= 0)
+    throw std::invalid_argument("gemm needs M, K >= 1, got M = " + std::to_string(m) +
+                                ", K = " + std::to_string(k));
+}
+
+std::vector<TensorDesc> GemmOp::infer(const std::vector<TensorDesc>& in) const {
+  if (in.size() != 3)
+    throw std::invalid_argument("takes 3 inputs (x, packed weight, packed bias), got " +
+                                std::to_string(in.size()));
+  const TensorDesc& x = in[0];
+  if (x.dtype != DType::kF32) throw std::invalid_argument("input x must be f32, got " + x.str());
+  if (x.shape.rank() < 2)
+    throw std::invalid_argument("input x must be [K, N] or [K, A, B], got " + x.shape.str());
+  if (x.shape[0] != k_)
+    throw std::invalid_argument("input x has " + std::to_string(x.shape[0]) +
+                                " channels but the weight expects K = " + std::to_string(k_) +
+                                " (x is " + x.shape.str() + ")");
+  if (in[1] != f32(Shape{k_, mpad_}))
+    throw std::invalid_argument("packed weight must be " + f32(Shape{k_, mpad_}).str() + ", got " +
+                                in[1].str());
+  if (in[2] != f32(Shape{mpad_}))
+    throw std::invalid_argument("packed bias must be " + f32(Shape{mpad_}).str() + ", got " +
+                                in[2].str());
+  const int64_t n = x.shape.numel_from(1);
+  checked_u32(n * std::max(k_, m_), "N x max(K, M)");
+  std::vector<int64_t> dims = x.shape.dims();
+  dims[0] = m_;
+  return {f32(Shape(dims))};
+}
+
+GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
+  GemmVariant v = options_.variant;
+  if (v == GemmVariant::kAuto) {
+    const char* env = std::getenv("PVN3D_GEMM");
+    if (env != nullptr && *env != '\0') {
+      v = parse_gemm_variant(env);
+    }
+  }
+  const bool x_vec4 = n % 4 == 0;
+  const bool texel_ok =
+      rec.texel_buffer_fits(x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT,
+                            static_cast<uint64_t>(k_ * n / (x_vec4 ? 4 : 1))) &&
+      rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, static_cast<uint64_t>(k_ * mpad_ / 4));
+  if (v == GemmVariant::kAuto)
+    v = rec.device().is_cpu() && texel_ok ? GemmVariant::kTexel : GemmVariant::kTiled;
+  if (v == GemmVariant::kTexel && !texel_ok)
+    throw GraphError("the texel GEMM cannot read x [" + std::to_string(k_) + ", " +
+                     std::to_string(n) + "] as a texel buffer on this device; use the tiled one");
+  return v;
+}
+
+void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+                    const std::vector<BoundTensor>& out) const {
+  const int64_t n = in[0].desc.shape.numel_from(1);
+  struct Push {
+    uint32_t m, n, k, mpad;
+  } push{checked_u32(m_, "M"), checked_u32(n, "N"), checked_u32(k_, "K"),
+         checked_u32(mpad_, "Mpad")};
+
+  if (resolve(rec, n) == GemmVariant::kTexel) {
+    const bool x_vec4 = n % 4 == 0;
+    SpecConstants spec;
+    spec.set(0, kTexelLocalX).set(1, kTexelLocalY).set_bool(2, options_.relu).set_bool(3, x_vec4);
+    const Pipeline& pipe = rec.pipeline(shader_code("gemm_texel"), spec);
+    const Binding bindings[] = {
+        Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+        Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT), Binding::read(in[2]),
+        Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{ceil_div(ceil_div(n, kTexelBlock), kTexelLocalX),
+                                         ceil_div(ceil_div(m_, kTexelBlock), kTexelLocalY), 1};
+    rec.dispatch(pipe, bindings, push, groups);
+  } else {
+    const Pipeline& pipe =
+        rec.pipeline(shader_code("gemm_tiled"), SpecConstants().set_bool(0, options_.relu));
+    const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
+                                Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{ceil_div(n, kTiledBlock), ceil_div(m_, kTiledBlock), 1};
+    rec.dispatch(pipe, bindings, push, groups);
+  }
+}
+
+double GemmOp::flops(const std::vector<TensorDesc>& in, const std::vector<TensorDesc>&) const {
+  return 2.0 * static_cast<double>(m_) * static_cast<double>(k_) *
+         static_cast<double>(in[0].shape.numel_from(1));
+}
+
+std::vector<float> pack_gemm_weights(std::span<const float> w, int64_t m, int64_t k) {
+  const int64_t mpad = gemm_padded_rows(m);
+  std::vector<float> packed(static_cast<size_t>(k * mpad), 0.0f);
+  for (int64_t r = 0; r < m; ++r)
+    for (int64_t c = 0; c < k; ++c)
+      packed[c * mpad + r] = w[r * k + c];
+  return packed;
+}
+
+TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const float> w,
+                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options) {
+  if (m <= 0 || k <= 0 || w.size() != static_cast<size_t>(m * k))
+    throw GraphError("gemm '" + name + "': the weight has " + std::to_string(w.size()) +
+                     " values, expected M x K = " + std::to_string(m) + " x " + std::to_string(k));
+  if (!bias.empty() && bias.size() != static_cast<size_t>(m))
+    throw GraphError("gemm '" + name + "': the bias has " + std::to_string(bias.size()) +
+                     " values, expected M = " + std::to_string(m));
+  const int64_t mpad = gemm_padded_rows(m);
+  std::vector<float> b(static_cast<size_t>(mpad), 0.0f);
+  std::copy(bias.begin(), bias.end(), b.begin());
+  TensorId wt = g.constant(name + ".weight", Shape{k, mpad}, pack_gemm_weights(w, m, k));
+  TensorId bt = g.constant(name + ".bias", Shape{mpad}, b);
+  return g.add1(name, std::make_shared<GemmOp>(m, k, options), {x, wt, bt});
+}
+
+std::vector<float> gemm_reference(std::span<const float> x, int64_t k, int64_t n,
+                                  std::span<const float> w, std::span<const float> bias, int64_t m,
+                                  bool relu) {
+  std::vector<float> out(static_cast<size_t>(m * n));
+  std::vector<double> row(static_cast<size_t>(n));
+  for (int64_t r = 0; r < m; ++r) {
+    std::fill(row.begin(), row.end(), bias.empty() ? 0.0 : static_cast<double>(bias[r]));
+    for (int64_t c = 0; c < k; ++c) {
+      const double wv = w[r * k + c];
+      const float* xr = x.data() + c * n;
+      for (int64_t j = 0; j < n; ++j)
+        row[j] += wv * xr[j];
+    }
+    for (int64_t j = 0; j < n; ++j) {
+      const float v = static_cast<float>(row[j]);
+      out[r * n + j] = relu ? std::max(v, 0.0f) : v;
+    }
+  }
+  return out;
+}
+
+}  // namespace pvn3d::kernels

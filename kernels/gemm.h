@@ -1,0 +1,62 @@
+// The shared MLP / 1x1 convolution as a GEMM: out = act(W x + b), x is K x N (or K x A x B, the
+// trailing dimensions flattened into N), W is M x K (PyTorch's [out, in] weight), out is M x N
+// with x's trailing dimensions.
+//
+// Two shaders implement it (see bench/RESULTS.md for why): gemm_texel for CPU Vulkan (register
+// blocking through texel buffers) and gemm_tiled for GPUs (shared-memory tiles). Both read W
+// packed as K x Mpad (transposed, Mpad = M rounded up to 8, zero padded).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/graph.h"
+
+namespace pvn3d::kernels {
+
+enum class GemmVariant { kAuto, kTexel, kTiled };
+
+const char* gemm_variant_name(GemmVariant v);
+// "auto", "texel", "tiled"; throws std::invalid_argument otherwise.
+GemmVariant parse_gemm_variant(const std::string& name);
+
+struct GemmOptions {
+  bool relu = false;
+  // kAuto: gemm_texel on CPU devices, gemm_tiled elsewhere; PVN3D_GEMM=texel|tiled overrides auto.
+  GemmVariant variant = GemmVariant::kAuto;
+};
+
+class GemmOp : public Op {
+ public:
+  GemmOp(int64_t m, int64_t k, GemmOptions options);
+  std::string type() const override { return options_.relu ? "gemm_relu" : "gemm"; }
+  // Inputs: x [K, ...], packed weights [K, Mpad], packed bias [Mpad].
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+              const std::vector<BoundTensor>& out) const override;
+  double flops(const std::vector<TensorDesc>& in,
+               const std::vector<TensorDesc>& out) const override;
+  // The variant record() uses on `device`, given N.
+  GemmVariant resolve(const OpRecorder& rec, int64_t n) const;
+
+ private:
+  int64_t m_, k_, mpad_;
+  GemmOptions options_;
+};
+
+int64_t gemm_padded_rows(int64_t m);
+// W (M x K, row-major) to the K x Mpad layout the shaders read.
+std::vector<float> pack_gemm_weights(std::span<const float> w, int64_t m, int64_t k);
+
+// Adds the packed weight and bias as constants "<name>.weight" and "<name>.bias" and the node.
+// `bias` may be empty (no bias). Throws GraphError when sizes do not match M and K.
+TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const float> w,
+                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options = {});
+
+// CPU reference (double accumulation): out[m, n] = act(sum_k w[m, k] x[k, n] + bias[m]).
+std::vector<float> gemm_reference(std::span<const float> x, int64_t k, int64_t n,
+                                  std::span<const float> w, std::span<const float> bias, int64_t m,
+                                  bool relu);
+
+}  // namespace pvn3d::kernels

@@ -1,0 +1,298 @@
+#include "runtime/context.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+
+#include "runtime/error.h"
+#include "runtime/pipeline.h"
+
+namespace pvn3d {
+
+using namespace vkfn;
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::string(v) : std::string();
+}
+
+bool has_layer(const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceLayerProperties(&count, nullptr);
+  std::vector<VkLayerProperties> layers(count);
+  vkEnumerateInstanceLayerProperties(&count, layers.data());
+  for (const auto& l : layers)
+    if (std::strcmp(l.layerName, name) == 0) return true;
+  return false;
+}
+
+bool has_instance_extension(const char* layer, const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceExtensionProperties(layer, &count, nullptr);
+  std::vector<VkExtensionProperties> exts(count);
+  vkEnumerateInstanceExtensionProperties(layer, &count, exts.data());
+  for (const auto& e : exts)
+    if (std::strcmp(e.extensionName, name) == 0) return true;
+  return false;
+}
+
+VkInstance make_instance(const std::vector<const char*>& layers,
+                         const std::vector<const char*>& extensions, const void* next) {
+  VkApplicationInfo app{};
+  app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+  app.pApplicationName = "pvn3d";
+  app.pEngineName = "pvn3d-vk";
+  app.apiVersion = VK_API_VERSION_1_2;
+  VkInstanceCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+  info.pNext = next;
+  info.pApplicationInfo = &app;
+  info.enabledLayerCount = static_cast<uint32_t>(layers.size());
+  info.ppEnabledLayerNames = layers.data();
+  info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&info, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER) {
+    throw VulkanError(r,
+                      "vkCreateInstance failed: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan 1.2 "
+                      "driver is installed. Install mesa-vulkan-drivers (lavapipe) or your GPU "
+                      "vendor's driver");
+  }
+  vk_check(r, "vkCreateInstance");
+  return instance;
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  uint32_t count = 0;
+  PVN3D_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  if (count > 0) PVN3D_VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  devices.resize(count);
+  return devices;
+}
+
+}  // namespace
+
+ContextOptions ContextOptions::from_environment() {
+  ContextOptions o;
+  o.validation = env("PVN3D_VALIDATION") == "1";
+  o.device = env("PVN3D_DEVICE");
+  return o;
+}
+
+std::vector<DeviceInfo> list_devices() {
+  load_loader();
+  VkInstance instance = make_instance({}, {}, nullptr);
+  std::vector<DeviceInfo> infos;
+  try {
+    load_instance_functions(instance);
+    auto devices = physical_devices(instance);
+    for (uint32_t i = 0; i < devices.size(); ++i)
+      infos.push_back(query_device_info(devices[i], i));
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return infos;
+}
+
+Context::Context(const ContextOptions& options) {
+  load_loader();
+  print_validation_ = options.print_validation;
+  try {
+    create_instance(options);
+    create_device(options);
+    pipelines_ = std::make_unique<PipelineCache>(*this);
+  } catch (...) {
+    pipelines_.reset();
+    if (device_) vkDestroyDevice(device_, nullptr);
+    if (messenger_) destroy_messenger_(instance_, messenger_, nullptr);
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+    throw;
+  }
+}
+
+Context::~Context() {
+  if (device_) vkDeviceWaitIdle(device_);
+  pipelines_.reset();
+  if (device_) vkDestroyDevice(device_, nullptr);
+  if (messenger_) destroy_messenger_(instance_, messenger_, nullptr);
+  if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+void Context::create_instance(const ContextOptions& options) {
+  std::vector<const char*> layers;
+  std::vector<const char*> extensions;
+  VkDebugUtilsMessengerCreateInfoEXT messenger_info{};
+  VkValidationFeaturesEXT features{};
+  VkValidationFeatureEnableEXT sync = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  const void* next = nullptr;
+
+  validation_ = options.validation;
+  if (validation_) {
+    if (!has_layer(kValidationLayer)) {
+      throw Error(
+          "validation was requested (PVN3D_VALIDATION=1 or a test) but the layer "
+          "VK_LAYER_KHRONOS_validation is not installed: install vulkan-validationlayers");
+    }
+    if (!has_instance_extension(kValidationLayer, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) &&
+        !has_instance_extension(nullptr, VK_EXT_DEBUG_UTILS_EXTENSION_NAME)) {
+      throw Error(
+          "validation needs VK_EXT_debug_utils, which neither the loader nor the layer has");
+    }
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+    messenger_info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    messenger_info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                                     VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger_info.pfnUserCallback = &Context::on_message;
+    messenger_info.pUserData = this;
+    // Chained into instance creation too, so messages from vkCreateInstance are caught.
+    next = &messenger_info;
+    if (options.sync_validation &&
+        has_instance_extension(kValidationLayer, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME)) {
+      extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+      features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
+      features.enabledValidationFeatureCount = 1;
+      features.pEnabledValidationFeatures = &sync;
+      features.pNext = &messenger_info;
+      next = &features;
+    }
+  }
+
+  instance_ = make_instance(layers, extensions, next);
+  load_instance_functions(instance_);
+
+  if (validation_) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+    destroy_messenger_ = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    if (create == nullptr || destroy_messenger_ == nullptr)
+      throw Error("VK_EXT_debug_utils is enabled but its functions are missing");
+    PVN3D_VK_CHECK(create(instance_, &messenger_info, nullptr, &messenger_));
+  }
+}
+
+void Context::create_device(const ContextOptions& options) {
+  auto devices = physical_devices(instance_);
+  std::vector<DeviceInfo> infos;
+  for (uint32_t i = 0; i < devices.size(); ++i)
+    infos.push_back(query_device_info(devices[i], i));
+  std::string selector = options.device.empty() ? env("PVN3D_DEVICE") : options.device;
+  uint32_t chosen = select_device(infos, selector);
+  physical_device_ = devices[chosen];
+  info_ = infos[chosen];
+  queue_family_ = static_cast<uint32_t>(info_.compute_queue_family);
+  vkGetPhysicalDeviceMemoryProperties(physical_device_, &memory_);
+
+  use_push_descriptors_ = options.push_descriptors && info_.has_push_descriptor;
+  std::vector<const char*> extensions;
+  if (use_push_descriptors_) extensions.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
+  if (!use_push_descriptors_) info_.limits.max_push_descriptors = 0;
+
+  float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue{};
+  queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+  queue.queueFamilyIndex = queue_family_;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+
+  VkDeviceCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+  info.queueCreateInfoCount = 1;
+  info.pQueueCreateInfos = &queue;
+  info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+  PVN3D_VK_CHECK(vkCreateDevice(physical_device_, &info, nullptr, &device_));
+  vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+  if (use_push_descriptors_) {
+    push_descriptor_fn_ = reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(
+        vkGetDeviceProcAddr(device_, "vkCmdPushDescriptorSetKHR"));
+    if (push_descriptor_fn_ == nullptr)
+      throw Error("VK_KHR_push_descriptor is enabled but vkCmdPushDescriptorSetKHR is missing");
+  }
+}
+
+uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
+                              VkMemoryPropertyFlags preferred) const {
+  int fallback = -1;
+  for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    if (!(type_bits & (1u << i))) continue;
+    VkMemoryPropertyFlags f = memory_.memoryTypes[i].propertyFlags;
+    if ((f & required) != required) continue;
+    if ((f & preferred) == preferred) return i;
+    if (fallback < 0) fallback = static_cast<int>(i);
+  }
+  if (fallback < 0)
+    throw Error("device '" + info_.name + "' has no memory type with the required properties 0x" +
+                std::to_string(required));
+  return static_cast<uint32_t>(fallback);
+}
+
+VkMemoryPropertyFlags Context::memory_type_flags(uint32_t index) const {
+  return memory_.memoryTypes[index].propertyFlags;
+}
+
+bool Context::format_supports(VkFormat format, VkFormatFeatureFlags buffer_features) const {
+  VkFormatProperties props{};
+  vkGetPhysicalDeviceFormatProperties(physical_device_, format, &props);
+  return (props.bufferFeatures & buffer_features) == buffer_features;
+}
+
+void Context::submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const {
+  VkSubmitInfo submit{};
+  submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd;
+  std::lock_guard<std::mutex> lock(submit_mutex_);
+  PVN3D_VK_CHECK(vkResetFences(device_, 1, &fence));
+  PVN3D_VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
+  VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns);
+  if (r == VK_TIMEOUT) {
+    throw VulkanError(r, "vkWaitForFences timed out after " + std::to_string(timeout_ns / 1000000) +
+                             " ms: the device did not finish the work in time");
+  }
+  vk_check(r, "vkWaitForFences");
+}
+
+std::vector<std::string> Context::validation_messages() const {
+  std::lock_guard<std::mutex> lock(message_mutex_);
+  return messages_;
+}
+
+void Context::clear_validation_messages() {
+  std::lock_guard<std::mutex> lock(message_mutex_);
+  messages_.clear();
+  message_count_ = 0;
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user) {
+  auto* self = static_cast<Context*>(user);
+  std::string text = std::string(severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT
+                                     ? "validation error: "
+                                     : "validation warning: ") +
+                     (data && data->pMessage ? data->pMessage : "(no message)");
+  {
+    std::lock_guard<std::mutex> lock(self->message_mutex_);
+    self->messages_.push_back(text);
+    self->message_count_ = self->messages_.size();
+  }
+  if (self->print_validation_) std::cerr << "pvn3d: " << text << "\n";
+  return VK_FALSE;  // never abort the call: we report, the caller decides
+}
+
+}  // namespace pvn3d

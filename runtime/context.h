@@ -1,0 +1,104 @@
+// Context: one Vulkan instance, one chosen device and its compute queue. Everything else (buffers,
+// pipelines, plans) is made from a Context and must not outlive it. Destroy it before the process
+// exits, not from a static destructor: by then the validation layer's statics are gone.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "runtime/device_info.h"
+#include "runtime/vulkan_api.h"
+
+namespace pvn3d {
+
+class PipelineCache;
+
+struct ContextOptions {
+  // Enable VK_LAYER_KHRONOS_validation and record its messages (see validation_messages()).
+  // Default: on when the environment has PVN3D_VALIDATION=1.
+  bool validation = false;
+  // With validation: also run synchronization validation (catches missing barriers).
+  bool sync_validation = true;
+  // Index or name substring; empty means the environment's PVN3D_DEVICE, else the best device.
+  std::string device;
+  // Use VK_KHR_push_descriptor where the device has it. Off forces the descriptor-pool path
+  // (tests run both).
+  bool push_descriptors = true;
+  // Print validation messages to stderr as they arrive.
+  bool print_validation = true;
+
+  // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE).
+  static ContextOptions from_environment();
+};
+
+// Enumerates the devices through a temporary instance (no validation).
+std::vector<DeviceInfo> list_devices();
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = ContextOptions::from_environment());
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physical_device() const { return physical_device_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queue_family() const { return queue_family_; }
+  const DeviceInfo& info() const { return info_; }
+  const DeviceLimits& limits() const { return info_.limits; }
+  bool uses_push_descriptors() const { return use_push_descriptors_; }
+  bool validation_enabled() const { return validation_; }
+  PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn() const { return push_descriptor_fn_; }
+
+  // Memory type index with all of `required`, preferring `preferred`; throws when none fits.
+  uint32_t memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
+                       VkMemoryPropertyFlags preferred) const;
+  VkMemoryPropertyFlags memory_type_flags(uint32_t index) const;
+  bool format_supports(VkFormat format, VkFormatFeatureFlags buffer_features) const;
+
+  // Submits one command buffer and waits for it; serialised, so several threads may share a
+  // Context. Throws on device loss or when the device takes longer than `timeout_ns`.
+  void submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const;
+
+  PipelineCache& pipelines() const { return *pipelines_; }
+
+  // Validation messages (warnings and errors) received so far.
+  std::vector<std::string> validation_messages() const;
+  size_t validation_message_count() const { return message_count_.load(); }
+  void clear_validation_messages();
+
+ private:
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT types,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user);
+  void create_instance(const ContextOptions& options);
+  void create_device(const ContextOptions& options);
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  PFN_vkDestroyDebugUtilsMessengerEXT destroy_messenger_ = nullptr;
+  VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  DeviceInfo info_;
+  VkPhysicalDeviceMemoryProperties memory_{};
+  bool validation_ = false;
+  bool print_validation_ = true;
+  bool use_push_descriptors_ = false;
+  PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn_ = nullptr;
+  std::unique_ptr<PipelineCache> pipelines_;
+
+  mutable std::mutex submit_mutex_;
+  mutable std::mutex message_mutex_;
+  std::vector<std::string> messages_;
+  std::atomic<size_t> message_count_{0};
+};
+
+}  // namespace pvn3d

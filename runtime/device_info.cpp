@@ -1,0 +1,252 @@
+#include "runtime/device_info.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <sstream>
+
+#include "runtime/error.h"
+
+namespace pvn3d {
+
+using namespace vkfn;
+
+namespace {
+
+constexpr uint32_t kRequiredApi = VK_API_VERSION_1_2;
+
+int type_rank(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+std::string lower(std::string s) {
+  for (char& c : s)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string device_list(const std::vector<DeviceInfo>& devices) {
+  std::ostringstream out;
+  for (const DeviceInfo& d : devices) {
+    out << "\n  " << d.index << ": " << d.name << " (" << device_type_name(d.type) << ")";
+    std::string why = d.unusable_reason();
+    if (!why.empty()) out << " - unusable: " << why;
+  }
+  return out.str();
+}
+
+}  // namespace
+
+const char* device_type_name(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "CPU";
+    default:
+      return "other";
+  }
+}
+
+std::string api_version_string(uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+std::string DeviceInfo::unusable_reason() const {
+  if (api_version < kRequiredApi)
+    return "Vulkan " + api_version_string(api_version) + " is older than the 1.2 we need";
+  if (compute_queue_family < 0) return "no queue family supports compute";
+  return {};
+}
+
+DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
+  DeviceInfo info;
+  info.index = index;
+
+  VkPhysicalDeviceDriverProperties driver{};
+  driver.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES;
+  VkPhysicalDeviceSubgroupProperties subgroup{};
+  subgroup.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES;
+  subgroup.pNext = &driver;
+  VkPhysicalDevicePushDescriptorPropertiesKHR push{};
+  push.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PUSH_DESCRIPTOR_PROPERTIES_KHR;
+  push.pNext = &subgroup;
+  VkPhysicalDeviceMaintenance3Properties maint3{};
+  maint3.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES;
+  maint3.pNext = &push;
+  VkPhysicalDeviceMaintenance4Properties maint4{};
+  maint4.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES;
+  VkPhysicalDeviceProperties2 props{};
+  props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+  props.pNext = &maint3;
+
+  // Extensions first: the push-descriptor property struct is only filled when it is present.
+  uint32_t ext_count = 0;
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &ext_count, nullptr);
+  std::vector<VkExtensionProperties> exts(ext_count);
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &ext_count, exts.data());
+  for (const auto& e : exts) {
+    if (std::strcmp(e.extensionName, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME) == 0)
+      info.has_push_descriptor = true;
+  }
+
+  VkPhysicalDeviceProperties basic{};
+  vkGetPhysicalDeviceProperties(device, &basic);
+  info.api_version = basic.apiVersion;
+  // maxBufferSize arrived with Vulkan 1.3 (maintenance4); chaining its struct on an older device
+  // would be invalid usage.
+  const bool has_maint4 = basic.apiVersion >= VK_API_VERSION_1_3;
+  if (has_maint4) {
+    maint4.pNext = props.pNext;
+    props.pNext = &maint4;
+  }
+  if (basic.apiVersion >= VK_API_VERSION_1_1) {
+    vkGetPhysicalDeviceProperties2(device, &props);
+  } else {
+    props.properties = basic;
+  }
+  const VkPhysicalDeviceLimits& l = props.properties.limits;
+  info.name = props.properties.deviceName;
+  info.type = props.properties.deviceType;
+  info.vendor_id = props.properties.vendorID;
+  info.device_id = props.properties.deviceID;
+  if (basic.apiVersion >= VK_API_VERSION_1_2) {
+    info.driver_name = driver.driverName;
+    info.driver_info = driver.driverInfo;
+  }
+
+  DeviceLimits& lim = info.limits;
+  lim.max_storage_buffer_range = l.maxStorageBufferRange;
+  lim.min_storage_buffer_offset_alignment = l.minStorageBufferOffsetAlignment;
+  lim.max_texel_buffer_elements = l.maxTexelBufferElements;
+  lim.min_texel_buffer_offset_alignment = l.minTexelBufferOffsetAlignment;
+  lim.max_memory_allocation_size = maint3.maxMemoryAllocationSize;
+  // Before 1.3 only the allocation size bounds a buffer (we bind each buffer to one allocation).
+  lim.max_buffer_size = has_maint4 ? maint4.maxBufferSize : maint3.maxMemoryAllocationSize;
+  lim.non_coherent_atom_size = l.nonCoherentAtomSize;
+  lim.max_compute_shared_memory_size = l.maxComputeSharedMemorySize;
+  lim.max_compute_workgroup_invocations = l.maxComputeWorkGroupInvocations;
+  for (int i = 0; i < 3; ++i) {
+    lim.max_compute_workgroup_size[i] = l.maxComputeWorkGroupSize[i];
+    lim.max_compute_workgroup_count[i] = l.maxComputeWorkGroupCount[i];
+  }
+  lim.max_push_constants_size = l.maxPushConstantsSize;
+  lim.max_per_stage_storage_buffers = l.maxPerStageDescriptorStorageBuffers;
+  lim.max_per_stage_sampled_images = l.maxPerStageDescriptorSampledImages;
+  lim.max_push_descriptors = info.has_push_descriptor ? push.maxPushDescriptors : 0;
+  lim.subgroup_size = subgroup.subgroupSize;
+  lim.timestamp_period_ns = l.timestampPeriod;
+
+  VkPhysicalDeviceMemoryProperties mem{};
+  vkGetPhysicalDeviceMemoryProperties(device, &mem);
+  for (uint32_t i = 0; i < mem.memoryHeapCount; ++i) {
+    if (mem.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      info.device_local_bytes += mem.memoryHeaps[i].size;
+  }
+
+  uint32_t qcount = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &qcount, nullptr);
+  std::vector<VkQueueFamilyProperties> queues(qcount);
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &qcount, queues.data());
+  // Prefer a compute family that also has timestamps, so profiling works.
+  for (uint32_t i = 0; i < qcount; ++i) {
+    if (!(queues[i].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
+    if (info.compute_queue_family < 0 ||
+        (info.timestamp_valid_bits == 0 && queues[i].timestampValidBits > 0)) {
+      info.compute_queue_family = static_cast<int>(i);
+      info.timestamp_valid_bits = queues[i].timestampValidBits;
+    }
+  }
+  return info;
+}
+
+uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector) {
+  if (devices.empty()) {
+    throw Error(
+        "no Vulkan device found: the loader sees no driver. Install mesa-vulkan-drivers "
+        "(software Vulkan, lavapipe) or your GPU vendor's Vulkan driver, and libvulkan1; "
+        "check VK_ICD_FILENAMES / VK_DRIVER_FILES if you set them");
+  }
+  if (!selector.empty()) {
+    const bool numeric = std::all_of(selector.begin(), selector.end(), [](char c) {
+      return std::isdigit(static_cast<unsigned char>(c));
+    });
+    const DeviceInfo* match = nullptr;
+    if (numeric) {
+      const unsigned long wanted = std::stoul(selector);
+      for (const auto& d : devices)
+        if (d.index == wanted) match = &d;
+    } else {
+      for (const auto& d : devices) {
+        if (lower(d.name).find(lower(selector)) != std::string::npos) {
+          match = &d;
+          break;
+        }
+      }
+    }
+    if (match == nullptr)
+      throw Error("PVN3D_DEVICE='" + selector +
+                  "' matches no Vulkan device; the devices are:" + device_list(devices));
+    std::string why = match->unusable_reason();
+    if (!why.empty())
+      throw Error("PVN3D_DEVICE='" + selector + "' selects '" + match->name +
+                  "', which cannot be used: " + why);
+    return match->index;
+  }
+  const DeviceInfo* best = nullptr;
+  for (const auto& d : devices) {
+    if (!d.unusable_reason().empty()) continue;
+    if (best == nullptr || type_rank(d.type) > type_rank(best->type)) best = &d;
+  }
+  if (best == nullptr)
+    throw Error("no usable Vulkan device; the devices are:" + device_list(devices));
+  return best->index;
+}
+
+std::string describe_device(const DeviceInfo& d) {
+  const DeviceLimits& l = d.limits;
+  std::ostringstream out;
+  auto mib = [](uint64_t b) { return std::to_string(b >> 20) + " MiB"; };
+  out << d.index << ": " << d.name << "\n"
+      << "   type            " << device_type_name(d.type) << "\n"
+      << "   driver          " << (d.driver_name.empty() ? "?" : d.driver_name) << " ("
+      << d.driver_info << ")\n"
+      << "   vulkan          " << api_version_string(d.api_version) << "\n"
+      << "   device memory   " << mib(d.device_local_bytes) << "\n"
+      << "   storage range   " << mib(l.max_storage_buffer_range)
+      << " max per binding, offsets aligned to " << l.min_storage_buffer_offset_alignment << " B\n"
+      << "   texel buffers   " << l.max_texel_buffer_elements
+      << " elements max, offsets aligned to " << l.min_texel_buffer_offset_alignment << " B\n"
+      << "   allocation      " << mib(l.max_memory_allocation_size) << " max\n"
+      << "   shared memory   " << l.max_compute_shared_memory_size << " B per workgroup\n"
+      << "   workgroup       " << l.max_compute_workgroup_invocations << " invocations, size "
+      << l.max_compute_workgroup_size[0] << "x" << l.max_compute_workgroup_size[1] << "x"
+      << l.max_compute_workgroup_size[2] << ", count " << l.max_compute_workgroup_count[0] << "x"
+      << l.max_compute_workgroup_count[1] << "x" << l.max_compute_workgroup_count[2] << "\n"
+      << "   subgroup size   " << l.subgroup_size << "\n"
+      << "   push constants  " << l.max_push_constants_size << " B\n"
+      << "   push descriptor " << (d.has_push_descriptor ? "yes" : "no") << "\n"
+      << "   timestamps      " << d.timestamp_valid_bits << " valid bits, " << l.timestamp_period_ns
+      << " ns per tick\n";
+  std::string why = d.unusable_reason();
+  if (!why.empty()) out << "   UNUSABLE        " << why << "\n";
+  return out.str();
+}
+
+}  // namespace pvn3d

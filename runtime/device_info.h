@@ -1,0 +1,68 @@
+// What we know about a physical device before (and after) opening it: identity, type and the
+// limits that decide how our kernels are tiled and bound.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "runtime/vulkan_api.h"
+
+namespace pvn3d {
+
+struct DeviceLimits {
+  uint64_t max_storage_buffer_range = 0;
+  uint64_t min_storage_buffer_offset_alignment = 0;
+  uint64_t max_texel_buffer_elements = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
+  uint64_t max_memory_allocation_size = 0;
+  uint64_t max_buffer_size = 0;
+  uint64_t non_coherent_atom_size = 0;
+  uint32_t max_compute_shared_memory_size = 0;
+  uint32_t max_compute_workgroup_invocations = 0;
+  std::array<uint32_t, 3> max_compute_workgroup_size{};
+  std::array<uint32_t, 3> max_compute_workgroup_count{};
+  uint32_t max_push_constants_size = 0;
+  uint32_t max_per_stage_storage_buffers = 0;
+  uint32_t max_per_stage_sampled_images = 0;  // uniform texel buffers count against this
+  uint32_t max_push_descriptors = 0;          // 0 when VK_KHR_push_descriptor is absent
+  uint32_t subgroup_size = 0;
+  float timestamp_period_ns = 0;
+};
+
+struct DeviceInfo {
+  uint32_t index = 0;  // position in vkEnumeratePhysicalDevices
+  std::string name;
+  VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+  std::string driver_name;
+  std::string driver_info;
+  uint32_t api_version = 0;
+  uint32_t vendor_id = 0;
+  uint32_t device_id = 0;
+  uint64_t device_local_bytes = 0;
+  DeviceLimits limits;
+  bool has_push_descriptor = false;
+  int compute_queue_family = -1;  // -1: no queue family can run compute
+  uint32_t timestamp_valid_bits = 0;
+
+  // Why this device cannot be used, or empty when it can.
+  std::string unusable_reason() const;
+  bool is_cpu() const { return type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
+};
+
+const char* device_type_name(VkPhysicalDeviceType type);
+std::string api_version_string(uint32_t version);
+
+// Reads properties, limits, extensions and queues of `device`.
+DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index);
+
+// Picks the device to use. `selector` empty: the best usable one, discrete > integrated > virtual
+// > CPU, ties to the lower index. Otherwise a decimal index or a case-insensitive substring of the
+// name. Throws pvn3d::Error listing the devices when nothing fits.
+uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector);
+
+// One block of text per device, the way `pvn3d devices` prints them.
+std::string describe_device(const DeviceInfo& info);
+
+}  // namespace pvn3d

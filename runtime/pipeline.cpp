@@ -1,0 +1,186 @@
+#include "runtime/pipeline.h"
+
+#include "runtime/context.h"
+#include "runtime/error.h"
+
+namespace pvn3d {
+
+using namespace vkfn;
+
+namespace {
+
+VkDescriptorType vk_descriptor_type(DescriptorKind kind) {
+  switch (kind) {
+    case DescriptorKind::kStorageBuffer:
+      return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    case DescriptorKind::kUniformTexelBuffer:
+      return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    case DescriptorKind::kStorageTexelBuffer:
+      return VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+  }
+  return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+}
+
+}  // namespace
+
+SpecConstants& SpecConstants::set(uint32_t id, uint32_t value) {
+  values_[id] = value;
+  return *this;
+}
+
+std::string SpecConstants::key() const {
+  std::string k;
+  for (const auto& [id, value] : values_) {
+    if (!k.empty()) k += ",";
+    k += std::to_string(id) + "=" + std::to_string(value);
+  }
+  return k;
+}
+
+Pipeline::Pipeline(const Context& ctx, VkPipelineCache driver_cache, const ShaderCode& code,
+                   const SpecConstants& spec)
+    : ctx_(ctx), name_(std::string(code.name) + "[" + spec.key() + "]") {
+  iface_ = reflect_compute_shader(code.words, std::string(code.name));
+  const DeviceLimits& lim = ctx.limits();
+
+  local_size_ = iface_.local_size;
+  for (int d = 0; d < 3; ++d) {
+    const int id = iface_.local_size_spec_id[d];
+    if (id < 0) continue;
+    auto it = spec.values().find(static_cast<uint32_t>(id));
+    if (it != spec.values().end()) local_size_[d] = it->second;
+  }
+  // Drivers may fail pipeline creation silently on an oversized local size; refuse it here.
+  uint64_t invocations = 1;
+  for (int d = 0; d < 3; ++d) {
+    if (local_size_[d] == 0 || local_size_[d] > lim.max_compute_workgroup_size[d]) {
+      throw Error("pipeline " + name_ + ": local size " + std::to_string(local_size_[d]) +
+                  " in dimension " + std::to_string(d) + " is outside the device's 1.." +
+                  std::to_string(lim.max_compute_workgroup_size[d]));
+    }
+    invocations *= local_size_[d];
+  }
+  if (invocations > lim.max_compute_workgroup_invocations) {
+    throw Error("pipeline " + name_ + ": " + std::to_string(invocations) +
+                " invocations per workgroup, more than the device's " +
+                std::to_string(lim.max_compute_workgroup_invocations));
+  }
+  if (iface_.push_constant_bytes > lim.max_push_constants_size) {
+    throw Error("pipeline " + name_ + ": " + std::to_string(iface_.push_constant_bytes) +
+                " bytes of push constants, more than the device's " +
+                std::to_string(lim.max_push_constants_size));
+  }
+
+  VkDevice dev = ctx.device();
+  try {
+    VkShaderModuleCreateInfo module_info{};
+    module_info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
+    module_info.codeSize = code.words.size() * sizeof(uint32_t);
+    module_info.pCode = code.words.data();
+    PVN3D_VK_CHECK(vkCreateShaderModule(dev, &module_info, nullptr, &module_));
+
+    std::vector<VkDescriptorSetLayoutBinding> bindings;
+    for (uint32_t b = 0; b < iface_.bindings.size(); ++b) {
+      VkDescriptorSetLayoutBinding lb{};
+      lb.binding = b;
+      lb.descriptorType = vk_descriptor_type(iface_.bindings[b]);
+      lb.descriptorCount = 1;
+      lb.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+      bindings.push_back(lb);
+    }
+    if (ctx.uses_push_descriptors() && bindings.size() > lim.max_push_descriptors) {
+      throw Error("pipeline " + name_ + ": " + std::to_string(bindings.size()) +
+                  " bindings, more than the device pushes (" +
+                  std::to_string(lim.max_push_descriptors) + ")");
+    }
+    VkDescriptorSetLayoutCreateInfo set_info{};
+    set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
+    set_info.flags =
+        ctx.uses_push_descriptors() ? VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR : 0;
+    set_info.bindingCount = static_cast<uint32_t>(bindings.size());
+    set_info.pBindings = bindings.data();
+    PVN3D_VK_CHECK(vkCreateDescriptorSetLayout(dev, &set_info, nullptr, &set_layout_));
+
+    VkPushConstantRange push{};
+    push.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    push.size = iface_.push_constant_bytes;
+    VkPipelineLayoutCreateInfo layout_info{};
+    layout_info.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
+    layout_info.setLayoutCount = 1;
+    layout_info.pSetLayouts = &set_layout_;
+    layout_info.pushConstantRangeCount = push.size > 0 ? 1 : 0;
+    layout_info.pPushConstantRanges = &push;
+    PVN3D_VK_CHECK(vkCreatePipelineLayout(dev, &layout_info, nullptr, &layout_));
+
+    std::vector<VkSpecializationMapEntry> entries;
+    std::vector<uint32_t> data;
+    for (const auto& [id, value] : spec.values()) {
+      VkSpecializationMapEntry e{};
+      e.constantID = id;
+      e.offset = static_cast<uint32_t>(data.size() * sizeof(uint32_t));
+      e.size = sizeof(uint32_t);
+      entries.push_back(e);
+      data.push_back(value);
+    }
+    VkSpecializationInfo spec_info{};
+    spec_info.mapEntryCount = static_cast<uint32_t>(entries.size());
+    spec_info.pMapEntries = entries.data();
+    spec_info.dataSize = data.size() * sizeof(uint32_t);
+    spec_info.pData = data.data();
+
+    VkComputePipelineCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
+    info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = module_;
+    info.stage.pName = "main";
+    info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec_info;
+    info.layout = layout_;
+    VkResult r = vkCreateComputePipelines(dev, driver_cache, 1, &info, nullptr, &pipeline_);
+    if (r != VK_SUCCESS)
+      throw VulkanError(r,
+                        "vkCreateComputePipelines failed for " + name_ + ": " + vk_result_name(r));
+  } catch (...) {
+    if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
+    if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+    if (module_) vkDestroyShaderModule(dev, module_, nullptr);
+    throw;
+  }
+}
+
+Pipeline::~Pipeline() {
+  VkDevice dev = ctx_.device();
+  vkDestroyPipeline(dev, pipeline_, nullptr);
+  vkDestroyPipelineLayout(dev, layout_, nullptr);
+  vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  vkDestroyShaderModule(dev, module_, nullptr);
+}
+
+PipelineCache::PipelineCache(const Context& ctx) : ctx_(ctx) {
+  VkPipelineCacheCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO;
+  PVN3D_VK_CHECK(vkCreatePipelineCache(ctx.device(), &info, nullptr, &driver_cache_));
+}
+
+PipelineCache::~PipelineCache() {
+  pipelines_.clear();
+  vkDestroyPipelineCache(ctx_.device(), driver_cache_, nullptr);
+}
+
+const Pipeline& PipelineCache::get(const ShaderCode& code, const SpecConstants& spec) {
+  std::string key = std::string(code.name) + "[" + spec.key() + "]";
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = pipelines_.find(key);
+  if (it != pipelines_.end()) return *it->second;
+  auto pipeline = std::make_unique<Pipeline>(ctx_, driver_cache_, code, spec);
+  const Pipeline& ref = *pipeline;
+  pipelines_.emplace(std::move(key), std::move(pipeline));
+  return ref;
+}
+
+size_t PipelineCache::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return pipelines_.size();
+}
+
+}  // namespace pvn3d

@@ -1,0 +1,102 @@
+// Y = act(W X + b) for the shared MLPs and 1x1 convolutions: X is K x N, Y is M x N, W is packed
+// on the host as Wt (K x Mpad, Mpad = M rounded up to 8, zero padded) so that eight consecutive
+// output channels of one k are two texels.
+//
+// The variant for CPU Vulkan (lavapipe): each invocation owns an 8 x 8 block of Y in registers and
+// reads both operands through uniform texel buffers. On lavapipe storage-buffer loads are the
+// bottleneck and texel fetches are about 4x cheaper; shared memory and barriers do not pay, FMAs
+// per fetch do (see bench/RESULTS.md). 4 fetches feed 64 FMAs per k.
+#version 450
+#extension GL_EXT_samplerless_texture_functions : require
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;
+layout(constant_id = 2) const bool RELU = false;
+// X read as rgba32f (N % 4 == 0) or as r32f.
+layout(constant_id = 3) const bool X_VEC4 = true;
+
+layout(binding = 0) uniform textureBuffer X;   // K x N
+layout(binding = 1) uniform textureBuffer Wt;  // K x Mpad, rgba32f
+layout(binding = 2) readonly buffer Bias { float bias[]; };  // Mpad
+layout(binding = 3) writeonly buffer Y { float y[]; };       // M x N
+
+layout(push_constant) uniform Push {
+  uint M;
+  uint N;
+  uint K;
+  uint Mpad;
+} p;
+
+void main() {
+  const uint n0 = gl_GlobalInvocationID.x * 8;
+  const uint m0 = gl_GlobalInvocationID.y * 8;
+  if (n0 >= p.N || m0 >= p.M) return;
+
+  vec4 acc[8][2];
+  for (int i = 0; i < 8; ++i) {
+    const float b = bias[m0 + i];
+    acc[i][0] = vec4(b);
+    acc[i][1] = vec4(b);
+  }
+
+  const int w_row = int(p.Mpad / 4);
+  int wi = int(m0 / 4);
+  if (X_VEC4) {
+    // Past the end of a row the second texel belongs to the next row (harmless: those columns are
+    // not stored) or, on the last row, to nothing: clamp so every fetch stays inside the buffer.
+    const int x_row = int(p.N / 4);
+    const int x_last = x_row * int(p.K) - 1;
+    int xi = int(n0 / 4);
+    for (uint k = 0; k < p.K; ++k) {
+      const vec4 x0 = texelFetch(X, xi);
+      const vec4 x1 = texelFetch(X, min(xi + 1, x_last));
+      const vec4 w0 = texelFetch(Wt, wi);
+      const vec4 w1 = texelFetch(Wt, wi + 1);
+      acc[0][0] += w0.x * x0; acc[0][1] += w0.x * x1;
+      acc[1][0] += w0.y * x0; acc[1][1] += w0.y * x1;
+      acc[2][0] += w0.z * x0; acc[2][1] += w0.z * x1;
+      acc[3][0] += w0.w * x0; acc[3][1] += w0.w * x1;
+      acc[4][0] += w1.x * x0; acc[4][1] += w1.x * x1;
+      acc[5][0] += w1.y * x0; acc[5][1] += w1.y * x1;
+      acc[6][0] += w1.z * x0; acc[6][1] += w1.z * x1;
+      acc[7][0] += w1.w * x0; acc[7][1] += w1.w * x1;
+      xi += x_row;
+      wi += w_row;
+    }
+  } else {
+    const int x_last = int(p.N * p.K) - 1;
+    int xi = int(n0);
+    for (uint k = 0; k < p.K; ++k) {
+      const vec4 x0 = vec4(texelFetch(X, xi).r, texelFetch(X, min(xi + 1, x_last)).r,
+                           texelFetch(X, min(xi + 2, x_last)).r, texelFetch(X, min(xi + 3, x_last)).r);
+      const vec4 x1 = vec4(texelFetch(X, min(xi + 4, x_last)).r, texelFetch(X, min(xi + 5, x_last)).r,
+                           texelFetch(X, min(xi + 6, x_last)).r, texelFetch(X, min(xi + 7, x_last)).r);
+      const vec4 w0 = texelFetch(Wt, wi);
+      const vec4 w1 = texelFetch(Wt, wi + 1);
+      acc[0][0] += w0.x * x0; acc[0][1] += w0.x * x1;
+      acc[1][0] += w0.y * x0; acc[1][1] += w0.y * x1;
+      acc[2][0] += w0.z * x0; acc[2][1] += w0.z * x1;
+      acc[3][0] += w0.w * x0; acc[3][1] += w0.w * x1;
+      acc[4][0] += w1.x * x0; acc[4][1] += w1.x * x1;
+      acc[5][0] += w1.y * x0; acc[5][1] += w1.y * x1;
+      acc[6][0] += w1.z * x0; acc[6][1] += w1.z * x1;
+      acc[7][0] += w1.w * x0; acc[7][1] += w1.w * x1;
+      xi += int(p.N);
+      wi += w_row;
+    }
+  }
+
+  for (uint i = 0; i < 8; ++i) {
+    const uint m = m0 + i;
+    if (m >= p.M) break;
+    for (uint h = 0; h < 2; ++h) {
+      vec4 v = acc[i][h];
+      if (RELU) v = max(v, vec4(0.0));
+      const uint n = n0 + 4 * h;
+      const uint row = m * p.N;
+      if (n + 0 < p.N) y[row + n + 0] = v.x;
+      if (n + 1 < p.N) y[row + n + 1] = v.y;
+      if (n + 2 < p.N) y[row + n + 2] = v.z;
+      if (n + 3 < p.N) y[row + n + 3] = v.w;
+    }
+  }
+}
