@@ -20,3 +20,36 @@ file(GLOB conformance_sources CONFIGURE_DEPENDS conformance/*.cpp)
 pvn3d_test_binary(pvn3d_conformance_tests conformance ${conformance_sources})
 file(GLOB slow_sources CONFIGURE_DEPENDS slow/*.cpp)
 pvn3d_test_binary(pvn3d_slow_tests slow ${slow_sources})
+
+# The tools, run as a user runs them, with validation on; a validation message fails the test.
+set(validation_env "PVN3D_VALIDATION=1")
+set(validation_fail "validation (error|warning)")
+if(PVN3D_BUILD_CLI)
+  add_test(NAME cli.selfcheck COMMAND pvn3d_cli selfcheck)
+  set_tests_properties(cli.selfcheck PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "selfcheck PASSED"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  add_test(NAME cli.devices COMMAND pvn3d_cli devices)
+  set_tests_properties(cli.devices PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "\\* [0-9]+: .*storage range"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  # No driver at all: the message names the package that fixes it.
+  add_test(NAME cli.devices_without_driver COMMAND pvn3d_cli devices)
+  set_tests_properties(cli.devices_without_driver PROPERTIES LABELS unit
+                       ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
+                       PASS_REGULAR_EXPRESSION "mesa-vulkan-drivers")
+  add_test(NAME cli.unknown_device COMMAND pvn3d_cli selfcheck)
+  set_tests_properties(cli.unknown_device PROPERTIES LABELS unit
+                       ENVIRONMENT "PVN3D_DEVICE=no-such-gpu"
+                       PASS_REGULAR_EXPRESSION "PVN3D_DEVICE='no-such-gpu' matches no Vulkan device")
+endif()
+if(PVN3D_BUILD_BENCH)
+  add_test(NAME bench.gemm_smoke COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1)
+  set_tests_properties(bench.gemm_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "GFLOP/s"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  add_test(NAME bench.gemm_smoke_tiled COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1 --variant tiled)
+  set_tests_properties(bench.gemm_smoke_tiled PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "GFLOP/s"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+endif()
