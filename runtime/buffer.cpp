@@ -99,21 +99,23 @@ void Buffer::release() {
   memory_ = VK_NULL_HANDLE;
 }
 
-void Buffer::flush() const {
-  if (coherent_ || mapped_ == nullptr) return;
+VkMappedMemoryRange Buffer::whole_range() const {
   VkMappedMemoryRange range{};
   range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;
   range.memory = memory_;
   range.size = VK_WHOLE_SIZE;
+  return range;
+}
+
+void Buffer::flush() const {
+  if (coherent_ || mapped_ == nullptr) return;
+  const VkMappedMemoryRange range = whole_range();
   PVN3D_VK_CHECK(vkFlushMappedMemoryRanges(ctx_->device(), 1, &range));
 }
 
 void Buffer::invalidate() const {
   if (coherent_ || mapped_ == nullptr) return;
-  VkMappedMemoryRange range{};
-  range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;
-  range.memory = memory_;
-  range.size = VK_WHOLE_SIZE;
+  const VkMappedMemoryRange range = whole_range();
   PVN3D_VK_CHECK(vkInvalidateMappedMemoryRanges(ctx_->device(), 1, &range));
 }
 

@@ -41,6 +41,7 @@ class Buffer {
 
  private:
   void release();
+  VkMappedMemoryRange whole_range() const;
 
   const Context* ctx_ = nullptr;
   VkBuffer buffer_ = VK_NULL_HANDLE;

@@ -16,6 +16,13 @@ void check_desc(const std::string& name, const TensorDesc& desc) {
   }
 }
 
+template <typename T>
+std::vector<std::byte> copy_bytes(std::span<const T> values) {
+  std::vector<std::byte> bytes(values.size_bytes());
+  if (!values.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
+}
+
 const char* kind_name(TensorKind k) {
   switch (k) {
     case TensorKind::kInput:
@@ -75,15 +82,11 @@ TensorId Graph::constant(const std::string& name, TensorDesc desc, std::vector<s
 }
 
 TensorId Graph::constant(const std::string& name, Shape shape, std::span<const float> values) {
-  std::vector<std::byte> bytes(values.size_bytes());
-  if (!values.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
-  return constant(name, TensorDesc{std::move(shape), DType::kF32}, std::move(bytes));
+  return constant(name, TensorDesc{std::move(shape), DType::kF32}, copy_bytes(values));
 }
 
 TensorId Graph::constant(const std::string& name, Shape shape, std::span<const int32_t> values) {
-  std::vector<std::byte> bytes(values.size_bytes());
-  if (!values.empty()) std::memcpy(bytes.data(), values.data(), bytes.size());
-  return constant(name, TensorDesc{std::move(shape), DType::kI32}, std::move(bytes));
+  return constant(name, TensorDesc{std::move(shape), DType::kI32}, copy_bytes(values));
 }
 
 TensorId Graph::tensor(const std::string& name, TensorDesc desc) {

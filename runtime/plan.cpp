@@ -448,15 +448,21 @@ void Plan::record() {
   cmd_->end();
 }
 
-void Plan::write_input(const std::string& name, const void* data, size_t bytes, DType dtype) {
-  auto it = inputs_.find(name);
-  if (it == inputs_.end()) {
+template <typename Map>
+auto& Plan::find_io(Map& ios, const std::string& name, const char* what) {
+  auto it = ios.find(name);
+  if (it == ios.end()) {
     std::string known;
-    for (const auto& [n, io] : inputs_)
+    for (const auto& [n, io] : ios)
       known += (known.empty() ? "" : ", ") + n;
-    throw Error("the graph has no input '" + name + "' (its inputs: " + known + ")");
+    throw Error(std::string("the graph has no ") + what + " '" + name + "' (its " + what +
+                "s: " + known + ")");
   }
-  Io& io = it->second;
+  return it->second;
+}
+
+void Plan::write_input(const std::string& name, const void* data, size_t bytes, DType dtype) {
+  Io& io = find_io(inputs_, name, "input");
   if (io.desc.dtype != dtype)
     throw Error("input '" + name + "' is " + io.desc.str() + " but was given " + dtype_name(dtype) +
                 " values");
@@ -486,14 +492,7 @@ void Plan::run() {
 }
 
 void Plan::copy_output(const std::string& name, void* out, size_t bytes, DType dtype) const {
-  auto it = outputs_.find(name);
-  if (it == outputs_.end()) {
-    std::string known;
-    for (const auto& [n, io] : outputs_)
-      known += (known.empty() ? "" : ", ") + n;
-    throw Error("the graph has no output '" + name + "' (its outputs: " + known + ")");
-  }
-  const Io& io = it->second;
+  const Io& io = find_io(outputs_, name, "output");
   if (io.desc.dtype != dtype)
     throw Error("output '" + name + "' is " + io.desc.str() + ", not " + dtype_name(dtype));
   if (bytes != io.desc.bytes())
@@ -532,15 +531,11 @@ std::vector<std::string> Plan::output_names() const {
 }
 
 const TensorDesc& Plan::input_desc(const std::string& name) const {
-  auto it = inputs_.find(name);
-  if (it == inputs_.end()) throw Error("the graph has no input '" + name + "'");
-  return it->second.desc;
+  return find_io(inputs_, name, "input").desc;
 }
 
 const TensorDesc& Plan::output_desc(const std::string& name) const {
-  auto it = outputs_.find(name);
-  if (it == outputs_.end()) throw Error("the graph has no output '" + name + "'");
-  return it->second.desc;
+  return find_io(outputs_, name, "output").desc;
 }
 
 std::vector<NodeProfile> Plan::profile() const {

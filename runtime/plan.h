@@ -92,6 +92,9 @@ class Plan {
   void record();
   Location locate(TensorId t) const;
   VkBufferView texel_view(VkBuffer buffer, VkFormat format, size_t offset, size_t bytes);
+  // The Io named `name` in `ios` (inputs_ or outputs_); throws listing the known names.
+  template <typename Map>
+  static auto& find_io(Map& ios, const std::string& name, const char* what);
   void write_input(const std::string& name, const void* data, size_t bytes, DType dtype);
   void copy_output(const std::string& name, void* out, size_t bytes, DType dtype) const;
 

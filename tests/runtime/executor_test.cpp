@@ -141,54 +141,49 @@ TEST_F(DeviceTest, ShapesThatDoNotFitAreRefusedAtCompileNamingTheNode) {
   }
 }
 
+// A gemm without bias that writes into `into` (a view) instead of a new tensor.
+void add_gemm_into(Graph& g, const std::string& name, TensorId x, const std::vector<float>& w,
+                   int64_t m, int64_t k, TensorId into, GemmVariant variant = GemmVariant::kAuto) {
+  const int64_t mpad = gemm_padded_rows(m);
+  g.add(name, std::make_shared<GemmOp>(m, k, GemmOptions{.variant = variant}),
+        {x, g.constant(name + ".weight", Shape{k, mpad}, pack_gemm_weights(w, m, k)),
+         g.constant(name + ".bias", Shape{mpad}, std::vector<float>(mpad, 0.0f))},
+        {into});
+}
+
 TEST_F(DeviceTest, ProducersWriteStraightIntoTheirSliceOfAConcatenation) {
-  // cat = [gemm_a(x); gemm_b(x)] without a copy, then relu over the whole.
-  const int64_t k = 6, n = 101, ma = 5, mb = 3;
+  // cat = [gemm_a(x); gemm_b(x)] without a copy, then relu over the whole. 104 points keep the
+  // second slice's offset (5 x 104 floats) aligned.
+  const int64_t k = 6, n = 104, ma = 5, mb = 3;
   const auto x = random_uniform(k * n, "cat.x");
   const auto wa = random_uniform(ma * k, "cat.wa"), wb = random_uniform(mb * k, "cat.wb");
   Graph g;
   TensorId xt = g.input("x", f32({k, n}));
   TensorId cat = g.tensor("cat", f32({ma + mb, n}));
-  TensorId top = g.view("cat.a", cat, 0, f32({ma, n}));
-  TensorId bottom = g.view("cat.b", cat, ma * n, f32({mb, n}));
-  // The bottom slice starts at byte 5 * 101 * 4 = 2020, which no device aligns: place it at an
-  // aligned element offset by padding the points to a multiple of 4 instead.
-  (void)bottom;
-  Graph g2;
-  const int64_t np = 104;
-  TensorId xt2 = g2.input("x", f32({k, np}));
-  TensorId cat2 = g2.tensor("cat", f32({ma + mb, np}));
-  TensorId top2 = g2.view("cat.a", cat2, 0, f32({ma, np}));
-  TensorId bottom2 = g2.view("cat.b", cat2, ma * np, f32({mb, np}));
-  g2.add("gemm_a", std::make_shared<GemmOp>(ma, k, GemmOptions{}),
-         {xt2, g2.constant("wa", Shape{k, 8}, pack_gemm_weights(wa, ma, k)),
-          g2.constant("ba", Shape{8}, std::vector<float>(8, 0.0f))},
-         {top2});
-  g2.add("gemm_b", std::make_shared<GemmOp>(mb, k, GemmOptions{}),
-         {xt2, g2.constant("wb", Shape{k, 8}, pack_gemm_weights(wb, mb, k)),
-          g2.constant("bb", Shape{8}, std::vector<float>(8, 0.0f))},
-         {bottom2});
-  g2.output("y", add_relu(g2, "relu", cat2));
-  const auto x2 = random_uniform(k * np, "cat.x2");
-  Plan plan(ctx(), g2);
-  plan.set_input("x", x2);
+  add_gemm_into(g, "gemm_a", xt, wa, ma, k, g.view("cat.a", cat, 0, f32({ma, n})));
+  add_gemm_into(g, "gemm_b", xt, wb, mb, k, g.view("cat.b", cat, ma * n, f32({mb, n})));
+  g.output("y", add_relu(g, "relu", cat));
+  Plan plan(ctx(), g);
+  plan.set_input("x", x);
   plan.run();
-  auto ya = gemm_reference(x2, k, np, wa, {}, ma, true);
-  auto yb = gemm_reference(x2, k, np, wb, {}, mb, true);
-  ya.insert(ya.end(), yb.begin(), yb.end());
-  PVN3D_EXPECT_CONFORMS("concat_by_views", plan.output("y"), ya);
+  auto want = gemm_reference(x, k, n, wa, {}, ma, true);
+  auto want_b = gemm_reference(x, k, n, wb, {}, mb, true);
+  want.insert(want.end(), want_b.begin(), want_b.end());
+  PVN3D_EXPECT_CONFORMS("concat_by_views", plan.output("y"), want);
   // The two producers write disjoint slices: no barrier between them, one before the relu.
   EXPECT_EQ(plan.barrier_count(), 1u);
+}
 
-  // The misaligned layout is refused with the view's name, not silently mis-bound.
-  g.add("gemm_a", std::make_shared<GemmOp>(ma, k, GemmOptions{}),
-        {xt, g.constant("wa", Shape{k, 8}, pack_gemm_weights(wa, ma, k)),
-         g.constant("ba", Shape{8}, std::vector<float>(8, 0.0f))},
-        {top});
-  g.add("gemm_b", std::make_shared<GemmOp>(mb, k, GemmOptions{.variant = GemmVariant::kTiled}),
-        {xt, g.constant("wb", Shape{k, 8}, pack_gemm_weights(wb, mb, k)),
-         g.constant("bb", Shape{8}, std::vector<float>(8, 0.0f))},
-        {bottom});
+TEST_F(DeviceTest, AMisalignedViewIsRefusedNamingIt) {
+  // With 101 points the second slice starts at byte 5 x 101 x 4 = 2020, which no device aligns.
+  const int64_t k = 6, n = 101, ma = 5, mb = 3;
+  const std::vector<float> wa(ma * k, 0.5f), wb(mb * k, 0.5f);
+  Graph g;
+  TensorId xt = g.input("x", f32({k, n}));
+  TensorId cat = g.tensor("cat", f32({ma + mb, n}));
+  add_gemm_into(g, "gemm_a", xt, wa, ma, k, g.view("cat.a", cat, 0, f32({ma, n})));
+  add_gemm_into(g, "gemm_b", xt, wb, mb, k, g.view("cat.b", cat, ma * n, f32({mb, n})),
+                GemmVariant::kTiled);
   g.output("y", cat);
   try {
     Plan bad(ctx(), g);
