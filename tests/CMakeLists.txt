@@ -1,7 +1,7 @@
 include(GoogleTest)
 
 add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cpp)
-target_link_libraries(pvn3d_test_support PUBLIC pvn3d_kernels GTest::gtest)
+target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
 pvn3d_warnings(pvn3d_test_support)
 
 # One binary per label; every test runs in its own process (gtest_discover_tests), on the device

@@ -1,0 +1,223 @@
+#include "host/network_config.h"
+
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <stdexcept>
+
+namespace pvn3d {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("network config: " + what);
+}
+
+void require_widths(const std::vector<int>& widths, const std::string& field) {
+  require(!widths.empty(), field + " is empty");
+  for (size_t i = 0; i < widths.size(); ++i)
+    require(widths[i] > 0, field + "[" + std::to_string(i) + "] = " + std::to_string(widths[i]) +
+                               " is not a positive width");
+}
+
+template <typename T>
+T get(const nlohmann::json& j, const std::string& key, const std::string& path) {
+  if (!j.is_object() || !j.contains(key))
+    throw std::invalid_argument("network config: missing field '" + path + key + "'");
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument("network config: field '" + path + key + "' has the wrong type");
+  }
+}
+
+}  // namespace
+
+int SaConfig::out_channels() const {
+  int c = 0;
+  for (const auto& s : scales)
+    c += s.mlp.empty() ? 0 : s.mlp.back();
+  return c;
+}
+
+int PointNetConfig::fp_in_channels(size_t i) const {
+  // FP[3] interpolates SA4's features onto SA3's points, skip = SA3's features; FP[i] for i < 3
+  // interpolates FP[i+1]'s output; FP[0]'s skip is the raw input features.
+  const int interpolated = i + 1 < fp.size() ? fp[i + 1].back() : sa.back().out_channels();
+  const int skip = i == 0 ? input_features : sa[i - 1].out_channels();
+  return interpolated + skip;
+}
+
+int PointNetConfig::out_channels() const {
+  return fp.front().back();
+}
+
+int NetworkConfig::fused_channels() const {
+  const int feat1 = rgb_feature_channels() + point_feature_channels();
+  return feat1 + 2 * fusion.conv2 + fusion.conv4;
+}
+
+NetworkConfig NetworkConfig::full(int num_classes) {
+  NetworkConfig c;
+  c.name = "full";
+  c.num_classes = num_classes;
+  c.pointnet.input_features = 6;
+  c.pointnet.sa = {
+      {2048, {{0.0175f, 16, {16, 16, 32}}, {0.025f, 32, {32, 32, 64}}}},
+      {1024, {{0.025f, 16, {64, 64, 128}}, {0.05f, 32, {64, 96, 128}}}},
+      {512, {{0.05f, 16, {128, 196, 256}}, {0.1f, 32, {128, 196, 256}}}},
+      {128, {{0.1f, 16, {256, 256, 512}}, {0.2f, 32, {256, 384, 512}}}},
+  };
+  c.pointnet.fp = {{128, 128}, {256, 256}, {512, 512}, {512, 512}};
+  c.validate();
+  return c;
+}
+
+NetworkConfig NetworkConfig::tiny(int num_classes) {
+  NetworkConfig c;
+  c.name = "tiny";
+  c.height = 48;
+  c.width = 64;
+  c.num_points = 512;
+  c.num_classes = num_classes;
+  c.resnet.stem = 8;
+  c.resnet.widths = {8, 16, 16, 32};
+  c.psp.bottleneck = 64;
+  c.psp.up = {32, 16, 16};
+  c.psp.embedding = 16;
+  // Radii suit a cloud of about 0.2 m across (tests place points in a box of that size).
+  c.pointnet.sa = {
+      {128, {{0.02f, 8, {8, 8, 16}}, {0.04f, 16, {8, 8, 16}}}},
+      {64, {{0.04f, 8, {16, 16, 24}}, {0.06f, 16, {16, 16, 24}}}},
+      {32, {{0.06f, 8, {24, 24, 32}}, {0.1f, 16, {24, 32, 32}}}},
+      {16, {{0.1f, 8, {32, 32, 48}}, {0.2f, 16, {32, 32, 48}}}},
+  };
+  c.pointnet.fp = {{16, 16}, {24, 24}, {32, 32}, {32, 32}};
+  c.fusion = {32, 64, 128};
+  c.heads.seg = {128, 64, 16};
+  c.heads.kp = {128, 64, 32};
+  c.heads.ctr = {128, 64, 16};
+  c.validate();
+  return c;
+}
+
+void NetworkConfig::validate() const {
+  require(!name.empty(), "name is empty");
+  require(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0,
+          "image " + std::to_string(height) + " x " + std::to_string(width) +
+              " must be positive multiples of 8 (the RGB branch has output stride 8)");
+  require(num_classes >= 2, "num_classes = " + std::to_string(num_classes) +
+                                " must count the background and at least one object");
+  require(num_keypoints >= 1, "num_keypoints must be at least 1");
+  require(num_points >= 1, "num_points must be at least 1");
+  require(resnet.stem > 0, "resnet.stem must be positive");
+  for (int i = 0; i < 4; ++i) {
+    require(resnet.widths[i] > 0, "resnet.widths[" + std::to_string(i) + "] must be positive");
+    require(resnet.blocks[i] > 0, "resnet.blocks[" + std::to_string(i) + "] must be positive");
+  }
+  require_widths(psp.pool_sizes, "psp.pool_sizes");
+  require(psp.bottleneck > 0 && psp.embedding > 0, "psp widths must be positive");
+  for (int i = 0; i < 3; ++i)
+    require(psp.up[i] > 0, "psp.up must be positive");
+  require(pointnet.input_features >= 0, "pointnet.input_features must not be negative");
+  require(pointnet.sa.size() == 4, "pointnet.sa must have 4 levels");
+  require(pointnet.fp.size() == 4, "pointnet.fp must have 4 levels");
+  int prev = num_points;
+  for (size_t i = 0; i < pointnet.sa.size(); ++i) {
+    const SaConfig& sa = pointnet.sa[i];
+    const std::string f = "pointnet.sa[" + std::to_string(i) + "]";
+    require(sa.npoint >= 1 && sa.npoint <= prev, f + ".npoint = " + std::to_string(sa.npoint) +
+                                                     " must be in 1.." + std::to_string(prev));
+    prev = sa.npoint;
+    require(!sa.scales.empty(), f + ".scales is empty");
+    for (size_t s = 0; s < sa.scales.size(); ++s) {
+      const std::string fs = f + ".scales[" + std::to_string(s) + "]";
+      require(sa.scales[s].radius > 0, fs + ".radius must be positive");
+      require(sa.scales[s].nsample >= 1, fs + ".nsample must be at least 1");
+      require_widths(sa.scales[s].mlp, fs + ".mlp");
+    }
+  }
+  for (size_t i = 0; i < pointnet.fp.size(); ++i)
+    require_widths(pointnet.fp[i], "pointnet.fp[" + std::to_string(i) + "]");
+  require(fusion.conv2 > 0 && fusion.conv3 > 0 && fusion.conv4 > 0,
+          "fusion widths must be positive");
+  require_widths(heads.seg, "heads.seg");
+  require_widths(heads.kp, "heads.kp");
+  require_widths(heads.ctr, "heads.ctr");
+}
+
+nlohmann::json NetworkConfig::to_json() const {
+  nlohmann::json sa = nlohmann::json::array();
+  for (const auto& level : pointnet.sa) {
+    nlohmann::json scales = nlohmann::json::array();
+    for (const auto& s : level.scales)
+      scales.push_back({{"radius", s.radius}, {"nsample", s.nsample}, {"mlp", s.mlp}});
+    sa.push_back({{"npoint", level.npoint}, {"scales", scales}});
+  }
+  return {
+      {"name", name},
+      {"height", height},
+      {"width", width},
+      {"num_points", num_points},
+      {"num_classes", num_classes},
+      {"num_keypoints", num_keypoints},
+      {"resnet", {{"stem", resnet.stem}, {"widths", resnet.widths}, {"blocks", resnet.blocks}}},
+      {"psp",
+       {{"pool_sizes", psp.pool_sizes},
+        {"bottleneck", psp.bottleneck},
+        {"up", psp.up},
+        {"embedding", psp.embedding}}},
+      {"pointnet", {{"input_features", pointnet.input_features}, {"sa", sa}, {"fp", pointnet.fp}}},
+      {"fusion", {{"conv2", fusion.conv2}, {"conv3", fusion.conv3}, {"conv4", fusion.conv4}}},
+      {"heads", {{"seg", heads.seg}, {"kp", heads.kp}, {"ctr", heads.ctr}}},
+  };
+}
+
+NetworkConfig NetworkConfig::from_json(const nlohmann::json& j) {
+  NetworkConfig c;
+  c.name = get<std::string>(j, "name", "");
+  c.height = get<int>(j, "height", "");
+  c.width = get<int>(j, "width", "");
+  c.num_points = get<int>(j, "num_points", "");
+  c.num_classes = get<int>(j, "num_classes", "");
+  c.num_keypoints = get<int>(j, "num_keypoints", "");
+  const auto r = get<nlohmann::json>(j, "resnet", "");
+  c.resnet.stem = get<int>(r, "stem", "resnet.");
+  c.resnet.widths = get<std::array<int, 4>>(r, "widths", "resnet.");
+  c.resnet.blocks = get<std::array<int, 4>>(r, "blocks", "resnet.");
+  const auto p = get<nlohmann::json>(j, "psp", "");
+  c.psp.pool_sizes = get<std::vector<int>>(p, "pool_sizes", "psp.");
+  c.psp.bottleneck = get<int>(p, "bottleneck", "psp.");
+  c.psp.up = get<std::array<int, 3>>(p, "up", "psp.");
+  c.psp.embedding = get<int>(p, "embedding", "psp.");
+  const auto pn = get<nlohmann::json>(j, "pointnet", "");
+  c.pointnet.input_features = get<int>(pn, "input_features", "pointnet.");
+  c.pointnet.sa.clear();
+  const auto sa = get<nlohmann::json>(pn, "sa", "pointnet.");
+  if (!sa.is_array()) throw std::invalid_argument("network config: pointnet.sa must be a list");
+  for (size_t i = 0; i < sa.size(); ++i) {
+    const std::string path = "pointnet.sa[" + std::to_string(i) + "].";
+    SaConfig level;
+    level.npoint = get<int>(sa[i], "npoint", path);
+    const auto scales = get<nlohmann::json>(sa[i], "scales", path);
+    if (!scales.is_array())
+      throw std::invalid_argument("network config: " + path + "scales must be a list");
+    for (size_t s = 0; s < scales.size(); ++s) {
+      const std::string sp = path + "scales[" + std::to_string(s) + "].";
+      level.scales.push_back({get<float>(scales[s], "radius", sp),
+                              get<int>(scales[s], "nsample", sp),
+                              get<std::vector<int>>(scales[s], "mlp", sp)});
+    }
+    c.pointnet.sa.push_back(level);
+  }
+  c.pointnet.fp = get<std::vector<std::vector<int>>>(pn, "fp", "pointnet.");
+  const auto f = get<nlohmann::json>(j, "fusion", "");
+  c.fusion = {get<int>(f, "conv2", "fusion."), get<int>(f, "conv3", "fusion."),
+              get<int>(f, "conv4", "fusion.")};
+  const auto h = get<nlohmann::json>(j, "heads", "");
+  c.heads = {get<std::vector<int>>(h, "seg", "heads."), get<std::vector<int>>(h, "kp", "heads."),
+             get<std::vector<int>>(h, "ctr", "heads.")};
+  c.validate();
+  return c;
+}
+
+}  // namespace pvn3d

@@ -1,0 +1,95 @@
+// The sizes of one PVN3D network. The architecture is fixed (ResNet34-PSPNet RGB branch,
+// PointNet++ MSG point branch, DenseFusion, three heads; ../shared/reference/pvn3d-spec.md
+// section 2); a configuration says how wide and how big each part is.
+//
+// Two configurations are defined here and nowhere else: `full` (the official sizes) and `tiny`
+// (the same structure with a 48 x 64 image, 512 points and narrow layers) that every test and
+// golden file uses. A model file stores its configuration in its metadata (to_json / from_json).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace pvn3d {
+
+struct ResNetConfig {
+  int stem = 64;                                    // conv1 7x7 s2 output channels
+  std::array<int, 4> widths = {64, 128, 256, 512};  // layer1..layer4 (BasicBlocks)
+  std::array<int, 4> blocks = {3, 4, 6, 3};
+  // layer1 stride 1, layer2 stride 2, layer3/4 stride 1 and NOT dilated (spec section 0.3):
+  // output stride 8 always.
+};
+
+struct PspConfig {
+  std::vector<int> pool_sizes = {1, 2, 3, 6};  // adaptive average pools over layer4's output
+  int bottleneck = 1024;                       // 1x1 conv over [stages..., feats] + ReLU
+  std::array<int, 3> up = {256, 64, 64};       // up_1..up_3: bilinear x2 then 3x3 conv + BN + PReLU
+  int embedding = 128;                         // `final` 1x1 conv, no activation: per-pixel feature
+};
+
+struct SaScaleConfig {
+  float radius = 0;
+  int nsample = 0;
+  std::vector<int> mlp;  // output widths of the shared MLP (its input is 3 + the level's features)
+};
+
+struct SaConfig {
+  int npoint = 0;
+  std::vector<SaScaleConfig> scales;
+  int out_channels() const;  // sum of each scale's last MLP width
+};
+
+struct PointNetConfig {
+  int input_features = 6;            // rgb (0-255) and normals; xyz travels separately
+  std::vector<SaConfig> sa;          // SA1..SA4
+  std::vector<std::vector<int>> fp;  // FP_modules[0..3] MLP widths; run FP[3] first, FP[0] last
+  // Input width of FP_modules[i]: interpolated features + skip features (spec section 2.2).
+  int fp_in_channels(size_t i) const;
+  int out_channels() const;  // FP_modules[0]'s last width: the per-point feature
+};
+
+struct FusionConfig {
+  int conv2 = 256;  // conv2_rgb and conv2_cld widths (each)
+  int conv3 = 512;
+  int conv4 = 1024;  // averaged over all points and broadcast back
+};
+
+struct HeadsConfig {
+  std::vector<int> seg = {1024, 512, 128};  // hidden widths of SEG_layer (M_S)
+  std::vector<int> kp = {1024, 512, 256};   // KpOF_layer (M_K); note the 256
+  std::vector<int> ctr = {1024, 512, 128};  // CtrOf_layer (M_C)
+};
+
+struct NetworkConfig {
+  std::string name;
+  int height = 480;
+  int width = 640;
+  int num_points = 12288;
+  int num_classes = 22;  // including background
+  int num_keypoints = 8;
+  ResNetConfig resnet;
+  PspConfig psp;
+  PointNetConfig pointnet;
+  FusionConfig fusion;
+  HeadsConfig heads;
+
+  static NetworkConfig full(int num_classes = 22);
+  static NetworkConfig tiny(int num_classes = 4);
+
+  int rgb_feature_channels() const { return psp.embedding; }
+  int point_feature_channels() const { return pointnet.out_channels(); }
+  // Width of the DenseFusion output the heads read: [feat_1, feat_2, global].
+  int fused_channels() const;
+
+  // Throws std::invalid_argument naming the field when the sizes are inconsistent (image not a
+  // multiple of 8, empty lists, non-positive widths, more SA centres than points, ...).
+  void validate() const;
+  nlohmann::json to_json() const;
+  // Reads and validates; throws std::invalid_argument naming the missing or malformed field.
+  static NetworkConfig from_json(const nlohmann::json& j);
+};
+
+}  // namespace pvn3d
