@@ -183,6 +183,10 @@ std::vector<std::string> WeightStore::mismatches(const std::vector<WeightSpec>& 
       if (s.used) problems.push_back("missing " + s.key + " " + shape_string(s.shape));
       continue;
     }
+    if (!s.used) {
+      problems.push_back("unexpected " + s.key + " (never used at inference; leave it out)");
+      continue;
+    }
     if (it->second.shape != s.shape) {
       problems.push_back("shape of " + s.key + " is " + shape_string(it->second.shape) +
                          ", expected " + shape_string(s.shape));

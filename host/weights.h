@@ -55,8 +55,8 @@ class WeightStore {
     return get(key, shape).data;
   }
   const std::map<std::string, WeightTensor>& tensors() const { return tensors_; }
-  // Every problem against `specs`, one line each: missing keys, wrong shapes, unexpected keys,
-  // non-finite values. Unused specs may be absent. Empty when the store fits.
+  // Every problem against `specs`, one line each: missing keys, wrong shapes, unexpected keys
+  // (including official keys never used at inference), non-finite values. Empty when it fits.
   std::vector<std::string> mismatches(const std::vector<WeightSpec>& specs) const;
 
  private:

@@ -53,3 +53,14 @@ if(PVN3D_BUILD_BENCH)
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
 endif()
+
+if(PVN3D_BUILD_CLI)
+  # A random tiny model written and read back by the CLI.
+  add_test(NAME cli.model_info
+           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --config tiny --out ${CMAKE_CURRENT_BINARY_DIR}/cli_tiny.pvn3d && $<TARGET_FILE:pvn3d_cli> info ${CMAKE_CURRENT_BINARY_DIR}/cli_tiny.pvn3d")
+  set_tests_properties(cli.model_info PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "config +tiny: image 48 x 64, 512 points")
+  add_test(NAME cli.info_missing_file COMMAND pvn3d_cli info /nonexistent/model.pvn3d)
+  set_tests_properties(cli.info_missing_file PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "/nonexistent/model.pvn3d: cannot open")
+endif()

@@ -1,0 +1,45 @@
+// `pvn3d devices` and `pvn3d selfcheck`.
+#include <cstdlib>
+#include <iostream>
+
+#include "host/cli/commands.h"
+#include "host/selfcheck.h"
+#include "runtime/context.h"
+#include "runtime/error.h"
+
+namespace pvn3d::cli {
+
+int devices(const Args&) {
+  auto list = list_devices();
+  uint32_t chosen = UINT32_MAX;
+  std::string why_none;
+  try {
+    const char* sel = std::getenv("PVN3D_DEVICE");
+    chosen = select_device(list, sel ? sel : "");
+  } catch (const Error& e) {
+    why_none = e.what();
+  }
+  for (const auto& d : list)
+    std::cout << (d.index == chosen ? "* " : "  ") << describe_device(d) << "\n";
+  if (!why_none.empty()) {
+    std::cerr << "pvn3d: " << why_none << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int selfcheck(const Args&) {
+  Context ctx;
+  std::cout << "device: " << ctx.info().name << " (" << device_type_name(ctx.info().type) << ", "
+            << ctx.info().driver_info << ")\n";
+  auto r = run_self_check(ctx);
+  std::cout << "graph: " << r.nodes << " nodes, " << r.dispatches << " dispatches, " << r.barriers
+            << " barriers, activations planned " << r.planned_bytes << " B of " << r.naive_bytes
+            << " B without reuse\n"
+            << r.details << "\n"
+            << "run: " << r.run_ms << " ms\n"
+            << (r.passed ? "selfcheck PASSED" : "selfcheck FAILED") << "\n";
+  return r.passed ? 0 : 1;
+}
+
+}  // namespace pvn3d::cli

@@ -1,0 +1,79 @@
+// The model file (docs/model-format.md): safetensors with the official PVN3D weight names and
+// metadata that says how to interpret them. Model files are untrusted input: load_model()
+// validates everything before anything is used and refuses with an error naming the tensor or
+// field at fault.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "host/network_config.h"
+#include "host/weights.h"
+
+namespace pvn3d {
+
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+using Vec3 = std::array<float, 3>;
+
+struct ObjectInfo {
+  std::string name;
+  std::vector<Vec3> keypoints;  // num_keypoints, metres, object frame
+  std::array<Vec3, 8> corners{};
+  Vec3 center{};  // mean of the corners
+  float radius = 0;
+  float diameter = 0;
+  bool symmetric = false;
+};
+
+enum class ChannelOrder { kRgb, kBgr };
+enum class NormalsMode { kFullCloud, kSampled };
+
+struct InputSpec {
+  ChannelOrder channel_order = ChannelOrder::kRgb;
+  bool fill_depth_holes = false;
+  NormalsMode normals = NormalsMode::kSampled;
+  int min_points = 400;
+};
+
+struct VotingSpec {
+  float bandwidth = 0.08f;
+  bool use_center_filter = true;
+  bool refine_mask = true;
+};
+
+struct Model {
+  NetworkConfig config;
+  std::vector<std::string> classes;  // num_classes, [0] = background
+  std::vector<ObjectInfo> objects;   // num_classes - 1, for classes 1..
+  InputSpec input;
+  VotingSpec voting;
+  std::string source;
+  WeightStore weights;
+
+  int64_t parameter_count() const;
+  // Every inconsistency between the parts (config, classes, objects, weights), one line each.
+  std::vector<std::string> problems() const;
+};
+
+constexpr const char* kModelFormat = "pvn3d-vk-model";
+constexpr const char* kModelFormatVersion = "1";
+
+// Throws ModelError naming `path` and what is wrong.
+Model load_model(const std::string& path);
+Model parse_model(std::span<const std::byte> bytes, const std::string& name);
+std::vector<std::byte> serialize_model(const Model& model);
+void save_model(const Model& model, const std::string& path);
+
+// A model with random weights (random_weights) and made-up objects, for tests and for running
+// the pipeline before any training: every object is a 0.1 m cube with its corners as keypoints.
+Model make_random_model(const NetworkConfig& config, uint32_t seed);
+
+}  // namespace pvn3d
