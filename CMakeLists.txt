@@ -12,6 +12,19 @@ endif()
 option(PVN3D_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PVN3D_BUILD_BENCH "Build the benchmark tools" ON)
 option(PVN3D_BUILD_CLI "Build the pvn3d command-line tool" ON)
+option(PVN3D_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+set(PVN3D_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+if(PVN3D_SANITIZE)
+  add_compile_options(-fsanitize=${PVN3D_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${PVN3D_SANITIZE})
+endif()
+if(PVN3D_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PVN3D_BUILD_FUZZERS needs clang (CXX=clang++); install clang and libclang-rt-14-dev")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz targets link the libFuzzer main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # --- dependencies (Debian packages; scripts/setup.sh installs them) ---------------------------
 macro(pvn3d_require found what package)
@@ -86,6 +99,10 @@ endif()
 
 if(PVN3D_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(PVN3D_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(PVN3D_BUILD_TESTS)

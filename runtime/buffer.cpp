@@ -99,6 +99,28 @@ void Buffer::release() {
   memory_ = VK_NULL_HANDLE;
 }
 
+BufferViewCache::~BufferViewCache() {
+  for (const auto& [key, view] : views_)
+    vkDestroyBufferView(ctx_.device(), view, nullptr);
+}
+
+VkBufferView BufferViewCache::get(VkBuffer buffer, VkFormat format, VkDeviceSize offset,
+                                  VkDeviceSize bytes) {
+  const auto key = std::make_tuple(buffer, format, offset, bytes);
+  auto it = views_.find(key);
+  if (it != views_.end()) return it->second;
+  VkBufferViewCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
+  info.buffer = buffer;
+  info.format = format;
+  info.offset = offset;
+  info.range = bytes;
+  VkBufferView view = VK_NULL_HANDLE;
+  PVN3D_VK_CHECK(vkCreateBufferView(ctx_.device(), &info, nullptr, &view));
+  views_[key] = view;
+  return view;
+}
+
 VkMappedMemoryRange Buffer::whole_range() const {
   VkMappedMemoryRange range{};
   range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;

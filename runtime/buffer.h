@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <string>
+#include <tuple>
 
 #include "runtime/vulkan_api.h"
 
@@ -50,6 +52,23 @@ class Buffer {
   void* mapped_ = nullptr;
   bool coherent_ = true;
   std::string name_;
+};
+
+// Texel-buffer views, created on first request for a (buffer, format, range) and destroyed with
+// the cache, also when its owner's constructor throws half-way.
+class BufferViewCache {
+ public:
+  explicit BufferViewCache(const Context& ctx) : ctx_(ctx) {}
+  ~BufferViewCache();
+  BufferViewCache(const BufferViewCache&) = delete;
+  BufferViewCache& operator=(const BufferViewCache&) = delete;
+
+  VkBufferView get(VkBuffer buffer, VkFormat format, VkDeviceSize offset, VkDeviceSize bytes);
+  size_t size() const { return views_.size(); }
+
+ private:
+  const Context& ctx_;
+  std::map<std::tuple<VkBuffer, VkFormat, VkDeviceSize, VkDeviceSize>, VkBufferView> views_;
 };
 
 // The usage every tensor arena gets: bound as storage or texel buffer, copied to and from.

@@ -32,7 +32,10 @@ CommandBuffer::CommandBuffer(const Context& ctx) : ctx_(ctx) {
 
 CommandBuffer::~CommandBuffer() {
   vkDestroyFence(ctx_.device(), fence_, nullptr);
-  vkDestroyCommandPool(ctx_.device(), pool_, nullptr);  // frees cmd_ too
+  // Destroying the pool frees cmd_ too, but the validation layer (1.3.239) leaks its
+  // synchronization state for command buffers freed that way; free it explicitly.
+  vkFreeCommandBuffers(ctx_.device(), pool_, 1, &cmd_);
+  vkDestroyCommandPool(ctx_.device(), pool_, nullptr);
 }
 
 void CommandBuffer::begin(bool one_time) {

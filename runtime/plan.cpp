@@ -140,7 +140,7 @@ class Plan::Recorder : public OpRecorder {
           throw GraphError(what + " starts at byte " + std::to_string(loc.offset) +
                            ", not a multiple of the device's texel offset alignment " +
                            std::to_string(lim.min_texel_buffer_offset_alignment));
-        texel_views[b] = plan_.texel_view(buf.handle(), bind.texel_format, loc.offset, loc.bytes);
+        texel_views[b] = plan_.views_.get(buf.handle(), bind.texel_format, loc.offset, loc.bytes);
         w.pTexelBufferView = &texel_views[b];
         if (bind.kind == DescriptorKind::kUniformTexelBuffer) {
           w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
@@ -204,7 +204,7 @@ class Plan::Recorder : public OpRecorder {
 };
 
 Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
-    : ctx_(ctx), graph_(std::move(graph)), options_(options) {
+    : ctx_(ctx), graph_(std::move(graph)), options_(options), views_(ctx) {
   graph_.infer_all();
   if (!ctx_.uses_push_descriptors()) descriptors_ = std::make_unique<DescriptorArena>(ctx_);
   plan_memory_and_buffers();
@@ -213,27 +213,7 @@ Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
   record();
 }
 
-Plan::~Plan() {
-  for (VkBufferView v : views_)
-    vkDestroyBufferView(ctx_.device(), v, nullptr);
-}
-
-VkBufferView Plan::texel_view(VkBuffer buffer, VkFormat format, size_t offset, size_t bytes) {
-  auto key = std::make_tuple(buffer, format, offset, bytes);
-  auto it = view_cache_.find(key);
-  if (it != view_cache_.end()) return it->second;
-  VkBufferViewCreateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
-  info.buffer = buffer;
-  info.format = format;
-  info.offset = offset;
-  info.range = bytes;
-  VkBufferView view = VK_NULL_HANDLE;
-  PVN3D_VK_CHECK(vkCreateBufferView(ctx_.device(), &info, nullptr, &view));
-  views_.push_back(view);
-  view_cache_[key] = view;
-  return view;
-}
+Plan::~Plan() = default;
 
 void Plan::plan_memory_and_buffers() {
   const size_t n_nodes = graph_.num_nodes();

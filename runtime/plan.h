@@ -91,7 +91,6 @@ class Plan {
   void upload_constants();
   void record();
   Location locate(TensorId t) const;
-  VkBufferView texel_view(VkBuffer buffer, VkFormat format, size_t offset, size_t bytes);
   // The Io named `name` in `ios` (inputs_ or outputs_); throws listing the known names.
   template <typename Map>
   static auto& find_io(Map& ios, const std::string& name, const char* what);
@@ -112,8 +111,7 @@ class Plan {
   std::unique_ptr<CommandBuffer> cmd_;
   std::unique_ptr<DescriptorArena> descriptors_;
   std::unique_ptr<TimestampPool> timestamps_;
-  std::vector<VkBufferView> views_;
-  std::map<std::tuple<VkBuffer, VkFormat, size_t, size_t>, VkBufferView> view_cache_;
+  BufferViewCache views_;
   MemoryReport memory_;
   size_t dispatches_ = 0;
   size_t barriers_ = 0;

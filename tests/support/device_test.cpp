@@ -1,5 +1,7 @@
 #include "tests/support/device_test.h"
 
+#include <dlfcn.h>
+
 #include <memory>
 
 #include "runtime/plan.h"
@@ -21,6 +23,10 @@ Context& make(bool push) {
     options.sync_validation = true;
     options.push_descriptors = push;
     slot = std::make_unique<Context>(options);
+    // Keep the validation layer mapped until exit: the loader unloads it with the last instance,
+    // and LeakSanitizer could then no longer attribute the layer's own leaks to it (see
+    // tests/lsan.supp). RTLD_NOLOAD only pins the copy the loader already opened.
+    dlopen("libVkLayer_khronos_validation.so", RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
   }
   return *slot;
 }
