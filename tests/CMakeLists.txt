@@ -53,3 +53,14 @@ if(PVN3D_BUILD_BENCH)
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
 endif()
+
+# The Python tools (tools/tests: reference model, point ops, converter, golden files) with Debian's
+# python3-torch. pvn3d_config_dump gives them the C++ configurations and weight lists to match.
+add_executable(pvn3d_config_dump tools/config_dump.cpp)
+target_link_libraries(pvn3d_config_dump PRIVATE pvn3d)
+pvn3d_warnings(pvn3d_config_dump)
+add_test(NAME tools.python
+         COMMAND ${CMAKE_COMMAND} -E env PVN3D_CONFIG_DUMP=$<TARGET_FILE:pvn3d_config_dump>
+                 /usr/bin/python3 -m unittest discover -s tools/tests -t tools
+         WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+set_tests_properties(tools.python PROPERTIES LABELS unit TIMEOUT 600)

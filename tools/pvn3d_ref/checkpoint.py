@@ -1,7 +1,8 @@
 """Official PVN3D checkpoints (`*.pth.tar`, spec section 3.1) and object files -> model file parts.
 
 A checkpoint is `torch.save` of {"epoch", "it", "best_prec", "model_state", "optimizer_state"}.
-It is loaded with torch.load(weights_only=True), so a file cannot run code while we read it.
+It is loaded with torch.load(weights_only=True), so a file cannot run code while we read it (with
+a fallback of the same strictness for torch 1.13, which cannot parse floats that way: safe_load).
 """
 
 import hashlib
@@ -10,7 +11,7 @@ import os
 import numpy as np
 import torch
 
-from . import model_file
+from . import model_file, safe_load
 from .model import is_unused_key
 
 
@@ -26,11 +27,13 @@ def load_model_state(path):
     what was dropped or renamed.
     """
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+        ckpt, note = safe_load.load(path)
+    except OSError as e:
+        raise CheckpointError(f"{path}: {e}") from None
     except Exception as e:  # pickle errors come in many types; all mean "cannot read safely"
-        raise CheckpointError(f"{path}: cannot be loaded with torch.load(weights_only=True): "
-                              f"{type(e).__name__}: {e}") from None
-    notes = []
+        raise CheckpointError(f"{path}: refused: it holds more than tensors and plain data, or is "
+                              f"not a checkpoint ({type(e).__name__}: {e})") from None
+    notes = [note] if note else []
     if isinstance(ckpt, dict) and "model_state" in ckpt:
         state = ckpt["model_state"]
     elif isinstance(ckpt, dict) and ckpt and all(torch.is_tensor(v) for v in ckpt.values()):

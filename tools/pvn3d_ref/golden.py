@@ -107,7 +107,7 @@ def fps_margins(xyz, npoint):
     from . import pointnet2_ops as ops
     xyz = xyz.float()
     mag = xyz[0] * xyz[0] + xyz[1] * xyz[1] + xyz[2] * xyz[2]
-    usable = mag > ops.FPS_SKIP_MAG2
+    usable = mag.double() > ops.FPS_SKIP_MAG2
     dist = torch.full((xyz.shape[1],), ops.FPS_INIT_DIST)
     gaps, old = [], 0
     for _ in range(1, npoint):

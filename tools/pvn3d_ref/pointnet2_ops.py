@@ -12,7 +12,7 @@ index tensors int64 here (int32 in files and on the device).
 import torch
 
 # Points with x^2 + y^2 + z^2 <= this are never picked by FPS (the official kernel's test: depth
-# holes back-project to the origin).
+# holes back-project to the origin). The kernel compares the float32 sum with a double 1e-3.
 FPS_SKIP_MAG2 = 1e-3
 FPS_INIT_DIST = 1e10
 THREE_NN_EPS = 1e-8
@@ -42,7 +42,7 @@ def furthest_point_sample(xyz, npoint):
     xyz = xyz.float()
     n = xyz.shape[1]
     mag = xyz[0] * xyz[0] + xyz[1] * xyz[1] + xyz[2] * xyz[2]
-    usable = mag > FPS_SKIP_MAG2
+    usable = mag.double() > FPS_SKIP_MAG2  # not float32(1e-3), which lies above 1e-3
     dist = torch.full((n,), FPS_INIT_DIST, dtype=torch.float32)
     unusable_score = torch.tensor(-1.0)
     idx = torch.zeros(npoint, dtype=torch.int64)
