@@ -8,6 +8,8 @@ packages=(
   libvulkan-dev libvulkan1 mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libstb-dev libgtest-dev nlohmann-json3-dev
+  # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
+  python3 python3-numpy python3-torch python3-torchvision
 )
 
 missing=()
