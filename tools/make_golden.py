@@ -8,7 +8,9 @@ writes OUT/model.pvn3d (docs/model-format.md; the C++ model reader loads it) and
 (inputs rgb [3, H, W], cloud [9, N], choose [N] i32; outputs seg [num_classes, N], kp [3K, N],
 ctr [3, N]; intermediates; metadata: config, seed, tolerance, the float32 error measured against
 float64 and the FPS / ball-query decision margins). --config full gives the full-size data the
-integrator compares on a GPU (about 0.4 GB: intermediates over --max-intermediate-mb are left out).
+integrator compares on a GPU (185 MiB; intermediates over --max-intermediate-mb are left out; use
+--threads 2: single-threaded, PyTorch runs 1x1 convolutions through Debian's reference BLAS,
+about 10x slower than its oneDNN path).
 """
 
 import argparse
@@ -51,12 +53,13 @@ def main(argv=None):
     args = parse_args(argv)
     golden.setup_determinism(args.threads)
     c = cfg.load(args.config, args.num_classes)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     model, inputs, _ = golden.build(c, args.seed)
-    t_build = time.perf_counter() - t0
-    out, t_forward = golden.run(model, inputs)
-    print(f"make_golden: {c['name']} ({c['num_classes']} classes), seed {args.seed}: build + "
-          f"calibration {t_build:.2f} s, forward {t_forward:.2f} s on {args.threads} thread(s)")
+    t_build, cpu_build = time.perf_counter() - t0, time.process_time() - cpu0
+    out, (t_forward, cpu_forward) = golden.run(model, inputs)
+    print(f"make_golden: {c['name']} ({c['num_classes']} classes), seed {args.seed}, "
+          f"{args.threads} thread(s): build + calibration {t_build:.2f} s ({cpu_build:.2f} s CPU), "
+          f"forward {t_forward:.2f} s ({cpu_forward:.2f} s CPU)")
 
     margins = golden.decision_margins(c, inputs[1], out)
     for m in margins:

@@ -43,11 +43,12 @@ def build(c, seed):
 
 
 def run(model, inputs):
-    """The outputs and every traced intermediate, plus the forward time in seconds."""
-    start = time.perf_counter()
+    """The outputs and every traced intermediate, plus the forward's (wall, CPU) seconds (CPU
+    time counts every thread; on a shared machine it is the steadier number)."""
+    start, cpu = time.perf_counter(), time.process_time()
     with torch.no_grad():
         out = model(*inputs, trace=True)
-    return out, time.perf_counter() - start
+    return out, (time.perf_counter() - start, time.process_time() - cpu)
 
 
 # The recommended golden comparison: tests/support/compare.h's conformance rule, unchanged. Every

@@ -12,7 +12,6 @@ Outputs: seg [num_classes, N] logits, kp [3K, N] offsets (channel k * 3 + c; the
 is point - offset), ctr [3, N].
 """
 
-import torch
 import torch.nn as nn
 
 from . import config as cfg

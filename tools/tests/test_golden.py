@@ -14,6 +14,9 @@ from pvn3d_ref.model import PVN3D, is_unused_key
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 GOLDEN = os.path.join(ROOT, "tests", "data", "golden_tiny")
+# Regenerated here the files are byte-identical; another CPU (another oneDNN code path) may sum in
+# another order, so the check allows a quarter of the device tolerance (float32 noise uses 0.11).
+SAME_REFERENCE_BUDGET = 0.25
 REGENERATE = ("regenerate with: /usr/bin/python3 tools/make_golden.py --config tiny --seed 1 "
               "--out tests/data/golden_tiny")
 
@@ -49,7 +52,7 @@ class GoldenFilesTest(unittest.TestCase):
 
     def test_files_match_the_current_reference(self):
         for k, v in self.model.inference_state_dict().items():
-            np.testing.assert_allclose(self.weights[k], v.numpy(), rtol=1e-5, atol=1e-6,
+            np.testing.assert_allclose(self.weights[k], v.numpy(), rtol=1e-4, atol=1e-5,
                                        err_msg=f"{k}: {REGENERATE}")
         want, _ = golden.io_tensors(self.inputs, self.out, 1 << 30)
         for k, v in self.io.items():
@@ -57,7 +60,7 @@ class GoldenFilesTest(unittest.TestCase):
                 np.testing.assert_array_equal(v, want[k], err_msg=f"{k}: {REGENERATE}")
             else:
                 s = golden.error_stats(torch.from_numpy(want[k]), torch.from_numpy(v))
-                self.assertLess(s["budget"], 0.01, f"{k}: {s}; {REGENERATE}")
+                self.assertLess(s["budget"], SAME_REFERENCE_BUDGET, f"{k}: {s}; {REGENERATE}")
 
     def test_the_model_file_alone_reproduces_the_outputs(self):
         m = PVN3D(self.c)
@@ -72,7 +75,7 @@ class GoldenFilesTest(unittest.TestCase):
             out = m(*inputs)
         for k in golden.OUTPUTS:
             self.assertLess(golden.error_stats(out[k], torch.from_numpy(self.io[k]))["budget"],
-                            0.01, k)
+                            SAME_REFERENCE_BUDGET, k)
 
     def test_decisions_have_margins_a_one_ulp_difference_cannot_cross(self):
         for level in golden.decision_margins(self.c, self.inputs[1], self.out):
