@@ -1,5 +1,6 @@
 """The Python configurations and module names against the C++ definitions (host/)."""
 
+import json
 import unittest
 
 import numpy as np
@@ -65,6 +66,17 @@ class MatchesCppTest(unittest.TestCase):
             with self.subTest(name):
                 self.assertEqual(as_float32_radii(make()),
                                  as_float32_radii(cpp_dump.load()["configs"][name]))
+
+    def test_python_json_loads_in_cpp_unchanged(self):
+        for name, make in PY_CONFIGS.items():
+            with self.subTest(name):
+                c = make()
+                self.assertEqual(as_float32_radii(cpp_dump.parse(cfg.to_json(c))),
+                                 as_float32_radii(c))
+        bad = cfg.tiny()
+        bad["pointnet"]["sa"][0]["npoint"] = 1000
+        with self.assertRaisesRegex(ValueError, r"pointnet.sa\[0\].npoint"):
+            cpp_dump.parse(json.dumps(bad))
 
     def test_state_dict_keys_and_shapes_equal_expected_weights(self):
         for name, make in PY_CONFIGS.items():
