@@ -99,8 +99,10 @@ def main(argv=None):
     worst = min(min(m["fps_min_gap"] for m in margins), min(m["ball_min_margin"] for m in margins))
     if worst < MIN_DECISION_MARGIN:
         print(f"make_golden: WARNING: a decision margin of {worst:.2g} < {MIN_DECISION_MARGIN}: "
-              "a 1-ulp difference on the device could change an index; prefer another seed",
-              file=sys.stderr)
+              "a 1-ulp difference in a squared distance could change an index, so compare "
+              "indices exactly only against shaders that sum x, y, z in float32 without fused "
+              "multiply-add (with many points such near-ties are unavoidable; for tiny, try "
+              "another seed)", file=sys.stderr)
         return 3 if c["name"] == "tiny" else 0
     return 0
 
