@@ -1,5 +1,6 @@
 // pvn3d: the command-line tool. `pvn3d devices` lists the Vulkan devices and the limits that
-// matter to us; `pvn3d selfcheck` runs a small graph on the chosen device against the CPU.
+// matter to us; `pvn3d selfcheck` runs a small graph on the chosen device against the CPU; the
+// evaluation commands (synth, eval, object-info) live in their own files (commands.h).
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -7,6 +8,7 @@
 #include <iostream>
 #include <string>
 
+#include "host/cli/commands.h"
 #include "host/selfcheck.h"
 #include "runtime/context.h"
 #include "runtime/error.h"
@@ -19,12 +21,19 @@ constexpr const char* kUsage =
     "commands:\n"
     "  devices     list the Vulkan devices and their limits; '*' marks the one pvn3d would use\n"
     "  selfcheck   run a small graph on the device and compare it with the CPU reference\n"
-    "  help        this text\n"
+    "  help        this text\n";
+
+constexpr const char* kEnvironment =
     "\n"
     "environment:\n"
     "  PVN3D_DEVICE=<index|name>   choose the device (default: discrete > integrated > virtual > "
     "CPU)\n"
     "  PVN3D_VALIDATION=1          enable VK_LAYER_KHRONOS_validation and print its messages\n";
+
+void print_usage(std::ostream& out) {
+  out << kUsage << pvn3d::cli::kSynthUsage << pvn3d::cli::kEvalUsage
+      << pvn3d::cli::kObjectInfoUsage << kEnvironment;
+}
 
 int devices() {
   auto list = pvn3d::list_devices();
@@ -64,18 +73,22 @@ int selfcheck() {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << kUsage;
+    print_usage(std::cerr);
     return 2;
   }
   const std::string cmd = argv[1];
   try {
     if (cmd == "devices") return devices();
     if (cmd == "selfcheck") return selfcheck();
+    if (cmd == "synth") return pvn3d::cli::synth_command(argc - 2, argv + 2);
+    if (cmd == "eval") return pvn3d::cli::eval_command(argc - 2, argv + 2);
+    if (cmd == "object-info") return pvn3d::cli::object_info_command(argc - 2, argv + 2);
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
-      std::cout << kUsage;
+      print_usage(std::cout);
       return 0;
     }
-    std::cerr << "pvn3d: unknown command '" << cmd << "'\n\n" << kUsage;
+    std::cerr << "pvn3d: unknown command '" << cmd << "'\n\n";
+    print_usage(std::cerr);
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "pvn3d: " << e.what() << "\n";

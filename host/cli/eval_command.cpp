@@ -1,0 +1,115 @@
+// pvn3d eval: run a pose predictor over a BOP dataset and write PVN3D's metrics per class
+// (results JSON and a table on stdout) and the predictions as a BOP results CSV.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "host/cli/args.h"
+#include "host/cli/commands.h"
+#include "host/cli/progress.h"
+#include "host/eval/evaluator.h"
+#include "host/eval/results_writer.h"
+#include "host/io/json_fields.h"
+
+namespace fs = std::filesystem;
+
+namespace pvn3d::cli {
+
+const char* const kEvalUsage =
+    "  eval --dataset DIR (--model M | --predictor gt) [options]   evaluate poses on a BOP dataset\n"
+    "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
+    "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
+    "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
+    "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n";
+
+namespace {
+
+std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
+  std::set<int> ids;
+  if (spec == "models_info") {
+    for (const auto& [id, o] : d.objects())
+      if (o.has_symmetry()) ids.insert(id);
+  } else if (spec == "ycbv") {
+    ids = {13, 16, 19, 20, 21};  // PVN3D ycb_sym_cls_ids (spec section 5.4), not BOP's list
+  } else if (spec == "lm") {
+    ids = {10, 11};
+  } else if (spec != "none") {
+    for (double v : parse_number_list("--symmetric", spec)) {
+      if (v < 0 || v != static_cast<int>(v)) {
+        throw std::runtime_error("eval: --symmetric " + spec + ": expected object ids");
+      }
+      ids.insert(static_cast<int>(v));
+    }
+  }
+  return ids;
+}
+
+std::string dataset_name(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  const std::string n = fs::absolute(p).filename().string();
+  return n.empty() ? "dataset" : n;
+}
+
+}  // namespace
+
+int eval_command(int argc, char** argv) {
+  const Args a("eval", argc, argv,
+               {{"--dataset", true}, {"--model", true}, {"--predictor", true}, {"--split", true},
+                {"--models", true},  {"--out", true},   {"--csv", true},       {"--symmetric", true},
+                {"--min-visib", true}, {"--max-frames", true}});
+  if (!a.positional().empty()) throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
+  if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
+  PredictorOptions p;
+  if (a.has("--model")) {
+    p.kind = "model";
+    p.model_path = *a.get("--model");
+    if (a.has("--predictor") && *a.get("--predictor") != "model") {
+      throw std::runtime_error("eval: give either --model or --predictor, not both");
+    }
+  } else if (a.has("--predictor")) {
+    p.kind = *a.get("--predictor");
+  } else {
+    throw std::runtime_error("eval: --model M or --predictor gt is required");
+  }
+  const std::string dir = *a.get("--dataset");
+  const std::string split = a.get("--split", "test");
+  const bop::Dataset dataset = bop::Dataset::open(dir, split, a.get("--models", ""));
+  auto predictor = make_predictor(p, dataset);
+
+  EvalOptions o;
+  o.symmetric_obj_ids = symmetric_ids(a.get("--symmetric", "models_info"), dataset);
+  o.min_visib_fract = a.number("--min-visib", 0.0);
+  if (o.min_visib_fract < 0 || o.min_visib_fract > 1) {
+    throw std::runtime_error("eval: --min-visib must be in [0, 1]");
+  }
+  o.max_frames = static_cast<size_t>(a.integer("--max-frames", 0, 0, 1LL << 40));
+
+  const std::string out = a.get("--out", "results.json");
+  ReportInfo info;
+  info.dataset = dataset_name(dir);
+  info.split = split;
+  info.predictor = predictor->name();
+  info.names = dataset.object_names();
+  info.csv_path = a.get("--csv", (fs::path(out).parent_path() /
+                                  ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
+                                     .string());
+
+  size_t total = dataset.frame_count();
+  if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;
+  std::cout << "eval: " << dir << " split " << split << ", " << total << " frames, "
+            << dataset.objects().size() << " objects, predictor " << predictor->name() << "\n";
+  Progress bar("eval", total);
+  const EvalReport report =
+      evaluate(dataset, *predictor, o, [&](size_t done, size_t) { bar.update(done); });
+  bar.finish();
+
+  write_bop_csv(info.csv_path, report);
+  write_json_file(out, report_json(report, o, info));
+  std::cout << report_table(report, o, info) << "eval: wrote " << out << " and " << info.csv_path
+            << "\n";
+  return 0;
+}
+
+}  // namespace pvn3d::cli

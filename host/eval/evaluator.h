@@ -1,0 +1,74 @@
+// Runs a PosePredictor over a BOP dataset and computes PVN3D's YCB-Video metrics
+// (../shared/reference/pvn3d-spec.md section 5): per instance ADD, ADD-S and ADD(S) in metres;
+// per class and pooled ("ALL", every instance of every class, as PoseCNN) the VOCap AUC over
+// [0, 0.1] m of each, ADD-S < 2 cm, and LineMOD's accuracy at 0.1 x diameter; plus the mean of
+// the per-class numbers (PVN3D's "average of all objects").
+//
+// Matching: within a frame and object id, predictions are taken by descending score and each
+// takes the still-unmatched ground-truth instance with the smallest ADD(S) (BOP's greedy rule;
+// PVN3D predicts one instance per class, where this is a plain assignment). A ground-truth
+// instance left without a prediction counts with distance +infinity: in n, below no threshold.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "host/eval/bop_dataset.h"
+#include "host/eval/metrics.h"
+#include "host/eval/pose_predictor.h"
+
+namespace pvn3d {
+
+struct EvalOptions {
+  std::set<int> symmetric_obj_ids;  // ADD(S) is ADD-S for these
+  double auc_max_distance = 0.1;    // metres
+  double adds_threshold = 0.02;     // metres (ADD-S < 2 cm)
+  double diameter_fraction = 0.1;   // LineMOD's 0.1 d
+  double min_visib_fract = 0.0;     // skip ground truth less visible (needs scene_gt_info.json)
+  size_t max_frames = 0;            // 0: every frame
+};
+
+struct InstanceResult {
+  int scene_id = 0, im_id = 0, gt_index = 0, obj_id = 0;
+  bool matched = false;
+  double add = 0, adds = 0, add_s = 0;  // metres; +infinity when not matched
+};
+
+struct FramePredictions {
+  int scene_id = 0, im_id = 0;
+  double seconds = 0;  // predictor wall time for the frame
+  std::vector<PosePrediction> poses;
+};
+
+struct ClassMetrics {
+  int obj_id = 0;  // 0 for the ALL and MEAN rows
+  size_t instances = 0;
+  double add_auc = 0, adds_auc = 0, add_s_auc = 0;  // 0..100
+  double adds_below = 0;                            // % ADD-S < adds_threshold
+  double add_d = 0, adds_d = 0, add_s_d = 0;        // % below diameter_fraction x diameter
+};
+
+struct EvalReport {
+  std::vector<ClassMetrics> classes;  // ascending obj_id, classes with instances only
+  ClassMetrics all, mean;
+  std::vector<InstanceResult> instances;
+  std::vector<FramePredictions> predictions;
+  size_t frames = 0;
+  double predictor_seconds = 0;
+};
+
+// Per-class and pooled metrics from instance distances (exposed for tests).
+ClassMetrics class_metrics(int obj_id, const std::vector<const InstanceResult*>& instances,
+                           const std::map<int, double>& diameters_m, const EvalOptions& options);
+EvalReport summarize(std::vector<InstanceResult> instances,
+                     const std::map<int, double>& diameters_m, const EvalOptions& options);
+
+// `progress(done, total)` is called after every frame.
+EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
+                    const EvalOptions& options,
+                    const std::function<void(size_t, size_t)>& progress = {});
+
+}  // namespace pvn3d

@@ -1,0 +1,66 @@
+// What `pvn3d eval` asks of a pose estimator: one frame in, a list of object poses out. The
+// PVN3D estimator implements this once it exists (host/eval/predictors.cpp makes it from
+// `--model`); GtPredictor returns the ground truth so the whole evaluation path can be checked
+// end to end (its AUC must be 100).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "host/eval/bop_dataset.h"
+#include "host/io/image_io.h"
+
+namespace pvn3d {
+
+struct FrameInput {
+  int scene_id = 0, im_id = 0;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // pixels, OpenCV pinhole
+  Image8 rgb;                 // H x W x 3, RGB order; empty unless needs_images()
+  int depth_width = 0, depth_height = 0;
+  std::vector<float> depth_m;  // H x W metres, 0 = no measurement; empty unless needs_images()
+};
+
+struct PosePrediction {
+  int obj_id = 0;  // BOP object id (the dataset's models_info.json key)
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // object -> camera
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // metres
+  double score = 1.0;
+};
+
+class PosePredictor {
+ public:
+  virtual ~PosePredictor() = default;
+  virtual std::string name() const = 0;
+  // Whether predict() reads rgb and depth; the evaluator skips loading them otherwise.
+  virtual bool needs_images() const = 0;
+  virtual std::vector<PosePrediction> predict(const FrameInput& frame) = 0;
+};
+
+// The ground-truth poses of the dataset's frames, each with score 1.
+class GtPredictor final : public PosePredictor {
+ public:
+  explicit GtPredictor(const bop::Dataset& dataset);
+  std::string name() const override { return "gt"; }
+  bool needs_images() const override { return false; }
+  std::vector<PosePrediction> predict(const FrameInput& frame) override;
+
+ private:
+  std::map<std::pair<int, int>, const bop::Frame*> frames_;  // (scene, image) -> frame
+};
+
+struct PredictorOptions {
+  std::string kind;        // "gt" or "model"
+  std::string model_path;  // for "model"
+};
+
+// Throws std::runtime_error for an unknown kind, and for "model" until the PVN3D estimator is in
+// this build (the message says so; no results are faked).
+std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
+                                              const bop::Dataset& dataset);
+
+}  // namespace pvn3d

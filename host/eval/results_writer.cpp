@@ -1,0 +1,113 @@
+#include "host/eval/results_writer.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace pvn3d {
+
+namespace {
+
+nlohmann::json metrics_json(const ClassMetrics& m) {
+  return {{"instances", m.instances},     {"add_auc", m.add_auc},   {"adds_auc", m.adds_auc},
+          {"add_s_auc", m.add_s_auc},     {"adds_below_2cm", m.adds_below},
+          {"add_0.1d", m.add_d},          {"adds_0.1d", m.adds_d},  {"add_s_0.1d", m.add_s_d}};
+}
+
+std::string row(const std::string& label, const ClassMetrics& m) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-24s %6zu %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f\n",
+                label.c_str(), m.instances, m.add_auc, m.adds_auc, m.add_s_auc, m.adds_below,
+                m.add_d, m.adds_d, m.add_s_d);
+  return buf;
+}
+
+}  // namespace
+
+nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
+                           const ReportInfo& info) {
+  nlohmann::json classes = nlohmann::json::array();
+  for (const auto& c : report.classes) {
+    nlohmann::json j = metrics_json(c);
+    j["obj_id"] = c.obj_id;
+    auto it = info.names.find(c.obj_id);
+    if (it != info.names.end()) j["name"] = it->second;
+    j["symmetric"] = options.symmetric_obj_ids.count(c.obj_id) != 0;
+    classes.push_back(j);
+  }
+  size_t matched = 0;
+  for (const auto& r : report.instances)
+    matched += r.matched;
+  return {
+      {"dataset", info.dataset},
+      {"split", info.split},
+      {"predictor", info.predictor},
+      {"frames", report.frames},
+      {"instances", report.instances.size()},
+      {"instances_matched", matched},
+      {"predictor_seconds", report.predictor_seconds},
+      {"symmetric_obj_ids", options.symmetric_obj_ids},
+      {"units", "distances in metres; AUC over [0, auc_max_distance_m] by the VOCap rule, "
+                "0..100; other columns are percentages"},
+      {"auc_max_distance_m", options.auc_max_distance},
+      {"adds_threshold_m", options.adds_threshold},
+      {"diameter_fraction", options.diameter_fraction},
+      {"min_visib_fract", options.min_visib_fract},
+      {"classes", classes},
+      {"all", metrics_json(report.all)},
+      {"mean", metrics_json(report.mean)},
+      {"bop_csv", info.csv_path},
+  };
+}
+
+std::string report_table(const EvalReport& report, const EvalOptions& options,
+                         const ReportInfo& info) {
+  std::string out;
+  char head[256];
+  std::snprintf(head, sizeof head, "%-24s %6s %8s %8s %8s %8s %8s %8s %8s\n", "class", "n",
+                "ADD", "ADD-S", "ADD(S)", "<2cm", "ADD.1d", "ADDS.1d", "(S).1d");
+  out += head;
+  for (const auto& c : report.classes) {
+    std::string label = std::to_string(c.obj_id);
+    auto it = info.names.find(c.obj_id);
+    if (it != info.names.end()) label += " " + it->second;
+    if (options.symmetric_obj_ids.count(c.obj_id)) label += " *";
+    out += row(label, c);
+  }
+  out += row("ALL", report.all);
+  out += row("MEAN", report.mean);
+  char range[32];
+  std::snprintf(range, sizeof range, "%g", options.auc_max_distance);
+  out += std::string("(AUC over 0-") + range +
+         " m by the VOCap rule; <2cm: % ADD-S < 2 cm; .1d: % below 0.1 x diameter; * symmetric: "
+         "ADD(S) uses ADD-S)\n";
+  return out;
+}
+
+void write_bop_csv(const std::string& path, const EvalReport& report) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error(path + ": cannot create");
+  out << "scene_id,im_id,obj_id,score,R,t,time\n";
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  for (const auto& f : report.predictions) {
+    for (const auto& p : f.poses) {
+      std::string line = std::to_string(f.scene_id) + "," + std::to_string(f.im_id) + "," +
+                         std::to_string(p.obj_id) + "," + num(p.score) + ",";
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          line += num(p.R(r, c)) + (r == 2 && c == 2 ? "," : " ");
+      for (int k = 0; k < 3; ++k)
+        line += num(p.t[k] * 1000.0) + (k == 2 ? "," : " ");  // metres -> BOP millimetres
+      line += num(f.seconds) + "\n";
+      out << line;
+    }
+  }
+  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace pvn3d

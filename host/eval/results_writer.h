@@ -1,0 +1,27 @@
+// Writing an EvalReport: the per-class tables as JSON and as a text table, and the predictions
+// as a BOP19 results CSV (../shared/reference/bop-peers-data.md section 1.3:
+// scene_id,im_id,obj_id,score,R,t,time with R row-major, t in millimetres, time in seconds per
+// image, the same on every row of an image).
+#pragma once
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "host/eval/evaluator.h"
+
+namespace pvn3d {
+
+struct ReportInfo {
+  std::string dataset, split, predictor, csv_path;
+  std::map<int, std::string> names;  // obj_id -> name, where known
+};
+
+nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
+                           const ReportInfo& info);
+std::string report_table(const EvalReport& report, const EvalOptions& options,
+                         const ReportInfo& info);
+void write_bop_csv(const std::string& path, const EvalReport& report);
+
+}  // namespace pvn3d

@@ -1,0 +1,147 @@
+#include "host/synth/generator.h"
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "host/eval/bop_dataset.h"
+#include "host/io/json_fields.h"
+#include "host/synth/bop_writer.h"
+
+namespace fs = std::filesystem;
+
+namespace pvn3d::synth {
+
+namespace {
+
+struct FrameRecord {
+  nlohmann::json camera, gt, gt_info;
+  size_t instances = 0;
+};
+
+void check_options(const SynthOptions& o) {
+  if (o.out_dir.empty()) throw std::invalid_argument("synth: --out is required");
+  if (o.frames < 1) throw std::invalid_argument("synth: --frames must be >= 1");
+  if (o.frames_per_scene < 1) throw std::invalid_argument("synth: --frames-per-scene must be >= 1");
+  if (o.camera.width < 8 || o.camera.height < 8 || o.camera.width > 8192 || o.camera.height > 8192) {
+    throw std::invalid_argument("synth: image size must be 8..8192 pixels a side");
+  }
+  if (!(o.camera.fx > 0) || !(o.camera.fy > 0)) throw std::invalid_argument("synth: fx, fy must be > 0");
+  if (o.objects.empty()) throw std::invalid_argument("synth: no objects");
+  if (o.scene.min_objects < 1 || o.scene.max_objects < o.scene.min_objects) {
+    throw std::invalid_argument("synth: need 1 <= --min-objects <= --max-objects");
+  }
+  if (!(o.scene.min_distance > 0.05) || o.scene.max_distance < o.scene.min_distance) {
+    throw std::invalid_argument("synth: need 0.05 < --min-distance <= --max-distance");
+  }
+}
+
+}  // namespace
+
+SynthSummary generate_dataset(const SynthOptions& o,
+                              const std::function<void(size_t, size_t)>& progress) {
+  check_options(o);
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path root(o.out_dir), split = root / o.split, models = root / "models";
+  if (o.overwrite) {
+    fs::remove_all(split);
+    fs::remove_all(models);
+  } else if (fs::exists(split) && !fs::is_empty(split)) {
+    throw std::runtime_error(split.string() +
+                             ": exists and is not empty (choose another --out, or --overwrite)");
+  }
+  fs::create_directories(split);
+  write_models(models.string(), o.objects);
+  const double depth_scale = o.render.depth_scale_mm;
+  write_camera_json((root / "camera.json").string(), o.camera, depth_scale);
+
+  const int scenes = (o.frames + o.frames_per_scene - 1) / o.frames_per_scene;
+  for (int s = 0; s < scenes; ++s) {
+    for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) {
+      if (std::string(sub) == "mask" && !o.render.full_masks) continue;
+      fs::create_directories(split / bop::bop_id(s) / sub);
+    }
+  }
+
+  std::vector<FrameRecord> records(o.frames);
+  std::atomic<int> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&]() {
+    for (;;) {
+      const int i = next++;
+      if (i >= o.frames || failed) return;
+      try {
+        Rng rng(o.seed, static_cast<uint64_t>(i));
+        const SceneSample scene = sample_scene(o.objects, o.camera, o.scene, rng);
+        const RenderedFrame frame = render_frame(o.objects, o.camera, scene, o.render, rng);
+        const int scene_id = i / o.frames_per_scene, im_id = i % o.frames_per_scene;
+        write_frame_images((split / bop::bop_id(scene_id)).string(), im_id, frame);
+        records[i] = {scene_camera_entry(o.camera, scene, depth_scale), scene_gt_entry(frame),
+                      scene_gt_info_entry(frame), frame.gt.size()};
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+      ++done;
+    }
+  };
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, o.frames));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back(worker);
+  while (done < o.frames && !failed) {
+    if (progress) progress(static_cast<size_t>(done), static_cast<size_t>(o.frames));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (auto& t : pool)
+    t.join();
+  if (error) std::rethrow_exception(error);
+  if (progress) progress(static_cast<size_t>(o.frames), static_cast<size_t>(o.frames));
+
+  SynthSummary summary;
+  summary.frames = o.frames;
+  summary.scenes = scenes;
+  for (int s = 0; s < scenes; ++s) {
+    nlohmann::json cam = nlohmann::json::object(), gt = nlohmann::json::object(),
+                   info = nlohmann::json::object();
+    for (int i = s * o.frames_per_scene; i < std::min(o.frames, (s + 1) * o.frames_per_scene); ++i) {
+      const std::string key = std::to_string(i % o.frames_per_scene);
+      cam[key] = records[i].camera;
+      gt[key] = records[i].gt;
+      info[key] = records[i].gt_info;
+      summary.instances += records[i].instances;
+    }
+    const fs::path d = split / bop::bop_id(s);
+    write_json_file((d / "scene_camera.json").string(), cam);
+    write_json_file((d / "scene_gt.json").string(), gt);
+    write_json_file((d / "scene_gt_info.json").string(), info);
+  }
+
+  nlohmann::json objs = nlohmann::json::array();
+  for (size_t i = 0; i < o.objects.size(); ++i) {
+    objs.push_back({{"obj_id", i + 1},
+                    {"name", o.objects[i].name},
+                    {"source", o.objects[i].source},
+                    {"symmetric", o.objects[i].symmetric_z}});
+  }
+  write_json_file((root / "dataset_info.json").string(),
+                  {{"generator", "pvn3d synth"},
+                   {"seed", o.seed},
+                   {"split", o.split},
+                   {"frames", o.frames},
+                   {"frames_per_scene", o.frames_per_scene},
+                   {"units", "BOP: models and translations in mm; depth PNG x depth_scale = mm"},
+                   {"objects", objs}});
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+}  // namespace pvn3d::synth

@@ -1,0 +1,46 @@
+// `pvn3d synth`: a whole synthetic BOP dataset, deterministic from the seed. Frame i draws from
+// its own random stream (seed, i), so the result does not depend on the number of threads.
+//
+//   OUT/camera.json, OUT/dataset_info.json (object names, seed, units)
+//   OUT/models/models_info.json, obj_000001.ply ...
+//   OUT/SPLIT/000000/scene_camera.json, scene_gt.json, scene_gt_info.json,
+//                    rgb/, depth/, mask/, mask_visib/     (frames_per_scene images per scene)
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "host/synth/camera.h"
+#include "host/synth/frame_renderer.h"
+#include "host/synth/objects.h"
+#include "host/synth/scene_sampler.h"
+
+namespace pvn3d::synth {
+
+struct SynthOptions {
+  std::string out_dir;
+  std::string split = "test";
+  int frames = 1000;
+  int frames_per_scene = 100;
+  uint64_t seed = 0;
+  PinholeCamera camera;
+  std::vector<SynthObject> objects;
+  SceneOptions scene;
+  RenderOptions render;
+  int threads = 0;         // 0: std::thread::hardware_concurrency()
+  bool overwrite = false;  // remove an existing OUT/SPLIT and OUT/models first
+};
+
+struct SynthSummary {
+  int frames = 0, scenes = 0;
+  size_t instances = 0;
+  double seconds = 0;
+};
+
+// `progress(done, total)` is called from the calling thread while frames are made.
+SynthSummary generate_dataset(const SynthOptions& options,
+                              const std::function<void(size_t, size_t)>& progress = {});
+
+}  // namespace pvn3d::synth

@@ -1,0 +1,142 @@
+#include "host/synth/scene_sampler.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace pvn3d::synth {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Matrix3d rot_z(double rad) {
+  return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+const RestPose& pick_rest(const SynthObject& o, Rng& rng) {
+  double total = 0;
+  for (const auto& r : o.rest_poses)
+    total += r.weight;
+  double u = rng.uniform() * total;
+  for (const auto& r : o.rest_poses) {
+    if (u < r.weight) return r;
+    u -= r.weight;
+  }
+  return o.rest_poses.back();
+}
+
+Eigen::Vector3f hsv(double h, double s, double v) {
+  const double c = v * s, hp = std::fmod(h, 1.0) * 6, x = c * (1 - std::abs(std::fmod(hp, 2) - 1));
+  double r = 0, g = 0, b = 0;
+  if (hp < 1) {
+    r = c, g = x;
+  } else if (hp < 2) {
+    r = x, g = c;
+  } else if (hp < 3) {
+    g = c, b = x;
+  } else if (hp < 4) {
+    g = x, b = c;
+  } else if (hp < 5) {
+    r = x, b = c;
+  } else {
+    r = c, b = x;
+  }
+  const double m = v - c;
+  return Eigen::Vector3f(r + m, g + m, b + m);
+}
+
+Texture random_table(Rng& rng) {
+  Texture t;
+  const int kind = rng.uniform_int(0, 2);
+  t.pattern = kind == 0 ? Pattern::kWood : kind == 1 ? Pattern::kCheckers : Pattern::kNoise;
+  // Muted colours, so the objects stand out as they do on real tables.
+  const double h = rng.uniform(), s = rng.uniform(0.1, 0.5), v = rng.uniform(0.45, 0.8);
+  t.a = hsv(h, s, v);
+  t.b = hsv(std::fmod(h + rng.uniform(-0.05, 0.05) + 1, 1.0), s, v * rng.uniform(0.45, 0.75));
+  t.period = static_cast<float>(kind == 1 ? rng.uniform(0.04, 0.12) : rng.uniform(0.02, 0.08));
+  const double a = rng.uniform(0, kPi);
+  t.axis = Eigen::Vector3f(std::cos(a), std::sin(a), 0);
+  t.grain = 0.15f;
+  t.seed = static_cast<unsigned>(rng.uniform_int(0, 1 << 30));
+  return t;
+}
+
+}  // namespace
+
+void look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, Eigen::Matrix3d& R_w2c,
+             Eigen::Vector3d& t_w2c) {
+  const Eigen::Vector3d f = (target - eye).normalized();
+  const Eigen::Vector3d x = f.cross(Eigen::Vector3d::UnitZ()).normalized();  // image right
+  const Eigen::Vector3d y = f.cross(x);                                        // image down
+  R_w2c.row(0) = x;
+  R_w2c.row(1) = y;
+  R_w2c.row(2) = f;
+  t_w2c = -R_w2c * eye;
+}
+
+SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeCamera& camera,
+                         const SceneOptions& options, Rng& rng) {
+  if (objects.empty()) throw std::invalid_argument("sample_scene: no objects");
+  SceneSample s;
+  s.look_at = Eigen::Vector3d(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const double dist = rng.uniform(options.min_distance, options.max_distance);
+  const double el = rng.uniform(options.min_elevation_deg, options.max_elevation_deg) * kPi / 180;
+  const double az = rng.uniform(0, 2 * kPi);
+  const Eigen::Vector3d eye =
+      s.look_at + dist * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                         std::sin(el));
+  look_at(eye, s.look_at, s.R_w2c, s.t_w2c);
+  s.table = random_table(rng);
+  const double lel = rng.uniform(35, 80) * kPi / 180, laz = rng.uniform(0, 2 * kPi);
+  s.light_w = Eigen::Vector3d(std::cos(lel) * std::cos(laz), std::cos(lel) * std::sin(laz),
+                              std::sin(lel));
+  s.ambient = rng.uniform(0.3, 0.5);
+  s.diffuse = rng.uniform(0.5, 0.7);
+
+  // Which objects: k distinct ones by a partial Fisher-Yates shuffle.
+  const int n = static_cast<int>(objects.size());
+  const int hi = std::min(options.max_objects, n), lo = std::min(options.min_objects, hi);
+  const int k = rng.uniform_int(std::max(1, lo), std::max(1, hi));
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  for (int i = 0; i < k; ++i)
+    std::swap(order[i], order[rng.uniform_int(i, n - 1)]);
+
+  const Eigen::Matrix3d K_inv = camera.K().inverse();
+  std::vector<Eigen::Vector2d> centres;
+  std::vector<double> radii;
+  for (int i = 0; i < k; ++i) {
+    const SynthObject& o = objects[order[i]];
+    const RestPose& rest = pick_rest(o, rng);
+    Eigen::Matrix3d R = rot_z(rng.uniform(0, 2 * kPi)) * rest.R;
+    if (rest.spin) R = R * rot_z(rng.uniform(0, 2 * kPi));
+    double min_z = 1e9, radius = 0;
+    for (const auto& p : o.mesh.positions) {
+      const Eigen::Vector3d q = R * p.cast<double>();
+      min_z = std::min(min_z, q.z());
+      radius = std::max(radius, q.head<2>().norm());
+    }
+    // Where: a random pixel away from the border, cast onto the table, not overlapping.
+    for (int attempt = 0; attempt < 60; ++attempt) {
+      const Eigen::Vector3d pix(rng.uniform(0.15, 0.85) * camera.width,
+                                rng.uniform(0.15, 0.85) * camera.height, 1);
+      const Eigen::Vector3d ray = s.R_w2c.transpose() * (K_inv * pix);
+      if (ray.z() >= -1e-6) continue;
+      const Eigen::Vector2d c = (eye + (-eye.z() / ray.z()) * ray).head<2>();
+      bool free = true;
+      for (size_t j = 0; j < centres.size() && free; ++j)
+        free = (c - centres[j]).norm() >= radius + radii[j] + options.gap;
+      if (!free) continue;
+      centres.push_back(c);
+      radii.push_back(radius);
+      s.objects.push_back({order[i], R, Eigen::Vector3d(c.x(), c.y(), -min_z)});
+      break;
+    }
+  }
+  return s;
+}
+
+}  // namespace pvn3d::synth

@@ -1,0 +1,47 @@
+// Random scenes: a camera looking down at a textured table from 0.5-1.2 m, and objects resting
+// on it in random upright or lying poses, close enough together to occlude each other.
+// World frame: the table is the plane z = 0, z up.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "host/synth/camera.h"
+#include "host/synth/objects.h"
+#include "host/synth/random.h"
+#include "host/synth/texture.h"
+
+namespace pvn3d::synth {
+
+struct SceneOptions {
+  int min_objects = 3, max_objects = 6;    // clamped to the number of objects
+  double min_distance = 0.5, max_distance = 1.2;  // camera to the look-at point, metres
+  double min_elevation_deg = 40, max_elevation_deg = 85;
+  double gap = 0.003;  // metres between the footprint circles of two objects
+};
+
+struct PlacedObject {
+  int object = 0;  // index into the object list
+  Eigen::Matrix3d R_m2w = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();
+};
+
+struct SceneSample {
+  Eigen::Matrix3d R_w2c = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_w2c = Eigen::Vector3d::Zero();
+  Eigen::Vector3d look_at = Eigen::Vector3d::Zero();
+  std::vector<PlacedObject> objects;
+  Texture table;
+  Eigen::Vector3d light_w = Eigen::Vector3d::UnitZ();  // towards the light
+  double ambient = 0.4, diffuse = 0.6;
+};
+
+SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeCamera& camera,
+                         const SceneOptions& options, Rng& rng);
+
+// World -> camera for a camera at `eye` looking at `target` with the world z axis up in the image.
+void look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, Eigen::Matrix3d& R_w2c,
+             Eigen::Vector3d& t_w2c);
+
+}  // namespace pvn3d::synth
