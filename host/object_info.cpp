@@ -47,7 +47,8 @@ ObjectGeometry object_geometry(const Mesh& mesh, double metres_per_unit, size_t 
   g.center = 0.5 * (lo + hi);
   g.radius = 0.5 * (hi - lo).norm();
   for (int i = 0; i < 8; ++i) {
-    g.corners[i] = {(i & 4) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 1) ? hi.z() : lo.z()};
+    g.corners[i] = {(i & 4) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
+                    (i & 1) ? hi.z() : lo.z()};
   }
   size_t start = 0;
   double far = -1;
@@ -71,8 +72,9 @@ nlohmann::json object_entry_json(const ObjectGeometry& g, const std::string& nam
     kps.push_back(vec(k));
   for (const auto& c : g.corners)
     corners.push_back(vec(c));
-  return {{"name", name},         {"keypoints", kps},        {"corners", corners},
-          {"center", vec(g.center)}, {"radius", g.radius}, {"diameter", g.diameter},
+  return {{"name", name},          {"keypoints", kps},
+          {"corners", corners},    {"center", vec(g.center)},
+          {"radius", g.radius},    {"diameter", g.diameter},
           {"symmetric", symmetric}};
 }
 

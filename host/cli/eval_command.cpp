@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 namespace pvn3d::cli {
 
 const char* const kEvalUsage =
-    "  eval --dataset DIR (--model M | --predictor gt) [options]   evaluate poses on a BOP dataset\n"
+    "  eval --dataset DIR (--model M | --predictor gt) [options]   evaluate poses on a BOP "
+    "dataset\n"
     "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
     "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
     "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
@@ -56,10 +57,18 @@ std::string dataset_name(const std::string& dir) {
 
 int eval_command(int argc, char** argv) {
   const Args a("eval", argc, argv,
-               {{"--dataset", true}, {"--model", true}, {"--predictor", true}, {"--split", true},
-                {"--models", true},  {"--out", true},   {"--csv", true},       {"--symmetric", true},
-                {"--min-visib", true}, {"--max-frames", true}});
-  if (!a.positional().empty()) throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
+               {{"--dataset", true},
+                {"--model", true},
+                {"--predictor", true},
+                {"--split", true},
+                {"--models", true},
+                {"--out", true},
+                {"--csv", true},
+                {"--symmetric", true},
+                {"--min-visib", true},
+                {"--max-frames", true}});
+  if (!a.positional().empty())
+    throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
   if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
   PredictorOptions p;
   if (a.has("--model")) {
@@ -92,9 +101,9 @@ int eval_command(int argc, char** argv) {
   info.split = split;
   info.predictor = predictor->name();
   info.names = dataset.object_names();
-  info.csv_path = a.get("--csv", (fs::path(out).parent_path() /
-                                  ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
-                                     .string());
+  info.csv_path = a.get(
+      "--csv",
+      (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv")).string());
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;

@@ -31,8 +31,8 @@ constexpr const char* kEnvironment =
     "  PVN3D_VALIDATION=1          enable VK_LAYER_KHRONOS_validation and print its messages\n";
 
 void print_usage(std::ostream& out) {
-  out << kUsage << pvn3d::cli::kSynthUsage << pvn3d::cli::kEvalUsage
-      << pvn3d::cli::kObjectInfoUsage << kEnvironment;
+  out << kUsage << pvn3d::cli::kSynthUsage << pvn3d::cli::kEvalUsage << pvn3d::cli::kObjectInfoUsage
+      << kEnvironment;
 }
 
 int devices() {

@@ -37,7 +37,9 @@ void Progress::update(size_t done) {
   draw(done, false);
 }
 
-void Progress::finish() { draw(last_done_, true); }
+void Progress::finish() {
+  draw(last_done_, true);
+}
 
 void Progress::draw(size_t done, bool final) {
   const double elapsed =
@@ -50,9 +52,8 @@ void Progress::draw(size_t done, bool final) {
   const std::string tail =
       final ? "time " + clock_text(elapsed)
             : "left " + (fps > 0 ? clock_text(static_cast<double>(total_ - done) / fps) : "?");
-  std::fprintf(stderr, "%s%s [%s] %zu/%zu frames  %.1f fps  %s%s", tty_ ? "\r" : "",
-               label_.c_str(), bar.c_str(), done, total_, fps, tail.c_str(),
-               tty_ && !final ? "   " : "\n");
+  std::fprintf(stderr, "%s%s [%s] %zu/%zu frames  %.1f fps  %s%s", tty_ ? "\r" : "", label_.c_str(),
+               bar.c_str(), done, total_, fps, tail.c_str(), tty_ && !final ? "   " : "\n");
   std::fflush(stderr);
 }
 

@@ -21,13 +21,26 @@ const char* const kSynthUsage =
 
 int synth_command(int argc, char** argv) {
   const Args a("synth", argc, argv,
-               {{"--out", true},        {"--frames", true},        {"--seed", true},
-                {"--split", true},      {"--frames-per-scene", true}, {"--width", true},
-                {"--height", true},     {"--K", true},             {"--objects", true},
-                {"--mesh", true},       {"--min-objects", true},   {"--max-objects", true},
-                {"--min-distance", true}, {"--max-distance", true}, {"--threads", true},
-                {"--no-depth-noise", false}, {"--no-full-masks", false}, {"--overwrite", false}});
-  if (!a.positional().empty()) throw std::runtime_error("synth: unexpected '" + a.positional()[0] + "'");
+               {{"--out", true},
+                {"--frames", true},
+                {"--seed", true},
+                {"--split", true},
+                {"--frames-per-scene", true},
+                {"--width", true},
+                {"--height", true},
+                {"--K", true},
+                {"--objects", true},
+                {"--mesh", true},
+                {"--min-objects", true},
+                {"--max-objects", true},
+                {"--min-distance", true},
+                {"--max-distance", true},
+                {"--threads", true},
+                {"--no-depth-noise", false},
+                {"--no-full-masks", false},
+                {"--overwrite", false}});
+  if (!a.positional().empty())
+    throw std::runtime_error("synth: unexpected '" + a.positional()[0] + "'");
   if (!a.has("--out")) throw std::runtime_error("synth: --out DIR is required");
   synth::SynthOptions o;
   o.out_dir = *a.get("--out");
@@ -64,10 +77,11 @@ int synth_command(int argc, char** argv) {
   Progress bar("synth", static_cast<size_t>(o.frames));
   const auto s = synth::generate_dataset(o, [&](size_t done, size_t) { bar.update(done); });
   bar.finish();
-  std::printf("synth: wrote %d frames in %d scene(s), %zu instances, to %s/%s in %.1f s (%.1f "
-              "frames/s)\n",
-              s.frames, s.scenes, s.instances, o.out_dir.c_str(), o.split.c_str(), s.seconds,
-              s.frames / s.seconds);
+  std::printf(
+      "synth: wrote %d frames in %d scene(s), %zu instances, to %s/%s in %.1f s (%.1f "
+      "frames/s)\n",
+      s.frames, s.scenes, s.instances, o.out_dir.c_str(), o.split.c_str(), s.seconds,
+      s.frames / s.seconds);
   return 0;
 }
 

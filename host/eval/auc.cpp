@@ -19,9 +19,8 @@ double vocap_auc(std::span<const double> distances, double max_distance) {
     if (x > max_distance) x = std::numeric_limits<double>::infinity();
   }
   std::sort(d.begin(), d.end());
-  const size_t m = static_cast<size_t>(std::count_if(d.begin(), d.end(), [](double x) {
-    return std::isfinite(x);
-  }));
+  const size_t m = static_cast<size_t>(
+      std::count_if(d.begin(), d.end(), [](double x) { return std::isfinite(x); }));
   if (m == 0) return 0.0;
   // numpy: np.cumsum(np.ones(n), dtype=float32) / n stays float32; k is exact in float32 up to
   // 2^24 and the quotient is rounded once.
@@ -35,7 +34,7 @@ double vocap_auc(std::span<const double> distances, double max_distance) {
     mrec[k] = d[k - 1];
     mpre[k] = acc(k);
   }
-  mrec[m + 1] = max_distance;
+  mrec[m + 1] = 0.1;  // VOCap appends 0.1 whatever cal_auc's max_dis is
   mpre[m + 1] = mpre[m];
   // The toolbox's running maximum runs over indices 1..m-1 only; it changes nothing because the
   // accuracy never decreases, and is kept for fidelity.

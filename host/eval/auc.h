@@ -13,8 +13,12 @@
 
 namespace pvn3d {
 
-// In [0, 100]. An empty list, or one with every distance > max_distance, gives 0. Throws
-// std::invalid_argument for a negative or NaN distance (+infinity is a valid failure).
+// `max_distance` is cal_auc's max_dis: only the cut-off to infinity. VOCap itself always closes
+// the curve at 0.1 and scales by 10, so other values give what the official code gives, not an
+// area over [0, max_distance].
+// In [0, 100] for max_distance <= 0.1. An empty list, or one with every distance > max_distance,
+// gives 0. Throws std::invalid_argument for a negative or NaN distance (+infinity is a valid
+// failure).
 double vocap_auc(std::span<const double> distances, double max_distance = 0.1);
 
 // 100 x the fraction of distances strictly below `threshold` (ADD-S < 2 cm, ADD < 0.1 d); 0 for

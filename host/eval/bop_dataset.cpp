@@ -49,7 +49,8 @@ Camera read_camera(const nlohmann::json& v, const std::string& where) {
   c.K = json_matrix3(json_field(v, "cam_K", where), where, "cam_K");
   if (c.K(0, 0) <= 0 || c.K(1, 1) <= 0 || c.K(2, 2) != 1 || c.K(1, 0) != 0 || c.K(2, 0) != 0 ||
       c.K(2, 1) != 0) {
-    throw std::runtime_error(where + ": 'cam_K': not a pinhole matrix (fx, fy > 0, last row 0 0 1)");
+    throw std::runtime_error(where +
+                             ": 'cam_K': not a pinhole matrix (fx, fy > 0, last row 0 0 1)");
   }
   if (v.contains("depth_scale")) {
     c.depth_scale = json_number(v["depth_scale"], where, "depth_scale");
@@ -162,7 +163,8 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
   const std::string cam_path = (dir / "scene_camera.json").string();
   if (!fs::exists(cam_path)) throw std::runtime_error(cam_path + ": missing (required per scene)");
   const nlohmann::json cams = read_json_file(cam_path);
-  if (!cams.is_object()) throw std::runtime_error(cam_path + ": expected an object keyed by image id");
+  if (!cams.is_object())
+    throw std::runtime_error(cam_path + ": expected an object keyed by image id");
   std::map<int, Frame> frames;
   for (const auto& [key, v] : cams.items()) {
     Frame f;
@@ -177,7 +179,8 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
   if (fs::exists(gt_path)) {
     scene.has_gt = true;
     const nlohmann::json gts = read_json_file(gt_path);
-    if (!gts.is_object()) throw std::runtime_error(gt_path + ": expected an object keyed by image id");
+    if (!gts.is_object())
+      throw std::runtime_error(gt_path + ": expected an object keyed by image id");
     for (const auto& [key, list] : gts.items()) {
       const int im = json_id_key(key, gt_path);
       auto it = frames.find(im);
@@ -232,7 +235,8 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
         g.px_count_all = count("px_count_all");
         g.px_count_valid = count("px_count_valid");
         g.px_count_visib = count("px_count_visib");
-        g.visib_fract = json_number(json_field(list[i], "visib_fract", where), where, "visib_fract");
+        g.visib_fract =
+            json_number(json_field(list[i], "visib_fract", where), where, "visib_fract");
         if (g.visib_fract < 0 || g.visib_fract > 1) {
           throw std::runtime_error(where + ": 'visib_fract': outside [0, 1]");
         }
@@ -281,8 +285,8 @@ Dataset Dataset::open(const std::string& root, const std::string& split,
     const std::string where = cam.string();
     if (c.contains("width")) {
       d.width_ = static_cast<int>(json_integer(c["width"], where, "width", 1, 1 << 16));
-      d.height_ =
-          static_cast<int>(json_integer(json_field(c, "height", where), where, "height", 1, 1 << 16));
+      d.height_ = static_cast<int>(
+          json_integer(json_field(c, "height", where), where, "height", 1, 1 << 16));
     }
   }
   const fs::path info = r / "dataset_info.json";
@@ -294,8 +298,8 @@ Dataset Dataset::open(const std::string& root, const std::string& split,
       if (!list.is_array()) throw std::runtime_error(where + ": 'objects': expected a list");
       for (size_t i = 0; i < list.size(); ++i) {
         const std::string w = where + ": objects[" + std::to_string(i) + "]";
-        const int id =
-            static_cast<int>(json_integer(json_field(list[i], "obj_id", w), w, "obj_id", 0, 1 << 30));
+        const int id = static_cast<int>(
+            json_integer(json_field(list[i], "obj_id", w), w, "obj_id", 0, 1 << 30));
         const auto& name = json_field(list[i], "name", w);
         if (!name.is_string()) throw std::runtime_error(w + ": 'name': expected a string");
         d.names_[id] = name.get<std::string>();

@@ -70,8 +70,8 @@ struct Frame {
   int scene_id = 0, im_id = 0;
   std::string scene_dir;
   Camera camera;
-  std::vector<GtInstance> gt;   // empty when the scene has no scene_gt.json
-  std::vector<GtInfo> gt_info;  // one per gt instance, or empty without scene_gt_info.json
+  std::vector<GtInstance> gt;        // empty when the scene has no scene_gt.json
+  std::vector<GtInfo> gt_info;       // one per gt instance, or empty without scene_gt_info.json
   std::string rgb_path, depth_path;  // empty when the file is not there
   // DIR/mask_visib/IMAGE_GT.png (whether or not it exists).
   std::string mask_visib_path(size_t gt_index) const;

@@ -112,7 +112,8 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   std::vector<const bop::Frame*> frames;
   for (const auto& scene : dataset.scenes()) {
     if (!scene.has_gt) {
-      throw std::runtime_error(scene.dir + "/scene_gt.json: missing; evaluation needs the ground "
+      throw std::runtime_error(scene.dir +
+                               "/scene_gt.json: missing; evaluation needs the ground "
                                "truth");
     }
     if (options.min_visib_fract > 0 && !scene.has_gt_info) {
@@ -164,9 +165,10 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& p : poses) {
       if (!p.R.allFinite() || !p.t.allFinite() || !std::isfinite(p.score)) {
-        throw std::runtime_error("predictor '" + predictor.name() + "': non-finite pose for obj_id " +
-                                 std::to_string(p.obj_id) + " in scene " +
-                                 std::to_string(f.scene_id) + " image " + std::to_string(f.im_id));
+        throw std::runtime_error("predictor '" + predictor.name() +
+                                 "': non-finite pose for obj_id " + std::to_string(p.obj_id) +
+                                 " in scene " + std::to_string(f.scene_id) + " image " +
+                                 std::to_string(f.im_id));
       }
     }
 
@@ -184,10 +186,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       std::vector<const PosePrediction*> preds;
       for (const auto& p : poses)
         if (p.obj_id == obj) preds.push_back(&p);
-      std::stable_sort(preds.begin(), preds.end(),
-                       [](const PosePrediction* a, const PosePrediction* b) {
-                         return a->score > b->score;
-                       });
+      std::stable_sort(
+          preds.begin(), preds.end(),
+          [](const PosePrediction* a, const PosePrediction* b) { return a->score > b->score; });
       std::vector<bool> taken(gts.size(), false);
       std::vector<InstanceResult> out(gts.size());
       for (size_t k = 0; k < gts.size(); ++k) {

@@ -26,10 +26,9 @@ int32_t KdTree::build(int32_t begin, int32_t end, int depth) {
   int axis = 0;
   (hi - lo).maxCoeff(&axis);
   const int32_t mid = begin + (end - begin) / 2;
-  std::nth_element(points_.begin() + begin, points_.begin() + mid, points_.begin() + end,
-                   [axis](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-                     return a[axis] < b[axis];
-                   });
+  std::nth_element(
+      points_.begin() + begin, points_.begin() + mid, points_.begin() + end,
+      [axis](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a[axis] < b[axis]; });
   const double split = points_[mid][axis];
   const int32_t left = build(begin, mid, depth + 1);
   const int32_t right = build(mid, end, depth + 1);

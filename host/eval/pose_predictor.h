@@ -20,7 +20,7 @@ namespace pvn3d {
 struct FrameInput {
   int scene_id = 0, im_id = 0;
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // pixels, OpenCV pinhole
-  Image8 rgb;                 // H x W x 3, RGB order; empty unless needs_images()
+  Image8 rgb;  // H x W x 3, RGB order; empty unless needs_images()
   int depth_width = 0, depth_height = 0;
   std::vector<float> depth_m;  // H x W metres, 0 = no measurement; empty unless needs_images()
 };

@@ -10,9 +10,9 @@ namespace pvn3d {
 namespace {
 
 nlohmann::json metrics_json(const ClassMetrics& m) {
-  return {{"instances", m.instances},     {"add_auc", m.add_auc},   {"adds_auc", m.adds_auc},
-          {"add_s_auc", m.add_s_auc},     {"adds_below_2cm", m.adds_below},
-          {"add_0.1d", m.add_d},          {"adds_0.1d", m.adds_d},  {"add_s_0.1d", m.add_s_d}};
+  return {{"instances", m.instances}, {"add_auc", m.add_auc},           {"adds_auc", m.adds_auc},
+          {"add_s_auc", m.add_s_auc}, {"adds_below_2cm", m.adds_below}, {"add_0.1d", m.add_d},
+          {"adds_0.1d", m.adds_d},    {"add_s_0.1d", m.add_s_d}};
 }
 
 std::string row(const std::string& label, const ClassMetrics& m) {
@@ -48,8 +48,9 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
       {"instances_matched", matched},
       {"predictor_seconds", report.predictor_seconds},
       {"symmetric_obj_ids", options.symmetric_obj_ids},
-      {"units", "distances in metres; AUC over [0, auc_max_distance_m] by the VOCap rule, "
-                "0..100; other columns are percentages"},
+      {"units",
+       "distances in metres; AUC over [0, auc_max_distance_m] by the VOCap rule, "
+       "0..100; other columns are percentages"},
       {"auc_max_distance_m", options.auc_max_distance},
       {"adds_threshold_m", options.adds_threshold},
       {"diameter_fraction", options.diameter_fraction},
@@ -65,8 +66,8 @@ std::string report_table(const EvalReport& report, const EvalOptions& options,
                          const ReportInfo& info) {
   std::string out;
   char head[256];
-  std::snprintf(head, sizeof head, "%-24s %6s %8s %8s %8s %8s %8s %8s %8s\n", "class", "n",
-                "ADD", "ADD-S", "ADD(S)", "<2cm", "ADD.1d", "ADDS.1d", "(S).1d");
+  std::snprintf(head, sizeof head, "%-24s %6s %8s %8s %8s %8s %8s %8s %8s\n", "class", "n", "ADD",
+                "ADD-S", "ADD(S)", "<2cm", "ADD.1d", "ADDS.1d", "(S).1d");
   out += head;
   for (const auto& c : report.classes) {
     std::string label = std::to_string(c.obj_id);

@@ -81,9 +81,10 @@ Image8 read_image8(const std::string& path, int channels) {
   }
   const auto bytes = read_file(path);
   int w = 0, h = 0, c = 0;
-  uint8_t* px = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c,
-                                      channels);
-  if (!px) throw std::runtime_error(path + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
+  uint8_t* px =
+      stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c, channels);
+  if (!px)
+    throw std::runtime_error(path + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
   Image8 img;
   img.width = w;
   img.height = h;
@@ -120,8 +121,8 @@ Image16 read_png16(const std::string& path) {
 void write_png8(const std::string& path, const Image8& image) {
   check_size(path, image.width, image.height);
   int len = 0;
-  uint8_t* png = stbi_write_png_to_mem(image.data.data(), image.width * image.channels,
-                                       image.width, image.height, image.channels, &len);
+  uint8_t* png = stbi_write_png_to_mem(image.data.data(), image.width * image.channels, image.width,
+                                       image.height, image.channels, &len);
   if (!png) throw std::runtime_error(path + ": PNG encoding failed");
   try {
     write_file(path, png, static_cast<size_t>(len));

@@ -13,7 +13,9 @@ namespace {
   throw std::runtime_error(where + ": '" + key + "': " + what);
 }
 
-std::string type_of(const nlohmann::json& v) { return v.type_name(); }
+std::string type_of(const nlohmann::json& v) {
+  return v.type_name();
+}
 
 }  // namespace
 
@@ -52,9 +54,9 @@ long long json_integer(const nlohmann::json& value, const std::string& where,
   const double v = json_number(value, where, key);
   if (v != std::floor(v)) fail(where, key, "expected an integer, got " + value.dump());
   if (v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
-    fail(where, key,
-         value.dump() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
-             "]");
+    fail(
+        where, key,
+        value.dump() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return static_cast<long long>(v);
 }

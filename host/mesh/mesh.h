@@ -13,9 +13,9 @@ namespace pvn3d {
 
 struct Mesh {
   std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;             // empty, or one per position
-  std::vector<std::array<uint8_t, 3>> colors;       // empty, or one RGB per position
-  std::vector<std::array<uint32_t, 3>> triangles;   // indices into positions
+  std::vector<Eigen::Vector3f> normals;            // empty, or one per position
+  std::vector<std::array<uint8_t, 3>> colors;      // empty, or one RGB per position
+  std::vector<std::array<uint32_t, 3>> triangles;  // indices into positions
 };
 
 // Area-weighted vertex normals from the triangles (a vertex in no triangle gets (0, 0, 0)).

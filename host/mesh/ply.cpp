@@ -84,7 +84,8 @@ class BodyReader {
     uint8_t b[8];
     std::memcpy(b, body_.data() + pos_, n);
     pos_ += n;
-    const bool swap = (format_ == Format::kBinaryLe) != (std::endian::native == std::endian::little);
+    const bool swap =
+        (format_ == Format::kBinaryLe) != (std::endian::native == std::endian::little);
     if (swap) {
       for (size_t i = 0; i < n / 2; ++i)
         std::swap(b[i], b[n - 1 - i]);
@@ -224,7 +225,8 @@ int find_property(const Element& e, const std::initializer_list<const char*> nam
 
 void read_vertices(BodyReader& body, const Element& e, Mesh& mesh, Format format,
                    const std::string& path) {
-  const int ix = find_property(e, {"x"}), iy = find_property(e, {"y"}), iz = find_property(e, {"z"});
+  const int ix = find_property(e, {"x"}), iy = find_property(e, {"y"}),
+            iz = find_property(e, {"z"});
   if (ix < 0 || iy < 0 || iz < 0) {
     throw std::runtime_error(path + ": PLY element 'vertex' lacks x, y or z");
   }
@@ -268,7 +270,8 @@ void read_vertices(BodyReader& body, const Element& e, Mesh& mesh, Format format
     mesh.positions[i] = Eigen::Vector3f(v[ix], v[iy], v[iz]);
     if (normals) mesh.normals[i] = Eigen::Vector3f(v[inx], v[iny], v[inz]);
     if (colors) {
-      const bool unit = e.properties[ir].type == Scalar::kF32 || e.properties[ir].type == Scalar::kF64;
+      const bool unit =
+          e.properties[ir].type == Scalar::kF32 || e.properties[ir].type == Scalar::kF64;
       for (int c = 0; c < 3; ++c) {
         double x = v[c == 0 ? ir : c == 1 ? ig : ib];
         if (unit) x *= 255.0;  // float colours are 0..1
@@ -304,7 +307,8 @@ void read_faces(BodyReader& body, const Element& e, Mesh& mesh) {
           body.read(p.type, p.name);
         continue;
       }
-      if (count < 3) body.fail(p.name, "a face needs at least 3 vertices, got " + std::to_string(count));
+      if (count < 3)
+        body.fail(p.name, "a face needs at least 3 vertices, got " + std::to_string(count));
       poly.resize(count);
       for (size_t j = 0; j < count; ++j) {
         const double idx = body.read(p.type, p.name);
@@ -367,7 +371,8 @@ Mesh read_ply(const std::string& path) {
   return mesh;
 }
 
-void write_ply(const std::string& path, const Mesh& mesh, const std::vector<std::string>& comments) {
+void write_ply(const std::string& path, const Mesh& mesh,
+               const std::vector<std::string>& comments) {
   const bool normals = !mesh.normals.empty();
   const bool colors = !mesh.colors.empty();
   if ((normals && mesh.normals.size() != mesh.positions.size()) ||

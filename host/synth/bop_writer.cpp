@@ -19,7 +19,9 @@ nlohmann::json mat3(const Eigen::Matrix3d& m) {
   return j;
 }
 
-nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 }  // namespace
 
@@ -36,8 +38,12 @@ void write_models(const std::string& models_dir, const std::vector<SynthObject>&
                "source " + objects[i].source});
     const Bounds b = mesh_bounds(mm);
     nlohmann::json o = {{"diameter", mesh_diameter(mm)},
-                        {"min_x", b.min.x()},  {"min_y", b.min.y()},  {"min_z", b.min.z()},
-                        {"size_x", b.size().x()}, {"size_y", b.size().y()}, {"size_z", b.size().z()}};
+                        {"min_x", b.min.x()},
+                        {"min_y", b.min.y()},
+                        {"min_z", b.min.z()},
+                        {"size_x", b.size().x()},
+                        {"size_y", b.size().y()},
+                        {"size_z", b.size().z()}};
     if (objects[i].symmetric_z) {
       o["symmetries_continuous"] = {{{"axis", {0, 0, 1}}, {"offset", {0, 0, 0}}}};
     }
@@ -47,8 +53,13 @@ void write_models(const std::string& models_dir, const std::vector<SynthObject>&
 }
 
 void write_camera_json(const std::string& path, const PinholeCamera& c, double depth_scale) {
-  write_json_file(path, {{"cx", c.cx}, {"cy", c.cy}, {"depth_scale", depth_scale}, {"fx", c.fx},
-                         {"fy", c.fy}, {"height", c.height}, {"width", c.width}});
+  write_json_file(path, {{"cx", c.cx},
+                         {"cy", c.cy},
+                         {"depth_scale", depth_scale},
+                         {"fx", c.fx},
+                         {"fy", c.fy},
+                         {"height", c.height},
+                         {"width", c.width}});
 }
 
 void write_frame_images(const std::string& scene_dir, int im_id, const RenderedFrame& f) {

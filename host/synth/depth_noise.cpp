@@ -5,8 +5,9 @@
 
 namespace pvn3d::synth {
 
-std::vector<float> sensor_depth(const std::vector<float>& z, const std::vector<float>& cos_incidence,
-                                int width, int height, const DepthNoiseOptions& o, Rng& rng) {
+std::vector<float> sensor_depth(const std::vector<float>& z,
+                                const std::vector<float>& cos_incidence, int width, int height,
+                                const DepthNoiseOptions& o, Rng& rng) {
   std::vector<float> out(z.size(), 0.f);
   const double cos_start = std::cos(o.grazing_start_deg * 3.14159265358979 / 180);
   const double cos_end = std::cos(o.grazing_end_deg * 3.14159265358979 / 180);
@@ -34,7 +35,9 @@ std::vector<float> sensor_depth(const std::vector<float>& z, const std::vector<f
       const double n = rng.normal();
       if (edge && u_edge < o.edge_drop) continue;
       const double c = cos_incidence[i];
-      const double p_graze = c >= cos_start ? 0 : c <= cos_end ? 1 : (cos_start - c) / (cos_start - cos_end);
+      const double p_graze = c >= cos_start ? 0
+                             : c <= cos_end ? 1
+                                            : (cos_start - c) / (cos_start - cos_end);
       if (u_graze < p_graze) continue;
       if (u_drop < o.dropout) continue;
       const double dz = zi - o.z_ref;

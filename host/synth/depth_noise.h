@@ -24,7 +24,8 @@ struct DepthNoiseOptions {
 
 // `z` is the clean depth in metres (+infinity: nothing), `cos_incidence` |cos| of the angle between
 // the surface normal and the viewing ray per pixel. Returns metres, 0 for a hole.
-std::vector<float> sensor_depth(const std::vector<float>& z, const std::vector<float>& cos_incidence,
-                                int width, int height, const DepthNoiseOptions& options, Rng& rng);
+std::vector<float> sensor_depth(const std::vector<float>& z,
+                                const std::vector<float>& cos_incidence, int width, int height,
+                                const DepthNoiseOptions& options, Rng& rng);
 
 }  // namespace pvn3d::synth

@@ -68,7 +68,8 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
   draws.push_back({&table, &scene.table, scene.R_w2c, scene.t_w2c});
   for (const auto& p : scene.objects) {
     const SynthObject& o = objects[p.object];
-    draws.push_back({&o.mesh, &o.texture, scene.R_w2c * p.R_m2w, scene.R_w2c * p.t_m2w + scene.t_w2c});
+    draws.push_back(
+        {&o.mesh, &o.texture, scene.R_w2c * p.R_m2w, scene.R_w2c * p.t_m2w + scene.t_w2c});
   }
   for (size_t d = 0; d < draws.size(); ++d) {
     rasterize(cam, *draws[d].mesh, draws[d].R_m2c.cast<float>(), draws[d].t_m2c.cast<float>(),
@@ -87,8 +88,8 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
         const Draw& d = draws[g.id[i]];
         const auto& t = d.mesh->triangles[g.tri[i]];
         const float b1 = g.b1[i], b2 = g.b2[i], b0 = 1.f - b1 - b2;
-        const Eigen::Vector3f p =
-            b0 * d.mesh->positions[t[0]] + b1 * d.mesh->positions[t[1]] + b2 * d.mesh->positions[t[2]];
+        const Eigen::Vector3f p = b0 * d.mesh->positions[t[0]] + b1 * d.mesh->positions[t[1]] +
+                                  b2 * d.mesh->positions[t[2]];
         const Eigen::Vector3f n =
             b0 * d.mesh->normals[t[0]] + b1 * d.mesh->normals[t[1]] + b2 * d.mesh->normals[t[2]];
         Eigen::Vector3d nc = (d.R_m2c * n.cast<double>()).normalized();
@@ -107,8 +108,7 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
     }
   }
 
-  const std::vector<float> depth_m =
-      sensor_depth(g.depth, cos_inc, W, H, options.depth_noise, rng);
+  const std::vector<float> depth_m = sensor_depth(g.depth, cos_inc, W, H, options.depth_noise, rng);
   f.depth = Image16(W, H);
   const double raw_per_m = 1000.0 / options.depth_scale_mm;
   for (size_t i = 0; i < N; ++i) {
@@ -131,9 +131,9 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
         rasterize_coverage(cam, *d.mesh, d.R_m2c.cast<float>(), d.t_m2c.cast<float>(), full));
     for (size_t i = 0; i < N; ++i)
       gt.px_count_valid += full[i] && f.depth.data[i] != 0;
-    gt.visib_fract = gt.px_count_all > 0
-                         ? static_cast<double>(gt.px_count_visib) / static_cast<double>(gt.px_count_all)
-                         : 0.0;
+    gt.visib_fract = gt.px_count_all > 0 ? static_cast<double>(gt.px_count_visib) /
+                                               static_cast<double>(gt.px_count_all)
+                                         : 0.0;
     gt.bbox_obj = projected_bbox(cam, *d.mesh, d.R_m2c, d.t_m2c);
     gt.bbox_visib = mask_bbox(visib.data, W, H);
     if (options.full_masks) {

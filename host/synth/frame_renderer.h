@@ -35,7 +35,7 @@ struct InstanceGt {
 
 struct RenderedFrame {
   Image8 rgb;
-  Image16 depth;                 // raw units of depth_scale_mm; 0 = no measurement
+  Image16 depth;                         // raw units of depth_scale_mm; 0 = no measurement
   std::vector<Image8> mask, mask_visib;  // per instance, 0 or 255 (mask empty without full_masks)
   std::vector<InstanceGt> gt;
 };

@@ -27,10 +27,12 @@ void check_options(const SynthOptions& o) {
   if (o.out_dir.empty()) throw std::invalid_argument("synth: --out is required");
   if (o.frames < 1) throw std::invalid_argument("synth: --frames must be >= 1");
   if (o.frames_per_scene < 1) throw std::invalid_argument("synth: --frames-per-scene must be >= 1");
-  if (o.camera.width < 8 || o.camera.height < 8 || o.camera.width > 8192 || o.camera.height > 8192) {
+  if (o.camera.width < 8 || o.camera.height < 8 || o.camera.width > 8192 ||
+      o.camera.height > 8192) {
     throw std::invalid_argument("synth: image size must be 8..8192 pixels a side");
   }
-  if (!(o.camera.fx > 0) || !(o.camera.fy > 0)) throw std::invalid_argument("synth: fx, fy must be > 0");
+  if (!(o.camera.fx > 0) || !(o.camera.fy > 0))
+    throw std::invalid_argument("synth: fx, fy must be > 0");
   if (o.objects.empty()) throw std::invalid_argument("synth: no objects");
   if (o.scene.min_objects < 1 || o.scene.max_objects < o.scene.min_objects) {
     throw std::invalid_argument("synth: need 1 <= --min-objects <= --max-objects");
@@ -112,7 +114,8 @@ SynthSummary generate_dataset(const SynthOptions& o,
   for (int s = 0; s < scenes; ++s) {
     nlohmann::json cam = nlohmann::json::object(), gt = nlohmann::json::object(),
                    info = nlohmann::json::object();
-    for (int i = s * o.frames_per_scene; i < std::min(o.frames, (s + 1) * o.frames_per_scene); ++i) {
+    for (int i = s * o.frames_per_scene; i < std::min(o.frames, (s + 1) * o.frames_per_scene);
+         ++i) {
       const std::string key = std::to_string(i % o.frames_per_scene);
       cam[key] = records[i].camera;
       gt[key] = records[i].gt;

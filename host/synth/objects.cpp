@@ -22,7 +22,9 @@ Eigen::Matrix3d rot_y(double deg) {
   return Eigen::AngleAxisd(deg * kPi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
 }
 
-Eigen::Vector3f rgb(int r, int g, int b) { return Eigen::Vector3f(r, g, b) / 255.f; }
+Eigen::Vector3f rgb(int r, int g, int b) {
+  return Eigen::Vector3f(r, g, b) / 255.f;
+}
 
 // Moves the origin to the bbox centre (BOP's model frame) and bakes the texture into the
 // vertex colours.
@@ -41,25 +43,33 @@ void finish(SynthObject& o) {
 // Each of the six axis directions down, the first (z up) weighted `upright`.
 std::vector<RestPose> axis_rest_poses(double upright) {
   const double rest = (1 - upright) / 5;
-  return {{Eigen::Matrix3d::Identity(), upright, false}, {rot_x(180), rest, false},
-          {rot_x(90), rest, false},   {rot_x(-90), rest, false},
-          {rot_y(90), rest, false},   {rot_y(-90), rest, false}};
+  return {{Eigen::Matrix3d::Identity(), upright, false},
+          {rot_x(180), rest, false},
+          {rot_x(90), rest, false},
+          {rot_x(-90), rest, false},
+          {rot_y(90), rest, false},
+          {rot_y(-90), rest, false}};
 }
 
 SynthObject make_clamp(float scale) {
   SynthObject o;
   // A C-shaped profile in the x-z plane: a long lower arm, a shorter upper arm, extruded 22 mm.
   const float L = 0.16f, J = 0.08f, t = 0.018f;
-  std::vector<Eigen::Vector2f> profile = {{0, 0},       {L, 0},           {L, t},
-                                          {t, t},       {t, J - t},       {0.6f * L, J - t},
-                                          {0.6f * L, J}, {0, J}};
+  std::vector<Eigen::Vector2f> profile = {
+      {0, 0}, {L, 0}, {L, t}, {t, t}, {t, J - t}, {0.6f * L, J - t}, {0.6f * L, J}, {0, J}};
   for (auto& p : profile)
     p *= scale;
   o.mesh = make_extrusion(profile, 0.022f * scale, kSpacing * scale);
-  o.texture = {Pattern::kStripes, rgb(235, 120, 20), rgb(30, 30, 30), 0.02f,
-               Eigen::Vector3f::UnitX(), 0.1f, scale, 5};
-  o.rest_poses = {{rot_x(90), 0.4, false}, {rot_x(-90), 0.4, false},
-                  {Eigen::Matrix3d::Identity(), 0.2, false}};
+  o.texture = {Pattern::kStripes,
+               rgb(235, 120, 20),
+               rgb(30, 30, 30),
+               0.02f,
+               Eigen::Vector3f::UnitX(),
+               0.1f,
+               scale,
+               5};
+  o.rest_poses = {
+      {rot_x(90), 0.4, false}, {rot_x(-90), 0.4, false}, {Eigen::Matrix3d::Identity(), 0.2, false}};
   return o;
 }
 
@@ -73,17 +83,30 @@ SynthObject make_procedural_object(const std::string& name) {
   SynthObject o;
   if (name == "box") {
     o.mesh = make_box({0.10f, 0.06f, 0.15f}, kSpacing);
-    o.texture = {Pattern::kCheckers, rgb(200, 40, 40), rgb(240, 225, 200), 0.025f,
-                 Eigen::Vector3f::UnitZ(), 0.15f, 1.f, 1};
+    o.texture = {Pattern::kCheckers,
+                 rgb(200, 40, 40),
+                 rgb(240, 225, 200),
+                 0.025f,
+                 Eigen::Vector3f::UnitZ(),
+                 0.15f,
+                 1.f,
+                 1};
     o.rest_poses = axis_rest_poses(0.4);
   } else if (name == "can") {
     const float R = 0.034f, H = 0.10f;
     o.mesh = make_lathe({{0, 0}, {R, 0}, {R, H}, {0, H}}, 48, kSpacing);
     // Rings only, no speckle: the can is exactly symmetric about z, texture included.
-    o.texture = {Pattern::kStripes, rgb(30, 70, 200), rgb(245, 210, 40), 0.025f,
-                 Eigen::Vector3f::UnitZ(), 0.f, 1.f, 2};
+    o.texture = {Pattern::kStripes,
+                 rgb(30, 70, 200),
+                 rgb(245, 210, 40),
+                 0.025f,
+                 Eigen::Vector3f::UnitZ(),
+                 0.f,
+                 1.f,
+                 2};
     o.symmetric_z = true;
-    o.rest_poses = {{Eigen::Matrix3d::Identity(), 0.5, false}, {rot_x(180), 0.1, false},
+    o.rest_poses = {{Eigen::Matrix3d::Identity(), 0.5, false},
+                    {rot_x(180), 0.1, false},
                     {rot_x(90), 0.4, true}};
   } else if (name == "mug") {
     const float R = 0.04f, H = 0.09f, w = 0.005f, b = 0.006f;
@@ -96,9 +119,16 @@ SynthObject make_procedural_object(const std::string& name) {
       path.emplace_back(x0 + Rh * std::cos(phi), 0.f, H / 2 + Rh * std::sin(phi));
     }
     append_mesh(o.mesh, make_tube(path, 0.006f, 16));
-    o.texture = {Pattern::kNoise, rgb(40, 160, 70), rgb(10, 60, 30), 0.03f,
-                 Eigen::Vector3f::UnitZ(), 0.1f, 1.f, 3};
-    o.rest_poses = {{Eigen::Matrix3d::Identity(), 0.6, false}, {rot_x(180), 0.15, false},
+    o.texture = {Pattern::kNoise,
+                 rgb(40, 160, 70),
+                 rgb(10, 60, 30),
+                 0.03f,
+                 Eigen::Vector3f::UnitZ(),
+                 0.1f,
+                 1.f,
+                 3};
+    o.rest_poses = {{Eigen::Matrix3d::Identity(), 0.6, false},
+                    {rot_x(180), 0.15, false},
                     {rot_y(-90), 0.25, false}};  // lying on its side, handle up
   } else if (name == "clamp") {
     o = make_clamp(1.0f);
@@ -144,12 +174,13 @@ SynthObject make_mesh_object(const MeshSpec& spec, int palette) {
     p *= s;
   o.mesh.colors.clear();
   compute_vertex_normals(o.mesh);
-  static const Eigen::Vector3f palettes[][2] = {
-      {{0.55f, 0.35f, 0.75f}, {0.25f, 0.10f, 0.35f}}, {{0.20f, 0.75f, 0.80f}, {0.05f, 0.30f, 0.40f}},
-      {{0.80f, 0.60f, 0.35f}, {0.40f, 0.25f, 0.10f}}, {{0.85f, 0.45f, 0.60f}, {0.35f, 0.10f, 0.20f}}};
+  static const Eigen::Vector3f palettes[][2] = {{{0.55f, 0.35f, 0.75f}, {0.25f, 0.10f, 0.35f}},
+                                                {{0.20f, 0.75f, 0.80f}, {0.05f, 0.30f, 0.40f}},
+                                                {{0.80f, 0.60f, 0.35f}, {0.40f, 0.25f, 0.10f}},
+                                                {{0.85f, 0.45f, 0.60f}, {0.35f, 0.10f, 0.20f}}};
   const auto& pal = palettes[palette % 4];
-  o.texture = {Pattern::kNoise, pal[0], pal[1], 0.02f, Eigen::Vector3f::UnitZ(), 0.1f, 1.f,
-               static_cast<unsigned>(11 + palette)};
+  o.texture = {Pattern::kNoise,          pal[0], pal[1], 0.02f,
+               Eigen::Vector3f::UnitZ(), 0.1f,   1.f,    static_cast<unsigned>(11 + palette)};
   o.rest_poses = axis_rest_poses(1.0 / 6);
   finish(o);
   return o;

@@ -14,9 +14,9 @@
 namespace pvn3d::synth {
 
 struct RestPose {
-  Eigen::Matrix3d R;      // applied to the model before the random yaw about the table normal
-  double weight = 1;      // relative probability
-  bool spin = false;      // also spin about the model's own z first (a lying cylinder rolls)
+  Eigen::Matrix3d R;  // applied to the model before the random yaw about the table normal
+  double weight = 1;  // relative probability
+  bool spin = false;  // also spin about the model's own z first (a lying cylinder rolls)
 };
 
 struct SynthObject {

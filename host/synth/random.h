@@ -22,7 +22,8 @@ class Rng {
   // [0, 1) with 53 random bits.
   double uniform() {
     const uint64_t a = engine_() >> 5, b = engine_() >> 6;
-    return (static_cast<double>(a) * 67108864.0 + static_cast<double>(b)) * (1.0 / 9007199254740992.0);
+    return (static_cast<double>(a) * 67108864.0 + static_cast<double>(b)) *
+           (1.0 / 9007199254740992.0);
   }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // An integer in [lo, hi].

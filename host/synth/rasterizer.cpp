@@ -19,7 +19,9 @@ struct ScreenVertex {
   Eigen::Vector3f bary;
 };
 
-// Sutherland-Hodgman against z >= near: a triangle becomes 0, 3 or 4 vertices.
+// Sutherland-Hodgman against z >= near: a triangle becomes 0, 3 or 4 vertices. The crossing
+// point is always computed from the inside vertex, so two triangles sharing a clipped edge get
+// bit-identical points and no crack opens between them.
 int clip_near(const std::array<ClipVertex, 3>& in, std::array<ClipVertex, 4>& out) {
   int n = 0;
   for (int i = 0; i < 3; ++i) {
@@ -28,8 +30,11 @@ int clip_near(const std::array<ClipVertex, 3>& in, std::array<ClipVertex, 4>& ou
     const bool a_in = a.p.z() >= kNearPlane, b_in = b.p.z() >= kNearPlane;
     if (a_in) out[n++] = a;
     if (a_in != b_in) {
-      const float s = (kNearPlane - a.p.z()) / (b.p.z() - a.p.z());
-      out[n++] = {a.p + s * (b.p - a.p), a.bary + s * (b.bary - a.bary)};
+      const ClipVertex& inside = a_in ? a : b;
+      const ClipVertex& outside = a_in ? b : a;
+      const float s = (kNearPlane - inside.p.z()) / (outside.p.z() - inside.p.z());
+      out[n++] = {inside.p + s * (outside.p - inside.p),
+                  inside.bary + s * (outside.bary - inside.bary)};
     }
   }
   return n;
@@ -46,18 +51,23 @@ void scan_triangle(const ScreenVertex& v0, const ScreenVertex& v1, const ScreenV
   const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({v0.y, v1.y, v2.y}))));
   const int y1 = std::min(h - 1, static_cast<int>(std::floor(std::max({v0.y, v1.y, v2.y}))));
   if (x0 > x1 || y0 > y1) return;
-  const double inv_area = 1.0 / area;
+  // The three edge functions are evaluated directly (not one as 1 - the others): a pixel on an
+  // edge shared by two triangles gets exactly opposite values in the two, so it is drawn by at
+  // least one of them and no crack opens.
+  const double sign = area > 0 ? 1.0 : -1.0;
+  const double inv_area = 1.0 / std::abs(area);
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
-      // Screen-space barycentrics from the edge functions; inside when all are >= 0.
-      const double l0 = ((v1.x - x) * (v2.y - y) - (v1.y - y) * (v2.x - x)) * inv_area;
-      const double l1 = ((v2.x - x) * (v0.y - y) - (v2.y - y) * (v0.x - x)) * inv_area;
-      const double l2 = 1.0 - l0 - l1;
-      if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+      const double e0 = sign * ((v1.x - x) * (v2.y - y) - (v1.y - y) * (v2.x - x));
+      const double e1 = sign * ((v2.x - x) * (v0.y - y) - (v2.y - y) * (v0.x - x));
+      const double e2 = sign * ((v0.x - x) * (v1.y - y) - (v0.y - y) * (v1.x - x));
+      if (e0 < 0 || e1 < 0 || e2 < 0) continue;
+      const double l0 = e0 * inv_area, l1 = e1 * inv_area, l2 = e2 * inv_area;
       const double inv_z = l0 * v0.inv_z + l1 * v1.inv_z + l2 * v2.inv_z;
       const double z = 1.0 / inv_z;
       // Perspective-correct weights of the three screen vertices.
-      const float w0 = static_cast<float>(l0 * v0.inv_z * z), w1 = static_cast<float>(l1 * v1.inv_z * z);
+      const float w0 = static_cast<float>(l0 * v0.inv_z * z),
+                  w1 = static_cast<float>(l1 * v1.inv_z * z);
       const float w2 = 1.f - w0 - w1;
       fn(static_cast<size_t>(y) * w + x, static_cast<float>(z),
          Eigen::Vector3f(w0 * v0.bary + w1 * v1.bary + w2 * v2.bary));
@@ -82,7 +92,9 @@ void draw_mesh(const PinholeCamera& cam, const Mesh& mesh, const Eigen::Matrix3f
     const std::array<ClipVertex, 3> v = {ClipVertex{pc[tr[0]], corner[0]},
                                          ClipVertex{pc[tr[1]], corner[1]},
                                          ClipVertex{pc[tr[2]], corner[2]}};
-    auto per_pixel = [&](size_t idx, float z, const Eigen::Vector3f& bary) { fn(ti, idx, z, bary); };
+    auto per_pixel = [&](size_t idx, float z, const Eigen::Vector3f& bary) {
+      fn(ti, idx, z, bary);
+    };
     if (v[0].p.z() >= kNearPlane && v[1].p.z() >= kNearPlane && v[2].p.z() >= kNearPlane) {
       scan_triangle(project(v[0]), project(v[1]), project(v[2]), cam.width, cam.height, per_pixel);
       continue;
@@ -90,7 +102,8 @@ void draw_mesh(const PinholeCamera& cam, const Mesh& mesh, const Eigen::Matrix3f
     std::array<ClipVertex, 4> c;
     const int n = clip_near(v, c);
     for (int k = 1; k + 1 < n; ++k)
-      scan_triangle(project(c[0]), project(c[k]), project(c[k + 1]), cam.width, cam.height, per_pixel);
+      scan_triangle(project(c[0]), project(c[k]), project(c[k + 1]), cam.width, cam.height,
+                    per_pixel);
   }
 }
 

@@ -17,10 +17,10 @@ constexpr float kNearPlane = 0.02f;  // metres
 
 struct GBuffer {
   int width = 0, height = 0;
-  std::vector<float> depth;     // camera z in metres; +infinity where nothing was drawn
-  std::vector<int32_t> id;      // the draw id, -1 where nothing was drawn
-  std::vector<int32_t> tri;     // triangle index within the draw's mesh
-  std::vector<float> b1, b2;    // perspective-correct barycentrics of the triangle's vertices 1, 2
+  std::vector<float> depth;   // camera z in metres; +infinity where nothing was drawn
+  std::vector<int32_t> id;    // the draw id, -1 where nothing was drawn
+  std::vector<int32_t> tri;   // triangle index within the draw's mesh
+  std::vector<float> b1, b2;  // perspective-correct barycentrics of the triangle's vertices 1, 2
   GBuffer(int w, int h);
   void clear();
 };

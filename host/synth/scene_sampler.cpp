@@ -70,7 +70,7 @@ void look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, Eigen::M
              Eigen::Vector3d& t_w2c) {
   const Eigen::Vector3d f = (target - eye).normalized();
   const Eigen::Vector3d x = f.cross(Eigen::Vector3d::UnitZ()).normalized();  // image right
-  const Eigen::Vector3d y = f.cross(x);                                        // image down
+  const Eigen::Vector3d y = f.cross(x);                                      // image down
   R_w2c.row(0) = x;
   R_w2c.row(1) = y;
   R_w2c.row(2) = f;
@@ -91,8 +91,8 @@ SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeC
   look_at(eye, s.look_at, s.R_w2c, s.t_w2c);
   s.table = random_table(rng);
   const double lel = rng.uniform(35, 80) * kPi / 180, laz = rng.uniform(0, 2 * kPi);
-  s.light_w = Eigen::Vector3d(std::cos(lel) * std::cos(laz), std::cos(lel) * std::sin(laz),
-                              std::sin(lel));
+  s.light_w =
+      Eigen::Vector3d(std::cos(lel) * std::cos(laz), std::cos(lel) * std::sin(laz), std::sin(lel));
   s.ambient = rng.uniform(0.3, 0.5);
   s.diffuse = rng.uniform(0.5, 0.7);
 

@@ -16,7 +16,9 @@ int steps(float length, float spacing) {
   return std::max(1, static_cast<int>(std::ceil(length / spacing - 1e-4f)));
 }
 
-uint32_t next_index(const Mesh& m) { return static_cast<uint32_t>(m.positions.size()); }
+uint32_t next_index(const Mesh& m) {
+  return static_cast<uint32_t>(m.positions.size());
+}
 
 // A grid over the parallelogram corner + a u + b v (a, b in [0, 1]) with normal n.
 void add_grid(Mesh& m, const Eigen::Vector3f& corner, const Eigen::Vector3f& u,
@@ -39,7 +41,9 @@ void add_grid(Mesh& m, const Eigen::Vector3f& corner, const Eigen::Vector3f& u,
   }
 }
 
-float cross2(const Eigen::Vector2f& a, const Eigen::Vector2f& b) { return a.x() * b.y() - a.y() * b.x(); }
+float cross2(const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 bool inside_triangle(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b,
                      const Eigen::Vector2f& c) {
@@ -50,8 +54,10 @@ bool inside_triangle(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const E
 
 void append_mesh(Mesh& a, const Mesh& b) {
   const uint32_t base = next_index(a);
-  const bool normals = a.normals.size() == a.positions.size() && b.normals.size() == b.positions.size();
-  const bool colors = a.colors.size() == a.positions.size() && b.colors.size() == b.positions.size();
+  const bool normals =
+      a.normals.size() == a.positions.size() && b.normals.size() == b.positions.size();
+  const bool colors =
+      a.colors.size() == a.positions.size() && b.colors.size() == b.positions.size();
   a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
   if (normals) {
     a.normals.insert(a.normals.end(), b.normals.begin(), b.normals.end());
@@ -162,7 +168,8 @@ Mesh make_tube(const std::vector<Eigen::Vector3f>& path, float radius, int segme
       m.normals.push_back(dir);
     }
     if (k > 0) {
-      const uint32_t a = static_cast<uint32_t>((k - 1) * segments), b = static_cast<uint32_t>(k * segments);
+      const uint32_t a = static_cast<uint32_t>((k - 1) * segments),
+                     b = static_cast<uint32_t>(k * segments);
       for (int j = 0; j < segments; ++j) {
         const uint32_t jn = static_cast<uint32_t>((j + 1) % segments);
         m.triangles.push_back({a + j, a + jn, b + jn});

@@ -10,7 +10,8 @@ namespace {
 // A 32-bit integer hash (lowbias32, public domain) of a lattice point and the seed.
 uint32_t hash(int32_t x, int32_t y, int32_t z, uint32_t seed) {
   uint32_t h = seed * 0x9E3779B9u;
-  for (uint32_t v : {static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(z)}) {
+  for (uint32_t v :
+       {static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(z)}) {
     h ^= v + 0x7F4A7C15u + (h << 6) + (h >> 2);
     h ^= h >> 16;
     h *= 0x7FEB352Du;
@@ -25,7 +26,9 @@ float lattice(int32_t x, int32_t y, int32_t z, uint32_t seed) {
   return static_cast<float>(hash(x, y, z, seed) >> 8) * (1.0f / 16777216.0f);
 }
 
-float smooth(float t) { return t * t * (3.f - 2.f * t); }
+float smooth(float t) {
+  return t * t * (3.f - 2.f * t);
+}
 
 float fbm(const Eigen::Vector3f& p, unsigned seed) {
   float sum = 0, amp = 0.5f, norm = 0;
@@ -43,7 +46,8 @@ float fbm(const Eigen::Vector3f& p, unsigned seed) {
 
 float value_noise(const Eigen::Vector3f& p, unsigned seed) {
   const float fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-  const int32_t x = static_cast<int32_t>(fx), y = static_cast<int32_t>(fy), z = static_cast<int32_t>(fz);
+  const int32_t x = static_cast<int32_t>(fx), y = static_cast<int32_t>(fy),
+                z = static_cast<int32_t>(fz);
   const float tx = smooth(p.x() - fx), ty = smooth(p.y() - fy), tz = smooth(p.z() - fz);
   float c[2][2];
   for (int j = 0; j < 2; ++j) {

@@ -18,12 +18,12 @@ enum class Pattern {
 struct Texture {
   Pattern pattern = Pattern::kNoise;
   Eigen::Vector3f a = {0.5f, 0.5f, 0.5f}, b = {0.2f, 0.2f, 0.2f};  // linear 0..1 colours
-  float period = 0.02f;                // metres
+  float period = 0.02f;                                            // metres
   Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();
-  float grain = 0.f;                   // 0..1: value-noise speckle mixed into any pattern
-  float scale = 1.f;                   // the object's scale: p is divided by it, so a scaled
-                                       // copy of an object carries the identical pattern
-  unsigned seed = 0;                   // picks the noise lattice
+  float grain = 0.f;  // 0..1: value-noise speckle mixed into any pattern
+  float scale = 1.f;  // the object's scale: p is divided by it, so a scaled
+                      // copy of an object carries the identical pattern
+  unsigned seed = 0;  // picks the noise lattice
 };
 
 // The albedo at object-frame point p.

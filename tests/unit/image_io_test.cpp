@@ -1,0 +1,78 @@
+// 16-bit PNG writing (our own encoder around stb's zlib) read back by stb_image, an independent
+// decoder, and the refusals of the readers.
+#include "host/io/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+
+#include "tests/support/temp_dir.h"
+
+namespace pvn3d {
+namespace {
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(ImageIo, Png16RoundTripsEveryBitPattern) {
+  test::TempDir dir;
+  Image16 img(257, 3);
+  for (int x = 0; x < 257; ++x) {
+    img.at(x, 0) = static_cast<uint16_t>(x * 255);                // 0 .. 65535 in steps
+    img.at(x, 1) = static_cast<uint16_t>(65535 - x * 7);          // high bytes that differ by row
+    img.at(x, 2) = static_cast<uint16_t>((x * 40503u) & 0xFFFF);  // scrambled
+  }
+  write_png16(dir.file("d.png"), img);
+  const Image16 back = read_png16(dir.file("d.png"));
+  ASSERT_EQ(back.width, 257);
+  ASSERT_EQ(back.height, 3);
+  EXPECT_EQ(back.data, img.data);
+  // IHDR by hand: width 257 = 00 00 01 01, height 3, bit depth 16, colour type 0 (grey).
+  const std::string b = bytes_of(dir.file("d.png"));
+  ASSERT_GT(b.size(), 33u);
+  EXPECT_EQ(b.substr(12, 4), "IHDR");
+  EXPECT_EQ(b.substr(16, 8), std::string("\0\0\1\1\0\0\0\3", 8));
+  EXPECT_EQ(static_cast<int>(b[24]), 16);
+  EXPECT_EQ(static_cast<int>(b[25]), 0);
+}
+
+TEST(ImageIo, Png8RoundTripAndChannelConversion) {
+  test::TempDir dir;
+  Image8 rgb(4, 2, 3);
+  for (size_t i = 0; i < rgb.data.size(); ++i)
+    rgb.data[i] = static_cast<uint8_t>(i * 11);
+  write_png8(dir.file("c.png"), rgb);
+  EXPECT_EQ(read_image8(dir.file("c.png"), 3).data, rgb.data);
+  Image8 grey(3, 3, 1, 200);
+  write_png8(dir.file("g.png"), grey);
+  const Image8 g3 = read_image8(dir.file("g.png"), 3);
+  EXPECT_EQ(g3.channels, 3);
+  EXPECT_EQ(g3.pixel(2, 2)[1], 200);
+}
+
+TEST(ImageIo, DepthReaderRefusesEightBitAndGarbage) {
+  test::TempDir dir;
+  write_png8(dir.file("g.png"), Image8(3, 3, 1, 7));
+  try {
+    read_png16(dir.file("g.png"));
+    FAIL() << "an 8-bit PNG was read as depth";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a 16-bit single-channel PNG"), std::string::npos)
+        << e.what();
+  }
+  std::ofstream(dir.file("junk.png")) << "not a png";
+  EXPECT_THROW(read_png16(dir.file("junk.png")), std::runtime_error);
+  EXPECT_THROW(read_image8(dir.file("junk.png"), 3), std::runtime_error);
+  EXPECT_THROW(read_image8(dir.file("none.png"), 3), std::runtime_error);
+  // A PNG cut in half.
+  write_png16(dir.file("d.png"), Image16(64, 64, 1234));
+  const std::string b = bytes_of(dir.file("d.png"));
+  std::ofstream(dir.file("cut.png"), std::ios::binary) << b.substr(0, b.size() / 2);
+  EXPECT_THROW(read_png16(dir.file("cut.png")), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace pvn3d
