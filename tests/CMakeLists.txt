@@ -42,6 +42,30 @@ if(PVN3D_BUILD_CLI)
   set_tests_properties(cli.unknown_device PROPERTIES LABELS unit
                        ENVIRONMENT "PVN3D_DEVICE=no-such-gpu"
                        PASS_REGULAR_EXPRESSION "PVN3D_DEVICE='no-such-gpu' matches no Vulkan device")
+
+  # The evaluation commands as a user runs them, on a small generated BOP dataset: the ground
+  # truth fed back as predictions must score 100 in every column.
+  set(mini "${CMAKE_CURRENT_BINARY_DIR}/cli_mini_dataset")
+  add_test(NAME cli.synth_mini COMMAND pvn3d_cli synth --out ${mini} --frames 4
+           --frames-per-scene 2 --width 128 --height 96 --seed 3 --threads 2 --overwrite)
+  set_tests_properties(cli.synth_mini PROPERTIES LABELS unit FIXTURES_SETUP mini_dataset
+                       PASS_REGULAR_EXPRESSION "wrote 4 frames in 2 scene")
+  add_test(NAME cli.eval_gt COMMAND pvn3d_cli eval --dataset ${mini} --predictor gt
+           --out ${mini}/results.json)
+  set_tests_properties(cli.eval_gt PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
+                       PASS_REGULAR_EXPRESSION "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n")
+  add_test(NAME cli.eval_model_unavailable COMMAND pvn3d_cli eval --dataset ${mini}
+           --model missing.pvn3d)
+  set_tests_properties(cli.eval_model_unavailable PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED mini_dataset
+                       PASS_REGULAR_EXPRESSION "pose estimator is not available yet in this build")
+  # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
+  add_test(NAME cli.object_info COMMAND pvn3d_cli object-info ${mini}/models/obj_000001.ply)
+  set_tests_properties(cli.object_info PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
+                       PASS_REGULAR_EXPRESSION "\"radius\": 0\\.09(5|49999)")
+  add_test(NAME cli.synth_unknown_option COMMAND pvn3d_cli synth --out ${mini}/x --framez 3)
+  set_tests_properties(cli.synth_unknown_option PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "synth: unknown option '--framez'")
 endif()
 if(PVN3D_BUILD_BENCH)
   add_test(NAME bench.gemm_smoke COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1)

@@ -6,8 +6,8 @@
 
 namespace pvn3d {
 
-ModelPoints::ModelPoints(std::vector<Eigen::Vector3d> points) : tree_(std::move(points)) {
-  if (tree_.size() == 0) throw std::invalid_argument("ModelPoints: no points");
+ModelPoints::ModelPoints(std::vector<Eigen::Vector3d> points) : points_(std::move(points)) {
+  if (points_.empty()) throw std::invalid_argument("ModelPoints: no points");
 }
 
 double add_distance(const ModelPoints& model, const Pose& gt, const Pose& estimate) {
@@ -21,15 +21,13 @@ double add_distance(const ModelPoints& model, const Pose& gt, const Pose& estima
 }
 
 double adds_distance(const ModelPoints& model, const Pose& gt, const Pose& estimate) {
-  // The tree trick needs an orthonormal R^ (distances preserved); anything else, brute force.
-  const double skew = (estimate.R.transpose() * estimate.R - Eigen::Matrix3d::Identity()).norm();
-  if (!(skew < 1e-6)) return adds_distance_brute_force(model.points(), gt, estimate);
-  // Query point in the estimate's object frame: R^T (R p + t - t^).
-  const Eigen::Matrix3d M = estimate.R.transpose() * gt.R;
-  const Eigen::Vector3d c = estimate.R.transpose() * (gt.t - estimate.t);
+  std::vector<Eigen::Vector3d> est(model.points().size());
+  for (size_t j = 0; j < est.size(); ++j)
+    est[j] = estimate.R * model.points()[j] + estimate.t;
+  const KdTree tree(std::move(est));
   double sum = 0;
   for (const auto& p : model.points())
-    sum += std::sqrt(model.tree().nearest_squared(M * p + c));
+    sum += std::sqrt(tree.nearest_squared(gt.R * p + gt.t));
   return sum / static_cast<double>(model.points().size());
 }
 

@@ -19,20 +19,20 @@ struct Pose {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-// The model points of one object, indexed once for ADD-S.
+// The model points of one object (metres in the evaluator).
 class ModelPoints {
  public:
   explicit ModelPoints(std::vector<Eigen::Vector3d> points);
-  const std::vector<Eigen::Vector3d>& points() const { return tree_.points(); }
-  const KdTree& tree() const { return tree_; }
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
 
  private:
-  KdTree tree_;
+  std::vector<Eigen::Vector3d> points_;
 };
 
 double add_distance(const ModelPoints& model, const Pose& gt, const Pose& estimate);
-// Uses the k-d tree: the nearest estimate-posed point to g is the nearest model point to
-// R^T (g - t^), so the tree is built once per model rather than once per pose.
+// A k-d tree over the estimate-posed points answers each ground-truth point's query exactly
+// (BOP's adi does the same). Both point sets are posed by the same arithmetic, so an estimate
+// equal to the ground truth gives exactly 0.
 double adds_distance(const ModelPoints& model, const Pose& gt, const Pose& estimate);
 // The same by brute force over all pairs (N^2), as PVN3D computes it; the tests compare the two.
 double adds_distance_brute_force(const std::vector<Eigen::Vector3d>& points, const Pose& gt,

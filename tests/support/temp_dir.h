@@ -14,7 +14,8 @@ class TempDir {
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = std::string(info ? info->test_suite_name() : "t") + "_" +
-                       (info ? info->name() : "x") + "_" + std::to_string(getpid());
+                       (info ? info->name() : "x") + "_" + std::to_string(getpid()) + "_" +
+                       std::to_string(counter()++);
     for (char& c : name)
       if (c == '/') c = '_';
     path_ = std::filesystem::temp_directory_path() / ("pvn3d_" + name);
@@ -31,6 +32,10 @@ class TempDir {
   std::string file(const std::string& name) const { return (path_ / name).string(); }
 
  private:
+  static int& counter() {
+    static int n = 0;
+    return n;
+  }
   std::filesystem::path path_;
 };
 
