@@ -1,5 +1,6 @@
 #include "host/io/image_io.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +23,12 @@
 namespace pvn3d {
 
 namespace {
+
+// stb's compressor keeps 2 x quality candidates per hash bucket; 5 is its minimum and its fastest:
+// sensor-noisy RGB and depth hardly compress either way (measured: 1-2% larger than at 8).
+constexpr int kZlibQuality = 5;
+// stbi_write_png_to_mem reads a global of this file's stb copy: set once, before any thread.
+[[maybe_unused]] const bool kLevelSet = (stbi_write_png_compression_level = kZlibQuality, true);
 
 std::vector<uint8_t> read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -71,6 +78,105 @@ void put_chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* dat
   out.insert(out.end(), type, type + 4);
   out.insert(out.end(), data, data + n);
   put_be32(out, crc32(out.data() + start, n + 4));
+}
+
+// Appends bits LSB-first, as deflate packs them.
+class BitWriter {
+ public:
+  explicit BitWriter(std::vector<uint8_t>& out) : out_(out) {}
+  void put(uint32_t bits, int count) {
+    acc_ |= static_cast<uint64_t>(bits) << n_;
+    n_ += count;
+    while (n_ >= 8) {
+      out_.push_back(static_cast<uint8_t>(acc_ & 0xFF));
+      acc_ >>= 8;
+      n_ -= 8;
+    }
+  }
+  // A Huffman code, which deflate stores most significant bit first.
+  void put_code(uint32_t code, int count) {
+    uint32_t r = 0;
+    for (int i = 0; i < count; ++i)
+      r |= ((code >> i) & 1u) << (count - 1 - i);
+    put(r, count);
+  }
+  void flush() {
+    if (n_ > 0) put(0, 8 - n_);
+  }
+
+ private:
+  std::vector<uint8_t>& out_;
+  uint64_t acc_ = 0;
+  int n_ = 0;
+};
+
+// The fixed literal/length code of RFC 1951 section 3.2.6.
+void put_fixed_symbol(BitWriter& w, int sym) {
+  if (sym < 144) {
+    w.put_code(0x30 + sym, 8);
+  } else if (sym < 256) {
+    w.put_code(0x190 + (sym - 144), 9);
+  } else if (sym < 280) {
+    w.put_code(sym - 256, 7);
+  } else {
+    w.put_code(0xC0 + (sym - 280), 8);
+  }
+}
+
+// zlib stream of one fixed-Huffman deflate block with run-length matches (distance 1).
+std::vector<uint8_t> zlib_rle(const std::vector<uint8_t>& data) {
+  static const int base[] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                             31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+  static const int extra[] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                              2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+  std::vector<uint8_t> out = {0x78, 0x01};
+  BitWriter w(out);
+  w.put(1, 1);  // BFINAL
+  w.put(1, 2);  // BTYPE 01: fixed Huffman
+  size_t i = 0;
+  const size_t n = data.size();
+  while (i < n) {
+    size_t run = 0;
+    if (i > 0) {
+      while (i + run < n && run < 258 && data[i + run] == data[i - 1])
+        ++run;
+    }
+    if (run < 3) {
+      put_fixed_symbol(w, data[i]);
+      ++i;
+      continue;
+    }
+    int k = 28;
+    while (base[k] > static_cast<int>(run))
+      --k;
+    put_fixed_symbol(w, 257 + k);
+    if (extra[k]) w.put(static_cast<uint32_t>(run - base[k]), extra[k]);
+    w.put_code(0, 5);  // distance code 0: distance 1
+    i += run;
+  }
+  put_fixed_symbol(w, 256);
+  w.flush();
+  uint32_t a = 1, b = 0;  // Adler-32
+  for (uint8_t v : data) {
+    a = (a + v) % 65521;
+    b = (b + a) % 65521;
+  }
+  put_be32(out, (b << 16) | a);
+  return out;
+}
+
+std::vector<uint8_t> png_file(int width, int height, int bit_depth, const uint8_t* zdata,
+                              size_t zlen) {
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  std::vector<uint8_t> ihdr;
+  put_be32(ihdr, static_cast<uint32_t>(width));
+  put_be32(ihdr, static_cast<uint32_t>(height));
+  // greyscale, deflate, no interlace
+  ihdr.insert(ihdr.end(), {static_cast<uint8_t>(bit_depth), 0, 0, 0, 0});
+  put_chunk(png, "IHDR", ihdr.data(), ihdr.size());
+  put_chunk(png, "IDAT", zdata, zlen);
+  put_chunk(png, "IEND", nullptr, 0);
+  return png;
 }
 
 }  // namespace
@@ -153,17 +259,25 @@ void write_png16(const std::string& path, const Image16& image) {
       dst[1 + i] = static_cast<uint8_t>(row[i] - (i >= 2 ? row[i - 2] : 0));
   }
   int zlen = 0;
-  uint8_t* z = stbi_zlib_compress(raw.data(), static_cast<int>(raw.size()), &zlen, 8);
+  uint8_t* z = stbi_zlib_compress(raw.data(), static_cast<int>(raw.size()), &zlen, kZlibQuality);
   if (!z) throw std::runtime_error(path + ": zlib compression failed");
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  std::vector<uint8_t> ihdr;
-  put_be32(ihdr, static_cast<uint32_t>(image.width));
-  put_be32(ihdr, static_cast<uint32_t>(image.height));
-  ihdr.insert(ihdr.end(), {16, 0, 0, 0, 0});  // bit depth 16, greyscale, deflate, no interlace
-  put_chunk(png, "IHDR", ihdr.data(), ihdr.size());
-  put_chunk(png, "IDAT", z, static_cast<size_t>(zlen));
+  const std::vector<uint8_t> png =
+      png_file(image.width, image.height, 16, z, static_cast<size_t>(zlen));
   STBIW_FREE(z);
-  put_chunk(png, "IEND", nullptr, 0);
+  write_file(path, png.data(), png.size());
+}
+
+void write_mask_png(const std::string& path, const Image8& mask) {
+  check_size(path, mask.width, mask.height);
+  if (mask.channels != 1) throw std::invalid_argument(path + ": a mask has one channel");
+  const size_t w = static_cast<size_t>(mask.width);
+  std::vector<uint8_t> raw((w + 1) * mask.height);
+  for (int y = 0; y < mask.height; ++y) {
+    raw[y * (w + 1)] = 0;  // filter None: zero rows continue the previous run
+    std::copy_n(&mask.data[y * w], w, &raw[y * (w + 1) + 1]);
+  }
+  const std::vector<uint8_t> z = zlib_rle(raw);
+  const std::vector<uint8_t> png = png_file(mask.width, mask.height, 8, z.data(), z.size());
   write_file(path, png.data(), png.size());
 }
 

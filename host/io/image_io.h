@@ -40,6 +40,10 @@ Image8 read_image8(const std::string& path, int channels);
 Image16 read_png16(const std::string& path);
 
 void write_png8(const std::string& path, const Image8& image);
+// A single-channel 8-bit PNG compressed by run-length deflate only (zlib's Z_RLE idea: matches at
+// distance 1, fixed Huffman codes): about as small as full deflate for masks, which are long
+// runs of 0 and 255, and many times faster than stb's general compressor.
+void write_mask_png(const std::string& path, const Image8& mask);
 void write_png16(const std::string& path, const Image16& image);
 
 }  // namespace pvn3d

@@ -69,8 +69,8 @@ void write_frame_images(const std::string& scene_dir, int im_id, const RenderedF
   write_png16((d / "depth" / (im + ".png")).string(), f.depth);
   for (size_t k = 0; k < f.mask_visib.size(); ++k) {
     const std::string name = im + "_" + bop::bop_id(static_cast<int>(k)) + ".png";
-    write_png8((d / "mask_visib" / name).string(), f.mask_visib[k]);
-    if (k < f.mask.size()) write_png8((d / "mask" / name).string(), f.mask[k]);
+    write_mask_png((d / "mask_visib" / name).string(), f.mask_visib[k]);
+    if (k < f.mask.size()) write_mask_png((d / "mask" / name).string(), f.mask[k]);
   }
 }
 

@@ -32,15 +32,24 @@ class Rng {
     return v > hi ? hi : v;
   }
   bool bernoulli(double p) { return uniform() < p; }
-  // Standard normal by Box-Muller (one value per call; the second is dropped for simplicity).
+  // Standard normal by Box-Muller; each pair of uniforms gives two values, used in turn.
   double normal() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    const double r = std::sqrt(-2.0 * std::log(u1)), a = 6.283185307179586 * u2;
+    spare_ = r * std::sin(a);
+    has_spare_ = true;
+    return r * std::cos(a);
   }
 
  private:
   std::mt19937 engine_;
+  double spare_ = 0;
+  bool has_spare_ = false;
 };
 
 }  // namespace pvn3d::synth

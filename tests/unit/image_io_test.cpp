@@ -74,5 +74,28 @@ TEST(ImageIo, DepthReaderRefusesEightBitAndGarbage) {
   EXPECT_THROW(read_png16(dir.file("cut.png")), std::runtime_error);
 }
 
+TEST(ImageIo, MaskPngRoundTripsRunsAndNoise) {
+  // Long runs (the run-length encoder's matches, lengths 3..258 and beyond), short runs and
+  // single pixels (literals), in one mask; stb_image decodes it independently.
+  test::TempDir dir;
+  Image8 m(700, 5, 1);
+  for (int x = 0; x < 700; ++x) {
+    m.pixel(x, 1)[0] = x >= 100 && x < 600 ? 255 : 0;
+    m.pixel(x, 2)[0] = static_cast<uint8_t>((x * 37) % 3 == 0 ? 255 : 0);
+    m.pixel(x, 3)[0] = static_cast<uint8_t>(x % 256);
+    m.pixel(x, 4)[0] = x < 3 || (x > 10 && x < 14) ? 255 : 0;
+  }
+  write_mask_png(dir.file("m.png"), m);
+  EXPECT_EQ(read_image8(dir.file("m.png"), 1).data, m.data);
+  // A mostly empty VGA mask stays small.
+  Image8 big(640, 480, 1);
+  for (int y = 200; y < 260; ++y)
+    for (int x = 300; x < 380; ++x)
+      big.pixel(x, y)[0] = 255;
+  write_mask_png(dir.file("big.png"), big);
+  EXPECT_EQ(read_image8(dir.file("big.png"), 1).data, big.data);
+  EXPECT_LT(bytes_of(dir.file("big.png")).size(), 4000u);
+}
+
 }  // namespace
 }  // namespace pvn3d
