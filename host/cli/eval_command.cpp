@@ -108,7 +108,8 @@ int eval_command(int argc, char** argv) {
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;
   std::cout << "eval: " << dir << " split " << split << ", " << total << " frames, "
-            << dataset.objects().size() << " objects, predictor " << predictor->name() << "\n";
+            << dataset.objects().size() << " objects, predictor " << predictor->name()
+            << std::endl;  // before the progress line on stderr
   Progress bar("eval", total);
   const EvalReport report =
       evaluate(dataset, *predictor, o, [&](size_t done, size_t) { bar.update(done); });

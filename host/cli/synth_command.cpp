@@ -73,7 +73,7 @@ int synth_command(int argc, char** argv) {
             << ", objects:";
   for (size_t i = 0; i < o.objects.size(); ++i)
     std::cout << " " << i + 1 << "=" << o.objects[i].name;
-  std::cout << "\n";
+  std::cout << std::endl;  // before the progress line on stderr
   Progress bar("synth", static_cast<size_t>(o.frames));
   const auto s = synth::generate_dataset(o, [&](size_t done, size_t) { bar.update(done); });
   bar.finish();

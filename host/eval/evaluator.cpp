@@ -138,8 +138,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
     return *(models[obj_id] = load_model_points(dataset.model_path(obj_id)));
   };
 
-  EvalReport partial;
   std::vector<InstanceResult> results;
+  std::vector<FramePredictions> predictions;
+  double predictor_seconds = 0;
   for (size_t fi = 0; fi < frames.size(); ++fi) {
     const bop::Frame& f = *frames[fi];
     FrameInput input;
@@ -220,14 +221,14 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       }
       results.insert(results.end(), out.begin(), out.end());
     }
-    partial.predictions.push_back({f.scene_id, f.im_id, seconds, std::move(poses)});
-    partial.predictor_seconds += seconds;
+    predictions.push_back({f.scene_id, f.im_id, seconds, std::move(poses)});
+    predictor_seconds += seconds;
     if (progress) progress(fi + 1, frames.size());
   }
 
   EvalReport report = summarize(std::move(results), diameters_m, options);
-  report.predictions = std::move(partial.predictions);
-  report.predictor_seconds = partial.predictor_seconds;
+  report.predictions = std::move(predictions);
+  report.predictor_seconds = predictor_seconds;
   report.frames = frames.size();
   return report;
 }
