@@ -71,10 +71,10 @@ Camera read_camera(const nlohmann::json& v, const std::string& where) {
 }
 
 void check_rotation(const Eigen::Matrix3d& R, const std::string& where, const std::string& key) {
-  // BOP writes rotations with ~8 significant digits; a matrix further from orthonormal than
-  // that is not a rotation.
+  // BOP writes rotations with 6-8 significant digits; a matrix much further from orthonormal
+  // than rounding explains (or a reflection) is not a rotation.
   const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-  if (!(err < 1e-4) || R.determinant() < 0) {
+  if (!(err < 1e-3) || R.determinant() < 0) {
     throw std::runtime_error(where + ": '" + key + "': not a rotation matrix");
   }
 }

@@ -48,6 +48,23 @@ Eigen::Vector3f hsv(double h, double s, double v) {
   return Eigen::Vector3f(r + m, g + m, b + m);
 }
 
+// An oriented rectangle on the table: centre, unit axes, half extents along them.
+struct Footprint {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero(), u = Eigen::Vector2d::UnitX(),
+                  v = Eigen::Vector2d::UnitY(), half = Eigen::Vector2d::Zero();
+};
+
+// Separating-axis test: the rectangles, each grown by gap / 2, overlap on all four axes.
+bool overlap(const Footprint& a, const Footprint& b, double gap) {
+  const Eigen::Vector2d d = b.centre - a.centre;
+  for (const Eigen::Vector2d& axis : {a.u, a.v, b.u, b.v}) {
+    const double ra = a.half.x() * std::abs(a.u.dot(axis)) + a.half.y() * std::abs(a.v.dot(axis));
+    const double rb = b.half.x() * std::abs(b.u.dot(axis)) + b.half.y() * std::abs(b.v.dot(axis));
+    if (std::abs(d.dot(axis)) > ra + rb + gap) return false;
+  }
+  return true;
+}
+
 Texture random_table(Rng& rng) {
   Texture t;
   const int kind = rng.uniform_int(0, 2);
@@ -106,32 +123,60 @@ SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeC
     std::swap(order[i], order[rng.uniform_int(i, n - 1)]);
 
   const Eigen::Matrix3d K_inv = camera.K().inverse();
-  std::vector<Eigen::Vector2d> centres;
-  std::vector<double> radii;
+  std::vector<Footprint> placed;
   for (int i = 0; i < k; ++i) {
     const SynthObject& o = objects[order[i]];
     const RestPose& rest = pick_rest(o, rng);
-    Eigen::Matrix3d R = rot_z(rng.uniform(0, 2 * kPi)) * rest.R;
-    if (rest.spin) R = R * rot_z(rng.uniform(0, 2 * kPi));
-    double min_z = 1e9, radius = 0;
+    const double yaw = rng.uniform(0, 2 * kPi);
+    Eigen::Matrix3d R0 = rest.R;
+    if (rest.spin) R0 = R0 * rot_z(rng.uniform(0, 2 * kPi));
+    const Eigen::Matrix3d R = rot_z(yaw) * R0;
+    // The footprint: the object's xy bounding rectangle before the yaw, then yawed with it.
+    Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+    double min_z = 1e9;
     for (const auto& p : o.mesh.positions) {
-      const Eigen::Vector3d q = R * p.cast<double>();
+      const Eigen::Vector3d q = R0 * p.cast<double>();
       min_z = std::min(min_z, q.z());
-      radius = std::max(radius, q.head<2>().norm());
+      lo = lo.cwiseMin(q.head<2>());
+      hi = hi.cwiseMax(q.head<2>());
     }
-    // Where: a random pixel away from the border, cast onto the table, not overlapping.
-    for (int attempt = 0; attempt < 60; ++attempt) {
-      const Eigen::Vector3d pix(rng.uniform(0.15, 0.85) * camera.width,
-                                rng.uniform(0.15, 0.85) * camera.height, 1);
-      const Eigen::Vector3d ray = s.R_w2c.transpose() * (K_inv * pix);
-      if (ray.z() >= -1e-6) continue;
-      const Eigen::Vector2d c = (eye + (-eye.z() / ray.z()) * ray).head<2>();
-      bool free = true;
-      for (size_t j = 0; j < centres.size() && free; ++j)
-        free = (c - centres[j]).norm() >= radius + radii[j] + options.gap;
+    const Eigen::Matrix2d Ryaw = rot_z(yaw).topLeftCorner<2, 2>();
+    Footprint fp;
+    fp.u = Ryaw.col(0);
+    fp.v = Ryaw.col(1);
+    fp.half = 0.5 * (hi - lo);
+    const Eigen::Vector2d offset = Ryaw * (0.5 * (lo + hi));  // rectangle centre - origin
+    auto inside_view = [&](const Eigen::Vector2d& c) {
+      const Eigen::Vector3d pc = s.R_w2c * Eigen::Vector3d(c.x(), c.y(), -min_z) + s.t_w2c;
+      if (pc.z() <= 0.05) return false;
+      const double u = camera.fx * pc.x() / pc.z() + camera.cx;
+      const double v = camera.fy * pc.y() / pc.z() + camera.cy;
+      return u > 0.1 * camera.width && u < 0.9 * camera.width && v > 0.1 * camera.height &&
+             v < 0.9 * camera.height;
+    };
+    // Where: next to an object already placed (a cluster, so that objects hide one another in
+    // oblique views), else a random pixel away from the border cast onto the table; footprints
+    // never overlap, and the centre stays well inside the image.
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      Eigen::Vector2d c;
+      if (!placed.empty() && attempt < 70) {
+        const Footprint& n = placed[rng.uniform_int(0, static_cast<int>(placed.size()) - 1)];
+        const double a = rng.uniform(0, 2 * kPi);
+        const double d = rng.uniform(0, fp.half.norm() + n.half.norm() + options.cluster_spread);
+        c = n.centre + d * Eigen::Vector2d(std::cos(a), std::sin(a)) - offset;
+      } else {
+        const Eigen::Vector3d pix(rng.uniform(0.15, 0.85) * camera.width,
+                                  rng.uniform(0.15, 0.85) * camera.height, 1);
+        const Eigen::Vector3d ray = s.R_w2c.transpose() * (K_inv * pix);
+        if (ray.z() >= -1e-6) continue;
+        c = (eye + (-eye.z() / ray.z()) * ray).head<2>();
+      }
+      fp.centre = c + offset;
+      bool free = inside_view(c);
+      for (size_t j = 0; j < placed.size() && free; ++j)
+        free = !overlap(fp, placed[j], options.gap);
       if (!free) continue;
-      centres.push_back(c);
-      radii.push_back(radius);
+      placed.push_back(fp);
       s.objects.push_back({order[i], R, Eigen::Vector3d(c.x(), c.y(), -min_z)});
       break;
     }

@@ -17,8 +17,9 @@ namespace pvn3d::synth {
 struct SceneOptions {
   int min_objects = 3, max_objects = 6;           // clamped to the number of objects
   double min_distance = 0.5, max_distance = 1.2;  // camera to the look-at point, metres
-  double min_elevation_deg = 40, max_elevation_deg = 85;
-  double gap = 0.003;  // metres between the footprint circles of two objects
+  double min_elevation_deg = 30, max_elevation_deg = 80;
+  double gap = 0.003;            // metres between the footprint rectangles of two objects
+  double cluster_spread = 0.03;  // metres: how far beyond its neighbour an object may be placed
 };
 
 struct PlacedObject {

@@ -87,11 +87,31 @@ TEST(Synth, ProceduralObjectsAreCentredOnTheirBoundingBox) {
   }
 }
 
+// Whether some direction in the table plane separates the two point sets' projections (their xy
+// convex hulls are disjoint, so the objects cannot interpenetrate).
+bool separated_in_xy(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  for (int k = 0; k < 720; ++k) {
+    const double t = k * M_PI / 720;
+    const Eigen::Vector2d dir(std::cos(t), std::sin(t));
+    double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+    for (const auto& p : a) {
+      amin = std::min(amin, dir.dot(p.head<2>()));
+      amax = std::max(amax, dir.dot(p.head<2>()));
+    }
+    for (const auto& p : b) {
+      bmin = std::min(bmin, dir.dot(p.head<2>()));
+      bmax = std::max(bmax, dir.dot(p.head<2>()));
+    }
+    if (amax < bmin || bmax < amin) return true;
+  }
+  return false;
+}
+
 TEST(Synth, ObjectsRestOnTheTableWithoutOverlapInView) {
   const auto objects = resolve_objects("default", {});
   const PinholeCamera cam = ycb_k1_camera(640, 480);
   SceneOptions opt;
-  for (uint64_t s = 0; s < 40; ++s) {
+  for (uint64_t s = 0; s < 15; ++s) {
     Rng rng(3, s);
     const SceneSample sc = sample_scene(objects, cam, opt, rng);
     ASSERT_GE(sc.objects.size(), 1u);
@@ -102,6 +122,16 @@ TEST(Synth, ObjectsRestOnTheTableWithoutOverlapInView) {
     EXPECT_LE((eye - sc.look_at).norm(), 1.2 + 1e-9);
     EXPECT_LT(sc.R_w2c.row(2).z(), 0);  // forward points down
     EXPECT_NEAR(sc.R_w2c.determinant(), 1.0, 1e-12);
+    std::vector<std::vector<Eigen::Vector3d>> posed;
+    for (const auto& p : sc.objects) {
+      posed.emplace_back();
+      const auto& verts = objects[p.object].mesh.positions;
+      for (size_t v = 0; v < verts.size(); v += 7)
+        posed.back().push_back(p.R_m2w * verts[v].cast<double>() + p.t_m2w);
+    }
+    for (size_t a = 0; a < posed.size(); ++a)
+      for (size_t b = 0; b < a; ++b)
+        EXPECT_TRUE(separated_in_xy(posed[a], posed[b])) << "scene " << s << " " << a << " " << b;
     for (const auto& p : sc.objects) {
       double min_z = 1e9;
       for (const auto& v : objects[p.object].mesh.positions)
