@@ -17,7 +17,8 @@ const char* const kSynthUsage =
     "        bunny and parasaurolophus from opencv-doc; or name them)\n"
     "      --mesh PATH[@DIAMETER_MM] (repeatable: any PLY/OFF mesh, rescaled, default 150 mm)\n"
     "      --min-objects N (3) --max-objects N (6)  --min-distance M --max-distance M (0.5 1.2)\n"
-    "      --threads N (all cores)  --no-depth-noise  --no-full-masks  --overwrite\n";
+    "      --threads N (all cores)  --no-depth-noise  --no-full-masks\n"
+    "      --overwrite (replace OUT/SPLIT and OUT/models)\n";
 
 int synth_command(int argc, char** argv) {
   const Args a("synth", argc, argv,
