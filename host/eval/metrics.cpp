@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "host/eval/kdtree.h"
+
 namespace pvn3d {
 
 ModelPoints::ModelPoints(std::vector<Eigen::Vector3d> points) : points_(std::move(points)) {

@@ -10,8 +10,6 @@
 
 #include <Eigen/Core>
 
-#include "host/eval/kdtree.h"
-
 namespace pvn3d {
 
 struct Pose {
