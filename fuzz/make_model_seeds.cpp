@@ -21,7 +21,8 @@ pvn3d::NetworkConfig micro() {
   c.psp = {{1}, 1, {1, 1, 1}, 1};
   c.pointnet.input_features = 6;
   c.pointnet.sa.clear();
-  for (int n : {4, 3, 2, 1}) c.pointnet.sa.push_back({n, {{0.1f, 2, {1}}}});
+  for (int n : {4, 3, 2, 1})
+    c.pointnet.sa.push_back({n, {{0.1f, 2, {1}}}});
   c.pointnet.fp = {{1}, {1}, {1}, {1}};
   c.fusion = {1, 1, 1};
   c.heads = {{1}, {1}, {1}};
@@ -31,7 +32,8 @@ pvn3d::NetworkConfig micro() {
 
 void write(const std::string& path, const std::vector<std::byte>& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 }  // namespace
@@ -44,7 +46,8 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   const std::vector<std::byte> valid = pvn3d::serialize_model(pvn3d::make_random_model(micro(), 3));
   write(dir + "/valid_micro.pvn3d", valid);
-  write(dir + "/truncated_micro.pvn3d", std::vector<std::byte>(valid.begin(), valid.begin() + valid.size() / 2));
+  write(dir + "/truncated_micro.pvn3d",
+        std::vector<std::byte>(valid.begin(), valid.begin() + valid.size() / 2));
   std::vector<std::byte> header_only(valid.begin(), valid.begin() + 8 + 64);
   write(dir + "/header_prefix.pvn3d", header_only);
   std::printf("wrote 3 seeds (%zu bytes valid) to %s\n", valid.size(), dir.c_str());

@@ -2,6 +2,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "host/cli/args.h"
 #include "host/cli/commands.h"
 #include "host/selfcheck.h"
 #include "runtime/context.h"
@@ -9,7 +10,13 @@
 
 namespace pvn3d::cli {
 
-int devices(const Args&) {
+const char* const kDevicesUsage =
+    "  devices\n      list the Vulkan devices and their limits; '*' marks the one pvn3d uses\n";
+const char* const kSelfcheckUsage =
+    "  selfcheck\n      run a small graph on the device and compare it with the CPU reference\n";
+
+int devices_command(int argc, char** argv) {
+  Args("devices", argc, argv, {});
   auto list = list_devices();
   uint32_t chosen = UINT32_MAX;
   std::string why_none;
@@ -28,7 +35,8 @@ int devices(const Args&) {
   return 0;
 }
 
-int selfcheck(const Args&) {
+int selfcheck_command(int argc, char** argv) {
+  Args("selfcheck", argc, argv, {});
   Context ctx;
   std::cout << "device: " << ctx.info().name << " (" << device_type_name(ctx.info().type) << ", "
             << ctx.info().driver_info << ")\n";

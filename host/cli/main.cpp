@@ -1,4 +1,5 @@
-// pvn3d: the command-line tool. Each subcommand lives in its own file (commands.h).
+// pvn3d: the command-line tool. Each subcommand lives in its own file (commands.h); this file
+// only dispatches and prints the usage.
 #include <exception>
 #include <iostream>
 #include <map>
@@ -8,47 +9,53 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: pvn3d <command> [options]\n"
-    "\n"
-    "commands:\n"
-    "  devices             list the Vulkan devices and their limits; '*' marks the one pvn3d uses\n"
-    "  selfcheck           run a small graph on the device and compare it with the CPU reference\n"
-    "  info MODEL          print a model file's configuration, classes and keypoints\n"
-    "  make-random-model   write a model file with random weights (--config tiny|full --out M)\n"
-    "  help                this text\n"
+using Command = int (*)(int, char**);
+
+constexpr const char* kEnvironment =
     "\n"
     "environment:\n"
     "  PVN3D_DEVICE=<index|name>   choose the device (default: discrete > integrated > virtual > "
     "CPU)\n"
     "  PVN3D_VALIDATION=1          enable VK_LAYER_KHRONOS_validation and print its messages\n";
 
+void print_usage(std::ostream& out) {
+  using namespace pvn3d::cli;
+  out << "usage: pvn3d <command> [options]\n\ncommands:\n"
+      << kDevicesUsage << kSelfcheckUsage << kInfoUsage << kMakeRandomModelUsage << kSynthUsage
+      << kEvalUsage << kObjectInfoUsage << "  help\n      this text\n"
+      << kEnvironment;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace pvn3d::cli;
-  const std::map<std::string, int (*)(const Args&)> commands = {
-      {"devices", devices},
-      {"selfcheck", selfcheck},
-      {"info", info},
-      {"make-random-model", make_random_model},
+  const std::map<std::string, Command> commands = {
+      {"devices", devices_command},
+      {"selfcheck", selfcheck_command},
+      {"info", info_command},
+      {"make-random-model", make_random_model_command},
+      {"synth", synth_command},
+      {"eval", eval_command},
+      {"object-info", object_info_command},
   };
   if (argc < 2) {
-    std::cerr << kUsage;
+    print_usage(std::cerr);
     return 2;
   }
   const std::string cmd = argv[1];
   if (cmd == "help" || cmd == "--help" || cmd == "-h") {
-    std::cout << kUsage;
+    print_usage(std::cout);
     return 0;
   }
   auto it = commands.find(cmd);
   if (it == commands.end()) {
-    std::cerr << "pvn3d: unknown command '" << cmd << "'\n\n" << kUsage;
+    std::cerr << "pvn3d: unknown command '" << cmd << "'\n\n";
+    print_usage(std::cerr);
     return 2;
   }
   try {
-    return it->second(Args(argv + 2, argv + argc));
+    return it->second(argc - 2, argv + 2);
   } catch (const std::exception& e) {
     std::cerr << "pvn3d " << cmd << ": " << e.what() << "\n";
     return 1;

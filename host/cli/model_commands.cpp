@@ -2,6 +2,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "host/cli/args.h"
 #include "host/cli/commands.h"
 #include "host/model_file.h"
 
@@ -17,14 +18,20 @@ std::string vec(const Vec3& v) {
 
 }  // namespace
 
-int info(const Args& args) {
-  if (args.size() != 1) {
-    std::cerr << "usage: pvn3d info MODEL\n";
-    return 2;
-  }
-  const Model m = load_model(args[0]);
+const char* const kInfoUsage =
+    "  info MODEL\n      print a model file's configuration, classes, keypoints and parameter "
+    "count\n";
+const char* const kMakeRandomModelUsage =
+    "  make-random-model --out M.pvn3d [--config tiny|full (tiny)] [--classes N] [--seed S (1)]\n"
+    "      write a model file with random weights and made-up cube objects (tests, pipelines)\n";
+
+int info_command(int argc, char** argv) {
+  const Args a("info", argc, argv, {});
+  if (a.positional().size() != 1) throw std::runtime_error("info: expected one MODEL file");
+  const std::string path = a.positional()[0];
+  const Model m = load_model(path);
   const NetworkConfig& c = m.config;
-  std::cout << "model        " << args[0] << "\n"
+  std::cout << "model        " << path << "\n"
             << "source       " << (m.source.empty() ? "(not recorded)" : m.source) << "\n"
             << "config       " << c.name << ": image " << c.height << " x " << c.width << ", "
             << c.num_points << " points, " << c.num_keypoints << " keypoints, fused width "
@@ -52,31 +59,17 @@ int info(const Args& args) {
   return 0;
 }
 
-int make_random_model(const Args& args) {
-  std::string config = "tiny", out;
-  int classes = 0;
-  uint32_t seed = 1;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw std::invalid_argument(args[i] + " needs a value");
-      return args[++i];
-    };
-    if (args[i] == "--config")
-      config = value();
-    else if (args[i] == "--classes")
-      classes = std::stoi(value());
-    else if (args[i] == "--seed")
-      seed = static_cast<uint32_t>(std::stoul(value()));
-    else if (args[i] == "--out")
-      out = value();
-    else
-      throw std::invalid_argument("unknown option " + args[i]);
-  }
-  if (out.empty() || (config != "tiny" && config != "full")) {
-    std::cerr << "usage: pvn3d make-random-model --out M.pvn3d [--config tiny|full] "
-                 "[--classes N] [--seed S]\n";
-    return 2;
-  }
+int make_random_model_command(int argc, char** argv) {
+  const Args a("make-random-model", argc, argv,
+               {{"--out", true}, {"--config", true}, {"--classes", true}, {"--seed", true}});
+  const auto out_path = a.get("--out");
+  if (!out_path) throw std::runtime_error("make-random-model: --out is required");
+  const std::string out = *out_path;
+  const std::string config = a.get("--config", "tiny");
+  if (config != "tiny" && config != "full")
+    throw std::runtime_error("make-random-model: --config must be tiny or full");
+  const int classes = static_cast<int>(a.integer("--classes", 0, 0, 1000));
+  const uint32_t seed = static_cast<uint32_t>(a.integer("--seed", 1, 0, UINT32_MAX));
   NetworkConfig c = config == "tiny" ? NetworkConfig::tiny() : NetworkConfig::full();
   if (classes > 0) c.num_classes = classes;
   c.validate();
