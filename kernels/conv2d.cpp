@@ -1,0 +1,444 @@
+#include "kernels/conv2d.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+
+#include "kernels/conv2d_winograd.h"
+#include "kernels/shader_library.h"
+#include "runtime/error.h"
+
+namespace pvn3d::kernels {
+
+namespace {
+
+// conv2d (texel): 8 output channels x 8 pixels per invocation, 8 x 8 invocations per workgroup
+// (x along pixel blocks, so lavapipe's SIMD lanes read neighbouring input).
+constexpr int64_t kTexelPixels = 8;
+constexpr int64_t kTexelChannels = 8;
+constexpr uint32_t kTexelLocalX = 8;
+constexpr uint32_t kTexelLocalY = 8;
+// Must match MAX_WIN in shaders/conv2d.comp.
+constexpr int64_t kTexelMaxWindow = 32;
+// conv2d_tiled: fixed in the shader.
+constexpr int64_t kTiledBlock = 64;
+
+uint32_t ceil_div(int64_t a, int64_t b) {
+  return static_cast<uint32_t>((a + b - 1) / b);
+}
+
+int32_t checked_i32(int64_t v, const std::string& what) {
+  if (v < 0 || v > INT32_MAX)
+    throw std::invalid_argument(what + " = " + std::to_string(v) + " is out of range");
+  return static_cast<int32_t>(v);
+}
+
+int activation_code(Activation a) {
+  return a == Activation::kNone ? 0 : a == Activation::kRelu ? 1 : 2;
+}
+
+int64_t texel_window(const Conv2dParams& p) {
+  return (kTexelPixels - 1) * p.stride_w + (p.kernel_w - 1) * p.dilation_w + 1;
+}
+
+bool gemm_applies(const Conv2dParams& p) {
+  return p.kernel_h == 1 && p.kernel_w == 1 && p.stride_h == 1 && p.stride_w == 1 && p.pad_h == 0 &&
+         p.pad_w == 0 && !p.residual && p.activation != Activation::kPrelu;
+}
+
+bool winograd_applies(const Conv2dParams& p) {
+  return p.kernel_h == 3 && p.kernel_w == 3 && p.stride_h == 1 && p.stride_w == 1 &&
+         p.dilation_h == 1 && p.dilation_w == 1;
+}
+
+bool applies(ConvAlgorithm a, const Conv2dParams& p) {
+  switch (a) {
+    case ConvAlgorithm::kGemm:
+      return gemm_applies(p);
+    case ConvAlgorithm::kWinograd2:
+    case ConvAlgorithm::kWinograd4:
+      return winograd_applies(p);
+    default:
+      return true;
+  }
+}
+
+}  // namespace
+
+Conv2dParams Conv2dParams::square(int64_t in, int64_t out, int64_t kernel, int64_t stride,
+                                  int64_t pad, int64_t dilation) {
+  Conv2dParams p;
+  p.in_channels = in;
+  p.out_channels = out;
+  p.kernel_h = p.kernel_w = kernel;
+  p.stride_h = p.stride_w = stride;
+  p.pad_h = p.pad_w = pad;
+  p.dilation_h = p.dilation_w = dilation;
+  return p;
+}
+
+int64_t Conv2dParams::out_h(int64_t h) const {
+  return (h + 2 * pad_h - dilation_h * (kernel_h - 1) - 1) / stride_h + 1;
+}
+
+int64_t Conv2dParams::out_w(int64_t w) const {
+  return (w + 2 * pad_w - dilation_w * (kernel_w - 1) - 1) / stride_w + 1;
+}
+
+void Conv2dParams::validate() const {
+  auto positive = [](int64_t v, const char* what) {
+    if (v <= 0)
+      throw std::invalid_argument(std::string("conv2d ") + what + " = " + std::to_string(v) +
+                                  " must be positive");
+  };
+  positive(in_channels, "in_channels");
+  positive(out_channels, "out_channels");
+  positive(kernel_h, "kernel_h");
+  positive(kernel_w, "kernel_w");
+  positive(stride_h, "stride_h");
+  positive(stride_w, "stride_w");
+  positive(dilation_h, "dilation_h");
+  positive(dilation_w, "dilation_w");
+  if (pad_h < 0 || pad_w < 0)
+    throw std::invalid_argument("conv2d padding " + std::to_string(pad_h) + " x " +
+                                std::to_string(pad_w) + " must not be negative");
+}
+
+std::string Conv2dParams::str() const {
+  std::string s = std::to_string(in_channels) + "->" + std::to_string(out_channels) + " k" +
+                  std::to_string(kernel_h) + "x" + std::to_string(kernel_w) + " s" +
+                  std::to_string(stride_h) + "x" + std::to_string(stride_w) + " p" +
+                  std::to_string(pad_h) + "x" + std::to_string(pad_w) + " d" +
+                  std::to_string(dilation_h) + "x" + std::to_string(dilation_w);
+  if (activation != Activation::kNone) s += std::string(" ") + activation_name(activation);
+  if (residual) s += " +res";
+  return s;
+}
+
+double Conv2dParams::direct_flops(int64_t oh, int64_t ow) const {
+  return 2.0 * static_cast<double>(out_channels) * static_cast<double>(gemm_k()) *
+         static_cast<double>(oh) * static_cast<double>(ow);
+}
+
+const char* activation_name(Activation a) {
+  switch (a) {
+    case Activation::kNone:
+      return "none";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kPrelu:
+      return "prelu";
+  }
+  return "?";
+}
+
+const char* conv2d_variant_name(Conv2dVariant v) {
+  switch (v) {
+    case Conv2dVariant::kAuto:
+      return "auto";
+    case Conv2dVariant::kTexel:
+      return "texel";
+    case Conv2dVariant::kTiled:
+      return "tiled";
+  }
+  return "?";
+}
+
+Conv2dVariant parse_conv2d_variant(const std::string& name) {
+  if (name == "auto") return Conv2dVariant::kAuto;
+  if (name == "texel") return Conv2dVariant::kTexel;
+  if (name == "tiled") return Conv2dVariant::kTiled;
+  throw std::invalid_argument("unknown conv2d variant '" + name + "' (use auto, texel or tiled)");
+}
+
+const char* conv_algorithm_name(ConvAlgorithm a) {
+  switch (a) {
+    case ConvAlgorithm::kAuto:
+      return "auto";
+    case ConvAlgorithm::kDirect:
+      return "direct";
+    case ConvAlgorithm::kGemm:
+      return "gemm";
+    case ConvAlgorithm::kWinograd2:
+      return "winograd2";
+    case ConvAlgorithm::kWinograd4:
+      return "winograd4";
+  }
+  return "?";
+}
+
+ConvAlgorithm parse_conv_algorithm(const std::string& name) {
+  if (name == "auto") return ConvAlgorithm::kAuto;
+  if (name == "direct") return ConvAlgorithm::kDirect;
+  if (name == "gemm") return ConvAlgorithm::kGemm;
+  if (name == "winograd2") return ConvAlgorithm::kWinograd2;
+  if (name == "winograd4") return ConvAlgorithm::kWinograd4;
+  throw std::invalid_argument("unknown convolution algorithm '" + name +
+                              "' (use auto, direct, gemm, winograd2 or winograd4)");
+}
+
+ConvAlgorithm choose_conv_algorithm(const Conv2dParams& p, const Conv2dOptions& options) {
+  if (options.algorithm != ConvAlgorithm::kAuto) {
+    if (!applies(options.algorithm, p))
+      throw std::invalid_argument(std::string("the ") + conv_algorithm_name(options.algorithm) +
+                                  " algorithm cannot compute a " + p.str() + " convolution");
+    return options.algorithm;
+  }
+  // The environment switch applies to every convolution it can compute; the others keep the
+  // automatic choice.
+  const char* env = std::getenv("PVN3D_CONV");
+  if (env != nullptr && *env != '\0') {
+    const ConvAlgorithm a = parse_conv_algorithm(env);
+    if (a != ConvAlgorithm::kAuto && applies(a, p)) return a;
+  }
+  if (gemm_applies(p)) return ConvAlgorithm::kGemm;
+  if (winograd_applies(p) && p.in_channels >= 16 && p.out_channels >= 16)
+    return ConvAlgorithm::kWinograd4;
+  return ConvAlgorithm::kDirect;
+}
+
+Conv2dOp::Conv2dOp(Conv2dParams params, Conv2dVariant variant) : p_(params), variant_(variant) {
+  p_.validate();
+}
+
+std::vector<TensorDesc> Conv2dOp::infer(const std::vector<TensorDesc>& in) const {
+  const size_t want = 3 + (p_.residual ? 1 : 0) + (p_.activation == Activation::kPrelu ? 1 : 0);
+  if (in.size() != want)
+    throw std::invalid_argument(
+        "takes " + std::to_string(want) + " inputs (x, packed weight, packed bias" +
+        (p_.residual ? ", residual" : "") + (p_.activation == Activation::kPrelu ? ", slope" : "") +
+        "), got " + std::to_string(in.size()));
+  const TensorDesc& x = in[0];
+  if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[0] != p_.in_channels)
+    throw std::invalid_argument("input x must be f32 [" + std::to_string(p_.in_channels) +
+                                ", H, W], got " + x.str());
+  const int64_t ho = p_.out_h(x.shape[1]), wo = p_.out_w(x.shape[2]);
+  if (ho <= 0 || wo <= 0)
+    throw std::invalid_argument("input x " + x.shape.str() + " is smaller than the " + p_.str() +
+                                " kernel's extent");
+  const int64_t coutpad = gemm_padded_rows(p_.out_channels);
+  if (in[1] != f32(Shape{p_.gemm_k(), coutpad}))
+    throw std::invalid_argument("packed weight must be " + f32(Shape{p_.gemm_k(), coutpad}).str() +
+                                ", got " + in[1].str());
+  if (in[2] != f32(Shape{coutpad}))
+    throw std::invalid_argument("packed bias must be " + f32(Shape{coutpad}).str() + ", got " +
+                                in[2].str());
+  const TensorDesc out = f32(Shape{p_.out_channels, ho, wo});
+  size_t next = 3;
+  if (p_.residual && in[next++] != out)
+    throw std::invalid_argument("residual must be " + out.str() + ", got " + in[next - 1].str());
+  if (p_.activation == Activation::kPrelu && in[next] != f32(Shape{1}))
+    throw std::invalid_argument("PReLU slope must be [1] f32, got " + in[next].str());
+  checked_i32(x.shape.numel(), "input elements");
+  checked_i32(out.shape.numel(), "output elements");
+  checked_i32(p_.gemm_k() * coutpad, "weight elements");
+  return {out};
+}
+
+Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) const {
+  Conv2dVariant v = variant_;
+  if (v == Conv2dVariant::kAuto) {
+    const char* env = std::getenv("PVN3D_CONV2D");
+    if (env != nullptr && *env != '\0') v = parse_conv2d_variant(env);
+  }
+  const int64_t coutpad = gemm_padded_rows(p_.out_channels);
+  const bool texel_ok =
+      texel_window(p_) <= kTexelMaxWindow &&
+      rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(x.shape.numel())) &&
+      rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT,
+                            static_cast<uint64_t>(p_.gemm_k() * coutpad / 4));
+  if (v == Conv2dVariant::kAuto)
+    v = rec.device().is_cpu() && texel_ok ? Conv2dVariant::kTexel : Conv2dVariant::kTiled;
+  if (v == Conv2dVariant::kTexel && !texel_ok)
+    throw GraphError("the texel conv2d cannot run " + p_.str() + " on input " + x.shape.str() +
+                     " (window wider than " + std::to_string(kTexelMaxWindow) +
+                     " or input too large for a texel buffer); use the tiled one");
+  return v;
+}
+
+void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+                      const std::vector<BoundTensor>& out) const {
+  const Shape& xs = in[0].desc.shape;
+  const Shape& ys = out[0].desc.shape;
+  const int64_t coutpad = gemm_padded_rows(p_.out_channels);
+  // Absent residual and slope bindings are filled with the bias: the shader declares them but
+  // reads them only when RESIDUAL / ACT say so.
+  size_t next = 3;
+  const BoundTensor& residual = p_.residual ? in[next++] : in[2];
+  const BoundTensor& slope = p_.activation == Activation::kPrelu ? in[next] : in[2];
+
+  struct Push {
+    int32_t cin, h, w, cout, ho, wo, pad_h, pad_w, a, b, c;
+  } push{checked_i32(p_.in_channels, "Cin"),
+         checked_i32(xs[1], "H"),
+         checked_i32(xs[2], "W"),
+         checked_i32(p_.out_channels, "Cout"),
+         checked_i32(ys[1], "Ho"),
+         checked_i32(ys[2], "Wo"),
+         checked_i32(p_.pad_h, "pad_h"),
+         checked_i32(p_.pad_w, "pad_w"),
+         0,
+         0,
+         0};
+
+  if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel) {
+    const int64_t blocks_x = (ys[2] + kTexelPixels - 1) / kTexelPixels;
+    push.a = checked_i32(coutpad / 4, "Coutpad / 4");
+    push.b = checked_i32(blocks_x, "pixel blocks");
+    push.c = checked_i32(ys[1] * blocks_x, "invocations");
+    SpecConstants spec;
+    spec.set(0, kTexelLocalX)
+        .set(1, kTexelLocalY)
+        .set_int(2, static_cast<int32_t>(p_.kernel_h))
+        .set_int(3, static_cast<int32_t>(p_.kernel_w))
+        .set_int(4, static_cast<int32_t>(p_.stride_h))
+        .set_int(5, static_cast<int32_t>(p_.stride_w))
+        .set_int(6, static_cast<int32_t>(p_.dilation_h))
+        .set_int(7, static_cast<int32_t>(p_.dilation_w))
+        .set_int(8, activation_code(p_.activation))
+        .set_bool(9, p_.residual);
+    const Pipeline& pipe = rec.pipeline(shader_code("conv2d"), spec);
+    const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                                Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT),
+                                Binding::read(in[2]),
+                                Binding::read(residual),
+                                Binding::read(slope),
+                                Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{
+        ceil_div(push.c, kTexelLocalX),
+        ceil_div(ceil_div(p_.out_channels, kTexelChannels), kTexelLocalY), 1};
+    rec.dispatch(pipe, bindings, push, groups);
+  } else {
+    push.a = checked_i32(coutpad, "Coutpad");
+    push.b = checked_i32(p_.gemm_k(), "K");
+    push.c = checked_i32(ys[1] * ys[2], "N");
+    SpecConstants spec;
+    spec.set_int(0, static_cast<int32_t>(p_.kernel_h))
+        .set_int(1, static_cast<int32_t>(p_.kernel_w))
+        .set_int(2, static_cast<int32_t>(p_.stride_h))
+        .set_int(3, static_cast<int32_t>(p_.stride_w))
+        .set_int(4, static_cast<int32_t>(p_.dilation_h))
+        .set_int(5, static_cast<int32_t>(p_.dilation_w))
+        .set_int(6, activation_code(p_.activation))
+        .set_bool(7, p_.residual);
+    const Pipeline& pipe = rec.pipeline(shader_code("conv2d_tiled"), spec);
+    const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]),
+                                Binding::read(in[2]), Binding::read(residual),
+                                Binding::read(slope), Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{ceil_div(push.c, kTiledBlock),
+                                         ceil_div(p_.out_channels, kTiledBlock), 1};
+    rec.dispatch(pipe, bindings, push, groups);
+  }
+}
+
+double Conv2dOp::flops(const std::vector<TensorDesc>&, const std::vector<TensorDesc>& out) const {
+  return p_.direct_flops(out[0].shape[1], out[0].shape[2]);
+}
+
+std::vector<float> pack_conv2d_bias(std::span<const float> bias, int64_t out_channels) {
+  std::vector<float> b(static_cast<size_t>(gemm_padded_rows(out_channels)), 0.0f);
+  std::copy(bias.begin(), bias.end(), b.begin());
+  return b;
+}
+
+TensorId add_conv2d(Graph& g, const std::string& name, TensorId x, const Conv2dParams& p,
+                    const Conv2dWeights& w, TensorId residual, TensorId into,
+                    const Conv2dOptions& options) {
+  const std::string where = "conv2d '" + name + "': ";
+  ConvAlgorithm algorithm;
+  try {
+    p.validate();
+    algorithm = choose_conv_algorithm(p, options);
+  } catch (const std::invalid_argument& e) {
+    throw GraphError(where + e.what());
+  }
+  const int64_t k = p.gemm_k();
+  if (w.weight.size() != static_cast<size_t>(p.out_channels * k))
+    throw GraphError(where + "the weight has " + std::to_string(w.weight.size()) +
+                     " values, expected " + std::to_string(p.out_channels) + " x " +
+                     std::to_string(k));
+  if (!w.bias.empty() && w.bias.size() != static_cast<size_t>(p.out_channels))
+    throw GraphError(where + "the bias has " + std::to_string(w.bias.size()) +
+                     " values, expected " + std::to_string(p.out_channels));
+  if ((p.activation == Activation::kPrelu) != (w.slope.size() == 1))
+    throw GraphError(where + "a PReLU needs exactly one slope, other activations none (got " +
+                     std::to_string(w.slope.size()) + ")");
+  if (p.residual != residual.valid())
+    throw GraphError(where + (p.residual ? "params.residual is set but no residual was given"
+                                         : "a residual was given but params.residual is not set"));
+
+  if (algorithm == ConvAlgorithm::kWinograd2 || algorithm == ConvAlgorithm::kWinograd4)
+    return add_conv2d_winograd(g, name, x, p, w, residual, into,
+                               {.tile = algorithm == ConvAlgorithm::kWinograd2 ? 2 : 4,
+                                .gemm = options.gemm,
+                                .band_bytes = options.winograd_band_bytes});
+
+  const int64_t coutpad = gemm_padded_rows(p.out_channels);
+  TensorId wt = g.constant(name + ".weight", Shape{k, coutpad},
+                           pack_gemm_weights(w.weight, p.out_channels, k));
+  TensorId bt =
+      g.constant(name + ".bias", Shape{coutpad}, pack_conv2d_bias(w.bias, p.out_channels));
+  std::vector<TensorId> into_list;
+  if (into.valid()) into_list.push_back(into);
+  if (algorithm == ConvAlgorithm::kGemm) {
+    const GemmOptions go{.relu = p.activation == Activation::kRelu, .variant = options.gemm};
+    return g.add1(name, std::make_shared<GemmOp>(p.out_channels, k, go), {x, wt, bt}, into_list);
+  }
+  std::vector<TensorId> inputs = {x, wt, bt};
+  if (p.residual) inputs.push_back(residual);
+  if (p.activation == Activation::kPrelu)
+    inputs.push_back(g.constant(name + ".slope", Shape{1}, w.slope));
+  return g.add1(name, std::make_shared<Conv2dOp>(p, options.variant), inputs, into_list);
+}
+
+float apply_activation(Activation a, float v, float slope) {
+  switch (a) {
+    case Activation::kNone:
+      return v;
+    case Activation::kRelu:
+      return std::max(v, 0.0f);
+    case Activation::kPrelu:
+      return v > 0 ? v : slope * v;
+  }
+  return v;
+}
+
+std::vector<float> conv2d_reference(std::span<const float> x, int64_t h, int64_t w,
+                                    const Conv2dParams& p, std::span<const float> weight,
+                                    std::span<const float> bias, std::span<const float> residual,
+                                    std::span<const float> slope) {
+  const int64_t ho = p.out_h(h), wo = p.out_w(w);
+  const int64_t taps = p.kernel_h * p.kernel_w;
+  std::vector<float> out(static_cast<size_t>(p.out_channels * ho * wo));
+  std::vector<double> acc(static_cast<size_t>(ho * wo));
+  for (int64_t co = 0; co < p.out_channels; ++co) {
+    std::fill(acc.begin(), acc.end(), bias.empty() ? 0.0 : static_cast<double>(bias[co]));
+    for (int64_t ci = 0; ci < p.in_channels; ++ci) {
+      const float* plane = x.data() + ci * h * w;
+      for (int64_t ky = 0; ky < p.kernel_h; ++ky) {
+        for (int64_t kx = 0; kx < p.kernel_w; ++kx) {
+          const double wv = weight[(co * p.in_channels + ci) * taps + ky * p.kernel_w + kx];
+          for (int64_t oy = 0; oy < ho; ++oy) {
+            const int64_t iy = oy * p.stride_h - p.pad_h + ky * p.dilation_h;
+            if (iy < 0 || iy >= h) continue;
+            for (int64_t ox = 0; ox < wo; ++ox) {
+              const int64_t ix = ox * p.stride_w - p.pad_w + kx * p.dilation_w;
+              if (ix < 0 || ix >= w) continue;
+              acc[oy * wo + ox] += wv * plane[iy * w + ix];
+            }
+          }
+        }
+      }
+    }
+    const float s = slope.empty() ? 0.0f : slope[0];
+    for (int64_t i = 0; i < ho * wo; ++i) {
+      double v = acc[i];
+      if (!residual.empty()) v += residual[co * ho * wo + i];
+      out[co * ho * wo + i] = apply_activation(p.activation, static_cast<float>(v), s);
+    }
+  }
+  return out;
+}
+
+}  // namespace pvn3d::kernels

@@ -1,0 +1,88 @@
+// Winograd F(TILE x TILE, 3 x 3) input transform (kernels/conv2d_winograd.h): for every input
+// channel ci and tile t of one band of tile rows, the A x A patch d (A = TILE + 2) starting at
+// (TILE * ty - pad_h, TILE * tx - pad_w), zero outside the image, becomes V = B^T d B, stored as
+// component e = i * A + j at V[e * estride + ci * Tpad + t]. Tiles T..Tpad-1 pad the GEMM's N to
+// a multiple of 8 and are written as zeros.
+//
+// One invocation per (tile, channel), tiles along x: neighbouring lanes read neighbouring patches
+// and write consecutive elements of every component.
+#version 450
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int TILE = 4;  // 2: F(2x2, 3x3), 4: F(4x4, 3x3)
+
+layout(binding = 0) readonly buffer X { float x[]; };  // Cin x H x W
+layout(binding = 1) writeonly buffer V { float v[]; };  // A*A components x estride
+
+layout(push_constant) uniform Push {
+  int Cin;
+  int H;
+  int W;
+  int pad_h;
+  int pad_w;
+  int tiles_x;
+  int row0;  // first tile row of the band
+  int T;     // tiles in the band
+  int Tpad;
+  int estride;
+} p;
+
+const int A = TILE + 2;
+
+// B^T applied to one column (or row) of the patch.
+void transform(inout float d[6]) {
+  if (TILE == 2) {
+    const float r0 = d[0] - d[2];
+    const float r1 = d[1] + d[2];
+    const float r2 = d[2] - d[1];
+    const float r3 = d[1] - d[3];
+    d[0] = r0; d[1] = r1; d[2] = r2; d[3] = r3;
+  } else {
+    const float r0 = 4.0 * d[0] - 5.0 * d[2] + d[4];
+    const float r1 = -4.0 * (d[1] + d[2]) + d[3] + d[4];
+    const float r2 = 4.0 * (d[1] - d[2]) - d[3] + d[4];
+    const float r3 = 2.0 * (d[3] - d[1]) - d[2] + d[4];
+    const float r4 = 2.0 * (d[1] - d[3]) - d[2] + d[4];
+    const float r5 = 4.0 * d[1] - 5.0 * d[3] + d[5];
+    d[0] = r0; d[1] = r1; d[2] = r2; d[3] = r3; d[4] = r4; d[5] = r5;
+  }
+}
+
+void main() {
+  const int t = int(gl_GlobalInvocationID.x);
+  const int ci = int(gl_GlobalInvocationID.y);
+  if (t >= p.Tpad || ci >= p.Cin) return;
+  const int dst = ci * p.Tpad + t;
+  if (t >= p.T) {
+    for (int e = 0; e < A * A; ++e) v[e * p.estride + dst] = 0.0;
+    return;
+  }
+  const int ty = p.row0 + t / p.tiles_x;
+  const int tx = t - (t / p.tiles_x) * p.tiles_x;
+  const int iy0 = ty * TILE - p.pad_h;
+  const int ix0 = tx * TILE - p.pad_w;
+  const int plane = ci * p.H * p.W;
+
+  float d[6][6];
+  for (int i = 0; i < A; ++i) {
+    const int iy = iy0 + i;
+    const bool row_in = iy >= 0 && iy < p.H;
+    for (int j = 0; j < A; ++j) {
+      const int ix = ix0 + j;
+      d[i][j] = row_in && ix >= 0 && ix < p.W ? x[plane + iy * p.W + ix] : 0.0;
+    }
+  }
+  // Columns, then rows: V = B^T d B.
+  for (int j = 0; j < A; ++j) {
+    float c[6];
+    for (int i = 0; i < A; ++i) c[i] = d[i][j];
+    transform(c);
+    for (int i = 0; i < A; ++i) d[i][j] = c[i];
+  }
+  for (int i = 0; i < A; ++i) {
+    float r[6];
+    for (int j = 0; j < A; ++j) r[j] = d[i][j];
+    transform(r);
+    for (int j = 0; j < A; ++j) v[(i * A + j) * p.estride + dst] = r[j];
+  }
+}
