@@ -1,3 +1,3 @@
-add_executable(pvn3d-bench-ops bench_ops.cpp)
+add_executable(pvn3d-bench-ops bench_ops.cpp conv2d_bench.cpp)
 target_link_libraries(pvn3d-bench-ops PRIVATE pvn3d_kernels)
 pvn3d_warnings(pvn3d-bench-ops)

@@ -2,6 +2,8 @@
 //
 //   pvn3d-bench-ops gemm [--m 1024] [--k 1792] [--n 12288] [--variant auto|texel|tiled]
 //                        [--relu] [--reps 5] [--warmup 1] [--json]
+//   pvn3d-bench-ops conv2d [--cin 256] [--cout 256] [--h 60] [--w 80] [--k 3] ... (see
+//                        bench/conv2d_bench.cpp)
 //
 // The result is checked at 256 sampled outputs against a double-precision dot product before any
 // number is printed: a fast wrong kernel is not a result.
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/conv2d_bench.h"
 #include "kernels/gemm.h"
 #include "runtime/context.h"
 #include "runtime/plan.h"
@@ -34,7 +37,8 @@ struct Args {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "pvn3d-bench-ops: " << why
             << "\nusage: pvn3d-bench-ops gemm [--m M] [--k K] [--n N] "
-               "[--variant auto|texel|tiled] [--relu] [--reps R] [--warmup W] [--json]\n";
+               "[--variant auto|texel|tiled] [--relu] [--reps R] [--warmup W] [--json]\n"
+               "       pvn3d-bench-ops conv2d --help for the convolution's flags\n";
   std::exit(2);
 }
 
@@ -165,6 +169,14 @@ int bench_gemm(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "conv2d") {
+    try {
+      return pvn3d::bench::bench_conv2d(argc, argv);
+    } catch (const std::exception& e) {
+      std::cerr << "pvn3d-bench-ops: " << e.what() << "\n";
+      return 1;
+    }
+  }
   Args a = parse(argc, argv);
   try {
     return bench_gemm(a);

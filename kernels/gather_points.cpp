@@ -1,0 +1,57 @@
+#include "kernels/gather_points.h"
+
+#include <memory>
+#include <stdexcept>
+
+#include "kernels/shader_library.h"
+
+namespace pvn3d::kernels {
+
+namespace {
+
+constexpr uint32_t kLocal = 128;
+
+}  // namespace
+
+std::vector<TensorDesc> GatherPointsOp::infer(const std::vector<TensorDesc>& in) const {
+  if (in.size() != 2)
+    throw std::invalid_argument("takes 2 inputs (x, idx), got " + std::to_string(in.size()));
+  const TensorDesc& x = in[0];
+  const TensorDesc& idx = in[1];
+  if (x.dtype != DType::kF32 || x.shape.rank() < 2)
+    throw std::invalid_argument("input x must be f32 [C, P] or [C, H, W], got " + x.str());
+  if (idx.dtype != DType::kI32 || idx.shape.rank() != 1)
+    throw std::invalid_argument("input idx must be i32 [N], got " + idx.str());
+  if (x.shape.numel() > INT32_MAX || x.shape[0] * idx.shape[0] > INT32_MAX)
+    throw std::invalid_argument("more than 2^31 elements");
+  return {f32(Shape{x.shape[0], idx.shape[0]})};
+}
+
+void GatherPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+                            const std::vector<BoundTensor>& out) const {
+  struct Push {
+    int32_t count, p, n;
+  } push{static_cast<int32_t>(out[0].desc.shape.numel()),
+         static_cast<int32_t>(in[0].desc.shape.numel_from(1)),
+         static_cast<int32_t>(in[1].desc.shape[0])};
+  const Pipeline& pipe = rec.pipeline(shader_code("gather_points"), SpecConstants().set(0, kLocal));
+  const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
+  rec.dispatch(pipe, bindings, push,
+               grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));
+}
+
+TensorId add_gather_points(Graph& g, const std::string& name, TensorId x, TensorId idx) {
+  return g.add1(name, std::make_shared<GatherPointsOp>(), {x, idx});
+}
+
+std::vector<float> gather_points_reference(std::span<const float> x, int64_t c, int64_t p,
+                                           std::span<const int32_t> idx) {
+  const int64_t n = static_cast<int64_t>(idx.size());
+  std::vector<float> out(static_cast<size_t>(c * n), 0.0f);
+  for (int64_t ch = 0; ch < c; ++ch)
+    for (int64_t j = 0; j < n; ++j)
+      if (idx[j] >= 0 && idx[j] < p) out[ch * n + j] = x[ch * p + idx[j]];
+  return out;
+}
+
+}  // namespace pvn3d::kernels
