@@ -49,6 +49,18 @@ if(PVN3D_BUILD_BENCH)
   set_tests_properties(bench.gemm_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  add_test(NAME bench.conv2d_smoke COMMAND pvn3d-bench-ops conv2d --cin 5 --cout 9 --h 11 --w 13 --reps 1)
+  set_tests_properties(bench.conv2d_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "GFLOP/s"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  add_test(NAME bench.conv2d_smoke_direct COMMAND pvn3d-bench-ops conv2d --cin 5 --cout 9 --h 11 --w 13 --k 7 --stride 2 --pad 3 --algorithm direct --reps 1)
+  set_tests_properties(bench.conv2d_smoke_direct PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "GFLOP/s"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  add_test(NAME bench.rgb_smoke COMMAND pvn3d-bench-rgb --config tiny --reps 1)
+  set_tests_properties(bench.rgb_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "effective GFLOP/s"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|NaN")
   add_test(NAME bench.gemm_smoke_tiled COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1 --variant tiled)
   set_tests_properties(bench.gemm_smoke_tiled PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
