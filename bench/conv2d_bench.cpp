@@ -228,7 +228,8 @@ int bench_conv2d(int argc, char** argv) {
               flop / gpu / 1e6, flop / best / 1e6, flop / 1e9);
   if (a.nodes)
     for (const auto& [type, ms] : by_type)
-      std::printf("  %-18s %9.2f ms (median)\n", type.c_str(), median(ms));
+      std::printf("  %-18s %9.2f ms (median), %9.2f ms (min)\n", type.c_str(), median(ms),
+                  *std::min_element(ms.begin(), ms.end()));
   std::printf("check    256 sampled outputs, max relative error %.2e\n", worst);
   return 0;
 }

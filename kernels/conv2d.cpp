@@ -15,12 +15,13 @@ namespace {
 
 // conv2d (texel): 8 output channels x 8 pixels per invocation, 8 x 8 invocations per workgroup
 // (x along pixel blocks, so lavapipe's SIMD lanes read neighbouring input).
+// (4 x 4 up to 16 x 16 blocks measured the same within noise on lavapipe, bench/RESULTS.md.)
 constexpr int64_t kTexelPixels = 8;
 constexpr int64_t kTexelChannels = 8;
 constexpr uint32_t kTexelLocalX = 8;
 constexpr uint32_t kTexelLocalY = 8;
 // Must match MAX_WIN in shaders/conv2d.comp.
-constexpr int64_t kTexelMaxWindow = 32;
+constexpr int64_t kTexelMaxWindow = 48;
 // conv2d_tiled: fixed in the shader.
 constexpr int64_t kTiledBlock = 64;
 
@@ -283,6 +284,8 @@ void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
          0};
 
   if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel) {
+    // Rows of whole rgba32f texels let the window be read 4 floats per fetch.
+    const bool x_vec4 = xs[2] % 4 == 0;
     const int64_t blocks_x = (ys[2] + kTexelPixels - 1) / kTexelPixels;
     push.a = checked_i32(coutpad / 4, "Coutpad / 4");
     push.b = checked_i32(blocks_x, "pixel blocks");
@@ -297,14 +300,19 @@ void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
         .set_int(6, static_cast<int32_t>(p_.dilation_h))
         .set_int(7, static_cast<int32_t>(p_.dilation_w))
         .set_int(8, activation_code(p_.activation))
-        .set_bool(9, p_.residual);
+        .set_bool(9, p_.residual)
+        .set_int(10, static_cast<int32_t>(kTexelChannels))
+        .set_int(11, static_cast<int32_t>(kTexelPixels))
+        .set_bool(12, x_vec4)
+        .set_int(13, static_cast<int32_t>((4 - p_.pad_w % 4) % 4));
     const Pipeline& pipe = rec.pipeline(shader_code("conv2d"), spec);
-    const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                                Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT),
-                                Binding::read(in[2]),
-                                Binding::read(residual),
-                                Binding::read(slope),
-                                Binding::write(out[0])};
+    const Binding bindings[] = {
+        Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+        Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT),
+        Binding::read(in[2]),
+        Binding::read(residual),
+        Binding::read(slope),
+        Binding::write(out[0])};
     const std::array<uint32_t, 3> groups{
         ceil_div(push.c, kTexelLocalX),
         ceil_div(ceil_div(p_.out_channels, kTexelChannels), kTexelLocalY), 1};

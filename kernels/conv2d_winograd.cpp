@@ -112,9 +112,12 @@ void WinogradInputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
          checked_i32(pad_w_, "pad_w"),      checked_i32(tiling_.tiles_x, "tiles_x"),
          checked_i32(row0_, "row0"),        checked_i32(tiling_.tiles_in_band(row0_), "tiles"),
          checked_i32(tpad, "padded tiles"), checked_i32(out[0].desc.shape[1], "component stride")};
+  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+    throw GraphError("the Winograd input " + xs.str() + " is too large for a texel buffer here");
   const Pipeline& pipe = rec.pipeline(shader_code("conv2d_winograd_input"),
                                       SpecConstants().set(0, kLocalX).set_int(1, tile_));
-  const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
+  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                              Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, {ceil_div(tpad, kLocalX), static_cast<uint32_t>(xs[0]), 1});
 }
 
@@ -174,8 +177,11 @@ void WinogradOutputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& i
   SpecConstants spec;
   spec.set(0, kLocalX).set_int(1, tile_).set_int(2, activation_code(act_)).set_bool(3, residual_);
   const Pipeline& pipe = rec.pipeline(shader_code("conv2d_winograd_output"), spec);
-  const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(residual),
-                              Binding::read(slope), Binding::write(out[0])};
+  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(in[0].desc.shape.numel())))
+    throw GraphError("the Winograd products are too large for a texel buffer here");
+  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                              Binding::read(in[1]), Binding::read(residual), Binding::read(slope),
+                              Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, {ceil_div(tiles, kLocalX), static_cast<uint32_t>(cout_), 1});
 }
 

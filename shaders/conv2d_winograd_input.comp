@@ -5,13 +5,16 @@
 // a multiple of 8 and are written as zeros.
 //
 // One invocation per (tile, channel), tiles along x: neighbouring lanes read neighbouring patches
-// and write consecutive elements of every component.
+// and write consecutive elements of every component. X is read through r32f texels (reading
+// whole rgba32f texels per patch row was measured no faster: the 36 stores dominate).
 #version 450
+#extension GL_EXT_control_flow_attributes : require
+#extension GL_EXT_samplerless_texture_functions : require
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TILE = 4;  // 2: F(2x2, 3x3), 4: F(4x4, 3x3)
 
-layout(binding = 0) readonly buffer X { float x[]; };  // Cin x H x W
+layout(binding = 0) uniform textureBuffer X;  // Cin x H x W, r32f
 layout(binding = 1) writeonly buffer V { float v[]; };  // A*A components x estride
 
 layout(push_constant) uniform Push {
@@ -54,7 +57,7 @@ void main() {
   if (t >= p.Tpad || ci >= p.Cin) return;
   const int dst = ci * p.Tpad + t;
   if (t >= p.T) {
-    for (int e = 0; e < A * A; ++e) v[e * p.estride + dst] = 0.0;
+    [[unroll]] for (int e = 0; e < A * A; ++e) v[e * p.estride + dst] = 0.0;
     return;
   }
   const int ty = p.row0 + t / p.tiles_x;
@@ -63,26 +66,32 @@ void main() {
   const int ix0 = tx * TILE - p.pad_w;
   const int plane = ci * p.H * p.W;
 
+  // Columns clamped into the row and 0/1 masks for the padding, the same for every patch row.
+  int col[6];
+  float inside[6];
+  [[unroll]] for (int j = 0; j < A; ++j) {
+    col[j] = clamp(ix0 + j, 0, p.W - 1);
+    inside[j] = ix0 + j >= 0 && ix0 + j < p.W ? 1.0 : 0.0;
+  }
   float d[6][6];
-  for (int i = 0; i < A; ++i) {
+  [[unroll]] for (int i = 0; i < A; ++i) {
     const int iy = iy0 + i;
-    const bool row_in = iy >= 0 && iy < p.H;
-    for (int j = 0; j < A; ++j) {
-      const int ix = ix0 + j;
-      d[i][j] = row_in && ix >= 0 && ix < p.W ? x[plane + iy * p.W + ix] : 0.0;
-    }
+    const float row_in = iy >= 0 && iy < p.H ? 1.0 : 0.0;
+    const int row = plane + clamp(iy, 0, p.H - 1) * p.W;
+    [[unroll]] for (int j = 0; j < A; ++j)
+      d[i][j] = texelFetch(X, row + col[j]).r * inside[j] * row_in;
   }
   // Columns, then rows: V = B^T d B.
-  for (int j = 0; j < A; ++j) {
+  [[unroll]] for (int j = 0; j < A; ++j) {
     float c[6];
-    for (int i = 0; i < A; ++i) c[i] = d[i][j];
+    [[unroll]] for (int i = 0; i < A; ++i) c[i] = d[i][j];
     transform(c);
-    for (int i = 0; i < A; ++i) d[i][j] = c[i];
+    [[unroll]] for (int i = 0; i < A; ++i) d[i][j] = c[i];
   }
-  for (int i = 0; i < A; ++i) {
+  [[unroll]] for (int i = 0; i < A; ++i) {
     float r[6];
-    for (int j = 0; j < A; ++j) r[j] = d[i][j];
+    [[unroll]] for (int j = 0; j < A; ++j) r[j] = d[i][j];
     transform(r);
-    for (int j = 0; j < A; ++j) v[(i * A + j) * p.estride + dst] = r[j];
+    [[unroll]] for (int j = 0; j < A; ++j) v[(i * A + j) * p.estride + dst] = r[j];
   }
 }

@@ -3,13 +3,15 @@
 // (A = TILE + 2, e = i * A + j) become the TILE x TILE outputs A^T m A, plus the bias, the
 // optional residual and the activation, written where they fall inside Ho x Wo.
 #version 450
+#extension GL_EXT_control_flow_attributes : require
+#extension GL_EXT_samplerless_texture_functions : require
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TILE = 4;
 layout(constant_id = 2) const int ACT = 0;  // 0 none, 1 ReLU, 2 PReLU (one shared slope)
 layout(constant_id = 3) const bool RESIDUAL = false;
 
-layout(binding = 0) readonly buffer M { float m[]; };        // A*A components x mstride
+layout(binding = 0) uniform textureBuffer M;                 // A*A components x mstride, r32f
 layout(binding = 1) readonly buffer Bias { float bias[]; };  // Cout (or more)
 layout(binding = 2) readonly buffer Res { float res[]; };    // Cout x Ho x Wo (if RESIDUAL)
 layout(binding = 3) readonly buffer Slope { float slope[]; };  // [1] (if ACT == 2)
@@ -54,23 +56,23 @@ void main() {
   const int src = co * p.Tpad + t;
 
   float d[6][6];
-  for (int i = 0; i < A; ++i)
-    for (int j = 0; j < A; ++j) d[i][j] = m[(i * A + j) * p.mstride + src];
-  for (int j = 0; j < A; ++j) {
+  [[unroll]] for (int i = 0; i < A; ++i)
+    [[unroll]] for (int j = 0; j < A; ++j) d[i][j] = texelFetch(M, (i * A + j) * p.mstride + src).r;
+  [[unroll]] for (int j = 0; j < A; ++j) {
     float c[6];
-    for (int i = 0; i < A; ++i) c[i] = d[i][j];
+    [[unroll]] for (int i = 0; i < A; ++i) c[i] = d[i][j];
     transform(c);
-    for (int i = 0; i < TILE; ++i) d[i][j] = c[i];
+    [[unroll]] for (int i = 0; i < TILE; ++i) d[i][j] = c[i];
   }
   const float b = bias[co];
   const float s = ACT == 2 ? slope[0] : 0.0;
-  for (int i = 0; i < TILE; ++i) {
+  [[unroll]] for (int i = 0; i < TILE; ++i) {
     const int oy = ty * TILE + i;
     if (oy >= p.Ho) break;
     float r[6];
-    for (int j = 0; j < A; ++j) r[j] = d[i][j];
+    [[unroll]] for (int j = 0; j < A; ++j) r[j] = d[i][j];
     transform(r);
-    for (int j = 0; j < TILE; ++j) {
+    [[unroll]] for (int j = 0; j < TILE; ++j) {
       const int ox = tx * TILE + j;
       if (ox >= p.Wo) break;
       const int o = (co * p.Ho + oy) * p.Wo + ox;

@@ -91,6 +91,12 @@ const ConvShape kShapes[] = {
     {2, 5, 4, 4, 3, 3, 3, 3, 4, 4, 1, 1, kNone, false, true},       // padding wider than kernel
     {19, 13, 1, 40, 1, 1, 1, 1, 0, 0, 1, 1, kRelu, false, true},    // 1x1, one row
     {6, 10, 23, 3, 3, 3, 1, 1, 0, 1, 1, 1, kNone, false, true},     // narrow, uneven padding
+    // Rows of whole rgba32f texels (W % 4 == 0), read 4 floats per fetch by conv2d (texel), with
+    // the window starting 1, 2 and 3 floats into its first texel.
+    {3, 64, 29, 36, 7, 7, 2, 2, 3, 3, 1, 1, kRelu, false, false},  // the stem
+    {16, 8, 15, 12, 3, 3, 2, 2, 1, 1, 1, 1, kRelu, false, false},  // layer2.0.conv1
+    {6, 5, 9, 8, 5, 5, 1, 1, 2, 2, 1, 1, kNone, true, true},
+    {7, 9, 6, 20, 3, 3, 1, 1, 1, 1, 1, 1, kPrelu, true, true},  // also Winograd
 };
 
 bool winograd_ok(const ConvShape& s) {
