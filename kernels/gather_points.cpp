@@ -30,14 +30,19 @@ std::vector<TensorDesc> GatherPointsOp::infer(const std::vector<TensorDesc>& in)
 void GatherPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                             const std::vector<BoundTensor>& out) const {
   struct Push {
-    int32_t count, p, n;
-  } push{static_cast<int32_t>(out[0].desc.shape.numel()),
-         static_cast<int32_t>(in[0].desc.shape.numel_from(1)),
+    int32_t p, n;
+  } push{static_cast<int32_t>(in[0].desc.shape.numel_from(1)),
          static_cast<int32_t>(in[1].desc.shape[0])};
   const Pipeline& pipe = rec.pipeline(shader_code("gather_points"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push,
-               grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));
+  const int64_t channels = in[0].desc.shape[0];
+  if (channels > rec.device().limits.max_compute_workgroup_count[1])
+    throw std::invalid_argument(std::to_string(channels) + " channels are more workgroups than " +
+                                "the device allows in y");
+  const uint32_t groups_x = static_cast<uint32_t>((push.n + kLocal - 1) / kLocal);
+  if (groups_x > rec.device().limits.max_compute_workgroup_count[0])
+    throw std::invalid_argument(std::to_string(push.n) + " points are too many workgroups in x");
+  rec.dispatch(pipe, bindings, push, {groups_x, static_cast<uint32_t>(channels), 1});
 }
 
 TensorId add_gather_points(Graph& g, const std::string& name, TensorId x, TensorId idx) {

@@ -5,13 +5,14 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/image_grid.h"
 #include "kernels/shader_library.h"
 
 namespace pvn3d::kernels {
 
 namespace {
 
-constexpr uint32_t kLocal = 128;
+constexpr uint32_t kLocal = 64;
 
 int32_t checked_i32(int64_t v, const char* what) {
   if (v < 0 || v > INT32_MAX)
@@ -73,24 +74,27 @@ void MaxPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const Shape& xs = in[0].desc.shape;
   const Shape& ys = out[0].desc.shape;
   struct Push {
-    int32_t count, h, w, ho, wo, kh, kw, sh, sw, ph, pw, dh, dw;
-  } push{checked_i32(ys.numel(), "outputs"),
-         checked_i32(xs[1], "H"),
+    int32_t h, w, ho, wo, sh, sw, ph, pw, dh, dw;
+  } push{checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"),
          checked_i32(ys[1], "Ho"),
          checked_i32(ys[2], "Wo"),
-         checked_i32(p_.kernel_h, "kernel_h"),
-         checked_i32(p_.kernel_w, "kernel_w"),
          checked_i32(p_.stride_h, "stride_h"),
          checked_i32(p_.stride_w, "stride_w"),
          checked_i32(p_.pad_h, "pad_h"),
          checked_i32(p_.pad_w, "pad_w"),
          checked_i32(p_.dilation_h, "dilation_h"),
          checked_i32(p_.dilation_w, "dilation_w")};
-  const Pipeline& pipe = rec.pipeline(shader_code("maxpool2d"), SpecConstants().set(0, kLocal));
-  const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push,
-               grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));
+  SpecConstants spec;
+  spec.set(0, kLocal)
+      .set_int(1, checked_i32(p_.kernel_h, "kernel_h"))
+      .set_int(2, checked_i32(p_.kernel_w, "kernel_w"));
+  const Pipeline& pipe = rec.pipeline(shader_code("maxpool2d"), spec);
+  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+    throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");
+  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                              Binding::write(out[0])};
+  rec.dispatch(pipe, bindings, push, image_grid(ys, kLocal, rec.device().limits));
 }
 
 TensorId add_maxpool2d(Graph& g, const std::string& name, TensorId x, const Pool2dParams& params) {

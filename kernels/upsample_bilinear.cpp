@@ -5,13 +5,14 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/image_grid.h"
 #include "kernels/shader_library.h"
 
 namespace pvn3d::kernels {
 
 namespace {
 
-constexpr uint32_t kLocal = 128;
+constexpr uint32_t kLocal = 64;
 
 int32_t checked_i32(int64_t v, const char* what) {
   if (v < 0 || v > INT32_MAX)
@@ -100,10 +101,9 @@ void UpsampleBilinearOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
   const Shape& xs = in[0].desc.shape;
   const Shape& ys = out[0].desc.shape;
   struct Push {
-    int32_t count, h, w, ho, wo;
+    int32_t h, w, ho, wo;
     float rh, rw;
-  } push{checked_i32(ys.numel(), "outputs"),
-         checked_i32(xs[1], "H"),
+  } push{checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"),
          checked_i32(ys[1], "Ho"),
          checked_i32(ys[2], "Wo"),
@@ -111,9 +111,11 @@ void UpsampleBilinearOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
          upsample_coordinate_scale(xs[2], ys[2], p_.align_corners, p_.scale_w)};
   const Pipeline& pipe = rec.pipeline(shader_code("upsample_bilinear"),
                                       SpecConstants().set(0, kLocal).set_bool(1, p_.align_corners));
-  const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push,
-               grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));
+  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+    throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");
+  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                              Binding::write(out[0])};
+  rec.dispatch(pipe, bindings, push, image_grid(ys, kLocal, rec.device().limits));
 }
 
 TensorId add_upsample_bilinear(Graph& g, const std::string& name, TensorId x,

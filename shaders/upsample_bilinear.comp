@@ -1,18 +1,18 @@
 // Bilinear resampling (kernels/upsample_bilinear.h) with PyTorch's source coordinates: the host
 // passes the factor r per axis (area_pixel_compute_scale); src = r * dst with align_corners, else
-// max(r * (dst + 0.5) - 0.5, 0). One invocation per output element.
+// max(r * (dst + 0.5) - 0.5, 0). One invocation per output element on a 3-D grid (x, y, channel:
+// a flat index cost lavapipe three integer divisions per element, run one lane at a time, and
+// made the op 1.9x slower), the input read through r32f texels.
 #version 450
-#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
 
 layout(local_size_x_id = 0) in;
-#include "common.glsl"
 layout(constant_id = 1) const bool ALIGN_CORNERS = false;
 
-layout(binding = 0) readonly buffer X { float x[]; };   // C x H x W
+layout(binding = 0) uniform textureBuffer X;            // C x H x W, r32f
 layout(binding = 1) writeonly buffer Y { float y[]; };  // C x Ho x Wo
 
 layout(push_constant) uniform Push {
-  int count;  // C * Ho * Wo
   int H;
   int W;
   int Ho;
@@ -26,11 +26,11 @@ float source(float r, int dst) {
 }
 
 void main() {
-  const int i = int(flat_index());
-  if (i >= p.count) return;
-  const int ox = i % p.Wo;
-  const int oy = (i / p.Wo) % p.Ho;
-  const int c = i / (p.Wo * p.Ho);
+  const int ox = int(gl_GlobalInvocationID.x);
+  const int oy = int(gl_GlobalInvocationID.y);
+  const int c = int(gl_GlobalInvocationID.z);
+  if (ox >= p.Wo) return;
+  const int i = (c * p.Ho + oy) * p.Wo + ox;
   const float sy = source(p.rh, oy);
   const float sx = source(p.rw, ox);
   const int y0 = int(sy);
@@ -40,7 +40,7 @@ void main() {
   const float ly = sy - float(y0);
   const float lx = sx - float(x0);
   const int plane = c * p.H * p.W;
-  const float top = (1.0 - lx) * x[plane + y0 * p.W + x0] + lx * x[plane + y0 * p.W + x1];
-  const float bottom = (1.0 - lx) * x[plane + y1 * p.W + x0] + lx * x[plane + y1 * p.W + x1];
+  const float top = (1.0 - lx) * texelFetch(X, plane + y0 * p.W + x0).r + lx * texelFetch(X, plane + y0 * p.W + x1).r;
+  const float bottom = (1.0 - lx) * texelFetch(X, plane + y1 * p.W + x0).r + lx * texelFetch(X, plane + y1 * p.W + x1).r;
   y[i] = (1.0 - ly) * top + ly * bottom;
 }
