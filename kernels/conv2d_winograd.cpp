@@ -118,7 +118,8 @@ void WinogradInputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
                                       SpecConstants().set(0, kLocalX).set_int(1, tile_));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push, {ceil_div(tpad, kLocalX), static_cast<uint32_t>(xs[0]), 1});
+  rec.dispatch(pipe, bindings, push,
+               {ceil_div(tpad / 4, kLocalX), static_cast<uint32_t>(xs[0]), 1});
 }
 
 WinogradOutputOp::WinogradOutputOp(int tile, int64_t cout, int64_t out_h, int64_t out_w,

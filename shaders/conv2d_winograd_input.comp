@@ -4,9 +4,10 @@
 // component e = i * A + j at V[e * estride + ci * Tpad + t]. Tiles T..Tpad-1 pad the GEMM's N to
 // a multiple of 8 and are written as zeros.
 //
-// One invocation per (tile, channel), tiles along x: neighbouring lanes read neighbouring patches
-// and write consecutive elements of every component. X is read through r32f texels (reading
-// whole rgba32f texels per patch row was measured no faster: the 36 stores dominate).
+// One invocation per channel and 4 consecutive tiles (Tpad is a multiple of 8): it stores each
+// component of the 4 tiles as one vec4 (~13 % faster on lavapipe than 4 invocations storing a float
+// each; the transform is store-bound: reading the patches as rgba32f texels gained nothing).
+// Tiles along x, so neighbouring lanes read neighbouring patches and store neighbouring vec4s.
 #version 450
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_EXT_samplerless_texture_functions : require
@@ -15,7 +16,7 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TILE = 4;  // 2: F(2x2, 3x3), 4: F(4x4, 3x3)
 
 layout(binding = 0) uniform textureBuffer X;  // Cin x H x W, r32f
-layout(binding = 1) writeonly buffer V { float v[]; };  // A*A components x estride
+layout(binding = 1) writeonly buffer V { vec4 v[]; };  // A*A components x estride (vec4s)
 
 layout(push_constant) uniform Push {
   int Cin;
@@ -51,13 +52,10 @@ void transform(inout float d[6]) {
   }
 }
 
-void main() {
-  const int t = int(gl_GlobalInvocationID.x);
-  const int ci = int(gl_GlobalInvocationID.y);
-  if (t >= p.Tpad || ci >= p.Cin) return;
-  const int dst = ci * p.Tpad + t;
+// The transform of tile t into res (zeros for the padding tiles past the band's T).
+void tile_transform(int t, int ci, out float res[36]) {
   if (t >= p.T) {
-    [[unroll]] for (int e = 0; e < A * A; ++e) v[e * p.estride + dst] = 0.0;
+    [[unroll]] for (int e = 0; e < A * A; ++e) res[e] = 0.0;
     return;
   }
   const int ty = p.row0 + t / p.tiles_x;
@@ -65,8 +63,6 @@ void main() {
   const int iy0 = ty * TILE - p.pad_h;
   const int ix0 = tx * TILE - p.pad_w;
   const int plane = ci * p.H * p.W;
-
-  // Columns clamped into the row and 0/1 masks for the padding, the same for every patch row.
   int col[6];
   float inside[6];
   [[unroll]] for (int j = 0; j < A; ++j) {
@@ -81,7 +77,6 @@ void main() {
     [[unroll]] for (int j = 0; j < A; ++j)
       d[i][j] = texelFetch(X, row + col[j]).r * inside[j] * row_in;
   }
-  // Columns, then rows: V = B^T d B.
   [[unroll]] for (int j = 0; j < A; ++j) {
     float c[6];
     [[unroll]] for (int i = 0; i < A; ++i) c[i] = d[i][j];
@@ -92,6 +87,20 @@ void main() {
     float r[6];
     [[unroll]] for (int j = 0; j < A; ++j) r[j] = d[i][j];
     transform(r);
-    [[unroll]] for (int j = 0; j < A; ++j) v[(i * A + j) * p.estride + dst] = r[j];
+    [[unroll]] for (int j = 0; j < A; ++j) res[i * A + j] = r[j];
   }
+}
+
+void main() {
+  const int t4 = int(gl_GlobalInvocationID.x) * 4;
+  const int ci = int(gl_GlobalInvocationID.y);
+  if (t4 >= p.Tpad || ci >= p.Cin) return;
+  float r0[36], r1[36], r2[36], r3[36];
+  tile_transform(t4, ci, r0);
+  tile_transform(t4 + 1, ci, r1);
+  tile_transform(t4 + 2, ci, r2);
+  tile_transform(t4 + 3, ci, r3);
+  const int dst = (ci * p.Tpad + t4) / 4;
+  [[unroll]] for (int e = 0; e < A * A; ++e)
+    v[e * (p.estride / 4) + dst] = vec4(r0[e], r1[e], r2[e], r3[e]);
 }
