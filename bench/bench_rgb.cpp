@@ -2,7 +2,9 @@
 // PVN3D runs it (build_rgb_branch_at_points: `final` on the N sampled pixels), with random
 // weights and a random 0..255 image, timed with per-node GPU timestamps. Prints one row per
 // convolution (its nodes summed: transforms and GEMMs for Winograd) with the effective GFLOP/s
-// (the direct convolution's FLOPs over that time), then the other ops and the total.
+// (the direct convolution's FLOPs over that time), then the other ops and the total. Per node the
+// time is the minimum over the repetitions (on a shared machine noise only ever adds time); the
+// total is given for the median and the best repetition.
 //
 //   pvn3d-bench-rgb [--config full|tiny] [--reps 3] [--warmup 1] [--points N]
 //                   [--conv auto|direct|winograd2|winograd4] [--variant auto|texel|tiled]
@@ -168,9 +170,9 @@ int run(const Args& a) {
       return 1;
     }
 
-  std::vector<double> median_ms(node_ms.size());
+  std::vector<double> min_ms(node_ms.size());
   for (size_t i = 0; i < node_ms.size(); ++i)
-    median_ms[i] = bench::median(node_ms[i]);
+    min_ms[i] = *std::min_element(node_ms[i].begin(), node_ms[i].end());
   std::vector<bool> claimed(node_ms.size(), false);
 
   std::printf("device   %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
@@ -189,7 +191,7 @@ int run(const Args& a) {
     double ms = 0;
     for (size_t i = 0; i < names.size(); ++i)
       if (belongs(names[i].name, l.name)) {
-        ms += median_ms[i];
+        ms += min_ms[i];
         claimed[i] = true;
       }
     const double flop = l.params.direct_flops(l.out_h, l.out_w);
@@ -206,19 +208,20 @@ int run(const Args& a) {
       std::printf("%-30s %-34s %-9s %-9s %9.2f %8.2f\n", l.name.c_str(), l.params.str().c_str(),
                   out.c_str(), kernels::conv_algorithm_name(l.algorithm), ms, flop / ms / 1e6);
   }
-  std::printf("\n%-30s %-28s %9s\n", "other node", "type", "ms");
+  std::printf("\n%-30s %-28s %9s\n", "other node", "type", "min ms");
   double other_ms = 0;
   for (size_t i = 0; i < names.size(); ++i) {
     if (claimed[i]) continue;
-    other_ms += median_ms[i];
-    std::printf("%-30s %-28s %9.2f\n", names[i].name.c_str(), names[i].type.c_str(), median_ms[i]);
+    other_ms += min_ms[i];
+    std::printf("%-30s %-28s %9.2f\n", names[i].name.c_str(), names[i].type.c_str(), min_ms[i]);
   }
   const double total = bench::median(total_ms);
+  const double best = *std::min_element(total_ms.begin(), total_ms.end());
   std::printf(
       "\nconvolutions %.1f ms (%.1f effective GFLOP/s over %.1f GFLOP), other ops %.1f ms\n",
       conv_ms, conv_flop / conv_ms / 1e6, conv_flop / 1e9, other_ms);
-  std::printf("total    %.1f ms GPU (median of %d; sum of nodes), %.1f ms wall\n", total, a.reps,
-              bench::median(wall_ms));
+  std::printf("total    %.1f ms GPU (median of %d; sum of nodes), best %.1f ms, %.1f ms wall\n",
+              total, a.reps, best, bench::median(wall_ms));
   return 0;
 }
 

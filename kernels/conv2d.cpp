@@ -194,7 +194,8 @@ ConvAlgorithm choose_conv_algorithm(const Conv2dParams& p, const Conv2dOptions& 
     if (a != ConvAlgorithm::kAuto && applies(a, p)) return a;
   }
   if (gemm_applies(p)) return ConvAlgorithm::kGemm;
-  if (winograd_applies(p) && p.in_channels >= 16 && p.out_channels >= 16)
+  // Below 32 channels the transforms cost more than the multiplies they save.
+  if (winograd_applies(p) && p.in_channels >= 32 && p.out_channels >= 32)
     return ConvAlgorithm::kWinograd4;
   return ConvAlgorithm::kDirect;
 }

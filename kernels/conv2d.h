@@ -77,7 +77,8 @@ class Conv2dOp : public Op {
 // same on every device; each algorithm then picks its shaders per device).
 enum class ConvAlgorithm {
   kAuto,       // kGemm for 1x1 s1 p0 (no residual, no PReLU), kWinograd4 for 3x3 s1 d1 with at
-               // least 16 input and output channels, kDirect otherwise
+               // least 32 input and output channels, kDirect otherwise (on lavapipe the direct
+               // shader beats Winograd below 32 channels and ties at 32, bench/RESULTS.md)
   kDirect,     // Conv2dOp
   kGemm,       // GemmOp over the H*W pixels (1x1, stride 1, no padding, no residual, no PReLU)
   kWinograd2,  // Winograd F(2x2, 3x3) (3x3, stride 1, dilation 1)

@@ -66,6 +66,14 @@ std::vector<float> check_branch(Context& ctx, const RgbBranchOptions& options,
   const auto& r = f.config.resnet;
   const size_t blocks = r.blocks[0] + r.blocks[1] + r.blocks[2] + r.blocks[3];
   EXPECT_EQ(layers.size(), 1 + 2 * blocks + 2 + f.config.psp.pool_sizes.size() + 1 + 3 + 1);
+  if (options.conv.algorithm == kernels::ConvAlgorithm::kAuto) {
+    // The automatic choice must exercise all three algorithms in the tiny branch.
+    for (auto a : {kernels::ConvAlgorithm::kDirect, kernels::ConvAlgorithm::kGemm,
+                   kernels::ConvAlgorithm::kWinograd4})
+      EXPECT_TRUE(std::any_of(layers.begin(), layers.end(), [a](const RgbConvLayer& l) {
+        return l.algorithm == a;
+      })) << kernels::conv_algorithm_name(a);
+  }
 
   Plan plan(ctx, g);
   plan.set_input("image", f.image);
@@ -78,8 +86,8 @@ std::vector<float> check_branch(Context& ctx, const RgbBranchOptions& options,
 }
 
 TEST_F(DeviceTest, RgbBranchTinyMatchesTheComposedReference) {
-  // The automatic choice: GEMM for 1x1, Winograd F(4,3) where a 3x3 has >= 16 channels in and
-  // out, the direct shader for the rest.
+  // The automatic choice: GEMM for 1x1, Winograd F(4,3) where a 3x3 has >= 32 channels in and
+  // out (tiny: layer4's 32 -> 32 and up_1), the direct shader for the rest.
   const std::vector<float> got = check_branch(ctx(), {}, "rgb_branch_tiny_auto");
 
   // The comparison is sharp enough to see one dropped term: the same reference without up_1's
