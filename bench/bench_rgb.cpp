@@ -184,8 +184,8 @@ int run(const Args& a) {
   std::printf("memory   activations %.1f MiB (naive %.1f), constants %.1f MiB\n",
               plan.memory().planned_bytes / 1048576.0, plan.memory().naive_bytes / 1048576.0,
               plan.memory().constant_bytes / 1048576.0);
-  std::printf("\n%-30s %-34s %-9s %-9s %9s %8s\n", "convolution", "shape", "out", "algorithm", "ms",
-              "GFLOP/s");
+  std::printf("\n%-30s %-34s %-9s %-9s %9s %8s\n", "convolution", "shape", "out", "algorithm",
+              "min ms", "GFLOP/s");
   double conv_ms = 0, conv_flop = 0;
   for (const RgbConvLayer& l : layers) {
     double ms = 0;
