@@ -1,0 +1,81 @@
+// Farthest point sampling (PointNet++ `furthest_point_sample` + `gather_operation` of the picked
+// coordinates): npoint indices into a 3 x N cloud, each pick the point farthest from all earlier
+// picks. Semantics of the official CUDA kernel (shaders/furthest_point_sample.comp says them in
+// full): first pick index 0, distances start at 1e10, points with |p|^2 <= 1e-3 are never picked,
+// float32 squared distances summed x, y, z without FMA, ties to the LOWEST index (our rule, the
+// same on every device).
+//
+// What npoint larger than the usable points gives: once every distinct usable point is picked all
+// running distances are 0 and every further pick is the lowest-index usable point; with no usable
+// point at all (every |p|^2 <= 1e-3) every pick is index 0, as in the official kernel, whose
+// running best starts at index 0.
+//
+// Two implementations, identical results (bench/RESULTS.md, "point branch", has the measurements):
+//   - kLoop (shaders/furthest_point_sample.comp): one workgroup loops over the picks with the
+//     points in registers, a few barriers per pick. 4-5x faster than kStep on lavapipe at
+//     N = 12288; auto picks it whenever the cloud fits (N <= 256 points per invocation).
+//   - kStep (shaders/furthest_point_sample_step.comp): one dispatch per pick over several
+//     workgroups, for any N; auto picks it for larger clouds.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/graph.h"
+
+namespace pvn3d::kernels {
+
+enum class FpsVariant { kAuto, kLoop, kStep };
+
+const char* fps_variant_name(FpsVariant v);
+// "auto", "loop", "step"; throws std::invalid_argument otherwise.
+FpsVariant parse_fps_variant(const std::string& name);
+
+struct FpsOptions {
+  FpsVariant variant = FpsVariant::kAuto;
+  // Invocations per workgroup; 0 picks the default for the device (a power of two).
+  uint32_t local = 0;
+  // kStep only: workgroups per dispatch, at most kFpsMaxGroups; 0 picks the default.
+  uint32_t groups = 0;
+  // kLoop only: picks per dispatch (the loop resumes in the next dispatch); 0 picks the default.
+  // Tests set it small to exercise the resumption.
+  uint32_t picks_per_dispatch = 0;
+};
+
+constexpr uint32_t kFpsMaxGroups = 64;
+
+class FurthestPointSampleOp : public Op {
+ public:
+  FurthestPointSampleOp(int64_t npoint, FpsOptions options);
+  std::string type() const override { return "furthest_point_sample"; }
+  // Outputs: idx [npoint] i32, centres [3, npoint] f32 (the picked coordinates), and a u32
+  // scratch [N + 4 x kFpsMaxGroups] (running distances, step candidates) that nothing else reads.
+  size_t num_outputs() const override { return 3; }
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+              const std::vector<BoundTensor>& out) const override;
+
+ private:
+  int64_t npoint_;
+  FpsOptions options_;
+};
+
+struct FpsResult {
+  TensorId idx;      // [npoint] i32
+  TensorId centres;  // [3, npoint] f32
+};
+
+// xyz is [3, N]; npoint >= 1 (it may exceed N: see above).
+FpsResult add_furthest_point_sample(Graph& g, const std::string& name, TensorId xyz, int64_t npoint,
+                                    FpsOptions options = {});
+
+// CPU reference: the indices, and the picked coordinates as [3, npoint].
+struct FpsReference {
+  std::vector<int32_t> idx;
+  std::vector<float> centres;
+};
+FpsReference furthest_point_sample_reference(std::span<const float> xyz, int64_t n, int64_t npoint);
+
+}  // namespace pvn3d::kernels

@@ -1,0 +1,55 @@
+#include "kernels/mean_points.h"
+
+#include <memory>
+#include <stdexcept>
+
+#include "kernels/point_checks.h"
+#include "kernels/shader_library.h"
+
+namespace pvn3d::kernels {
+
+namespace {
+
+// One workgroup per channel; a power of two for the tree.
+constexpr uint32_t kLocal = 64;
+
+}  // namespace
+
+std::vector<TensorDesc> MeanPointsOp::infer(const std::vector<TensorDesc>& in) const {
+  if (in.size() != 1)
+    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
+  require_dtype(in[0], DType::kF32, "input");
+  if (in[0].shape.rank() != 2)
+    throw std::invalid_argument("input must be [C, N], got " + in[0].shape.str());
+  to_u32(in[0].shape.numel(), "C x N");
+  return {f32({in[0].shape[0], 1})};
+}
+
+void MeanPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+                          const std::vector<BoundTensor>& out) const {
+  struct Push {
+    uint32_t channels, n;
+  } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1])};
+  const Pipeline& pipe =
+      rec.pipeline(shader_code("mean_points"), SpecConstants().set(0, kLocal).set(1, kLocal));
+  const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
+  // grid_1d with one "item" per workgroup: channels workgroups, spilling into y if needed.
+  rec.dispatch(pipe, bindings, push, grid_1d(push.channels, 1, rec.device().limits));
+}
+
+TensorId add_mean_points(Graph& g, const std::string& name, TensorId x) {
+  return g.add1(name, std::make_shared<MeanPointsOp>(), {x});
+}
+
+std::vector<float> mean_points_reference(std::span<const float> x, int64_t channels, int64_t n) {
+  std::vector<float> out(static_cast<size_t>(channels));
+  for (int64_t c = 0; c < channels; ++c) {
+    double s = 0;
+    for (int64_t i = 0; i < n; ++i)
+      s += x[c * n + i];
+    out[c] = static_cast<float>(s / static_cast<double>(n));
+  }
+  return out;
+}
+
+}  // namespace pvn3d::kernels

@@ -1,0 +1,55 @@
+#include "kernels/reduce_max_groups.h"
+
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+
+#include "kernels/point_checks.h"
+#include "kernels/shader_library.h"
+
+namespace pvn3d::kernels {
+
+namespace {
+
+constexpr uint32_t kLocal = 128;
+
+}  // namespace
+
+std::vector<TensorDesc> ReduceMaxGroupsOp::infer(const std::vector<TensorDesc>& in) const {
+  if (in.size() != 1)
+    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
+  require_dtype(in[0], DType::kF32, "input");
+  const Shape& s = in[0].shape;
+  if (s.rank() != 3)
+    throw std::invalid_argument("input must be [C, npoint, nsample], got " + s.str());
+  to_u32(s.numel(), "input size");
+  return {f32({s[0], s[1]})};
+}
+
+void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
+                               const std::vector<BoundTensor>& out) const {
+  const Shape& s = in[0].desc.shape;
+  struct Push {
+    uint32_t groups, nsample;
+  } push{static_cast<uint32_t>(s[0] * s[1]), static_cast<uint32_t>(s[2])};
+  const Pipeline& pipe =
+      rec.pipeline(shader_code("reduce_max_groups"), SpecConstants().set(0, kLocal));
+  const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
+  rec.dispatch(pipe, bindings, push, grid_1d(push.groups, kLocal, rec.device().limits));
+}
+
+TensorId add_reduce_max_groups(Graph& g, const std::string& name, TensorId x, TensorId into) {
+  std::vector<TensorId> dst;
+  if (into.valid()) dst.push_back(into);
+  return g.add1(name, std::make_shared<ReduceMaxGroupsOp>(), {x}, dst);
+}
+
+std::vector<float> reduce_max_groups_reference(std::span<const float> x, int64_t groups,
+                                               int64_t nsample) {
+  std::vector<float> out(static_cast<size_t>(groups));
+  for (int64_t g = 0; g < groups; ++g)
+    out[g] = *std::max_element(x.begin() + g * nsample, x.begin() + (g + 1) * nsample);
+  return out;
+}
+
+}  // namespace pvn3d::kernels

@@ -1,0 +1,23 @@
+// out[c, n] = x[c, 0] when x is C x 1 (DenseFusion's global feature repeated over the points), or
+// x[c, n] when x is C x N (a copy into a slice of a concatenation that its producer could not
+// write itself, e.g. a graph input). One invocation per output.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const bool BROADCAST = true;  // x is C x 1
+#include "common.glsl"
+
+layout(binding = 0) readonly buffer X { float x[]; };
+layout(binding = 1) writeonly buffer Out { float o[]; };  // C x N
+
+layout(push_constant) uniform Push {
+  uint count;  // C x N
+  uint n;
+} p;
+
+void main() {
+  const uint e = flat_index();
+  if (e >= p.count) return;
+  o[e] = BROADCAST ? x[e / p.n] : x[e];
+}

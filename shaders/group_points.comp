@@ -1,0 +1,42 @@
+// Grouping for one scale of an SA level (PointNet++ QueryAndGroup with use_xyz): out is
+// (3 + C) x npoint x nsample, rows 0..2 the neighbour's xyz minus its centre (relative, NOT
+// divided by the radius), rows 3.. the neighbour's features: out[c, j, s] with neighbour
+// k = idx[j * total + offset + s] (idx is ball_query's output, scale columns [offset, offset +
+// nsample)). One invocation per output element.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
+
+layout(local_size_x_id = 0) in;
+#include "common.glsl"
+
+layout(binding = 0) uniform textureBuffer Xyz;       // 3 x N, r32f
+layout(binding = 1) uniform textureBuffer Features;  // C x N, r32f
+layout(binding = 2) uniform textureBuffer Centres;   // 3 x npoint, r32f
+layout(binding = 3) readonly buffer Idx { int idx[]; };  // npoint x total
+layout(binding = 4) writeonly buffer Out { float o[]; };  // (3 + C) x npoint x nsample
+
+layout(push_constant) uniform Push {
+  uint n;
+  uint channels;  // C
+  uint npoint;
+  uint nsample;
+  uint total;
+  uint offset;
+} p;
+
+void main() {
+  const uint e = flat_index();
+  const uint per_channel = p.npoint * p.nsample;
+  if (e >= (3 + p.channels) * per_channel) return;
+  const uint c = e / per_channel;
+  const uint rest = e - c * per_channel;
+  const uint j = rest / p.nsample;
+  const uint s = rest - j * p.nsample;
+  const int k = idx[j * p.total + p.offset + s];
+  if (c < 3) {
+    o[e] = texelFetch(Xyz, int(c * p.n) + k).r - texelFetch(Centres, int(c * p.npoint + j)).r;
+  } else {
+    o[e] = texelFetch(Features, int((c - 3) * p.n) + k).r;
+  }
+}
