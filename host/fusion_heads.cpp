@@ -1,0 +1,125 @@
+#include "host/fusion_heads.h"
+
+#include <vector>
+
+#include "host/shared_mlp.h"
+#include "kernels/broadcast_points.h"
+#include "kernels/gemm.h"
+#include "kernels/mean_points.h"
+
+namespace pvn3d {
+
+namespace {
+
+TensorId rows_of(Graph& g, const std::string& name, TensorId base, int64_t row0, int64_t rows,
+                 int64_t n) {
+  return g.view(name, base, row0 * n, f32({rows, n}));
+}
+
+// Columns [c0, c0 + cols) of a row-major [rows, width] matrix.
+std::vector<float> columns(const std::vector<float>& w, int64_t rows, int64_t width, int64_t c0,
+                           int64_t cols) {
+  std::vector<float> out(static_cast<size_t>(rows * cols));
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < cols; ++c)
+      out[r * cols + c] = w[r * width + c0 + c];
+  return out;
+}
+
+// One head: `name`.{0,1,2}.conv (no bias) + normlayer.bn + ReLU, then `name`.3.conv with bias.
+TensorId add_head(Graph& g, const NetworkConfig& config, const WeightStore& weights,
+                  const FusionOutput& fusion, const std::string& name,
+                  const std::vector<int>& hidden, int64_t out_channels) {
+  int64_t in = config.fused_channels();
+  TensorId x;
+  for (size_t l = 0; l <= hidden.size(); ++l) {
+    const std::string p = name + "." + std::to_string(l);
+    const bool last = l == hidden.size();
+    const int64_t out = last ? out_channels : hidden[l];
+    const FoldedConv f = fold_conv(weights, p + ".conv", {out, in, 1}, last,
+                                   last ? std::string() : p + ".normlayer.bn");
+    if (l > 0) {
+      x = add_conv1x1(g, p, x, f.weight, f.bias, out, in, !last);
+    } else if (fusion.mode == GlobalFeature::kBroadcast) {
+      x = add_conv1x1(g, p, fusion.fused, f.weight, f.bias, out, in, !last);
+    } else {
+      // W [per_point | global]: the global part plus the bias is one GEMM over one column,
+      // computed into Mpad rows (zero rows beyond `out`) so its output is the packed bias.
+      const int64_t pp = g.desc(fusion.per_point).shape[0];
+      const int64_t gl = in - pp;
+      const int64_t mpad = kernels::gemm_padded_rows(out);
+      std::vector<float> wg = columns(f.weight, out, in, pp, gl);
+      wg.resize(static_cast<size_t>(mpad * gl), 0.0f);
+      std::vector<float> bias = f.bias;
+      bias.resize(static_cast<size_t>(mpad), 0.0f);
+      const TensorId gbias =
+          kernels::add_gemm(g, p + ".global", fusion.global, wg, bias, mpad, gl, {.relu = false});
+      const TensorId packed = g.view(p + ".global_bias", gbias, 0, f32({mpad}));
+      x = add_conv1x1_device_bias(g, p, fusion.per_point, columns(f.weight, out, in, 0, pp), out,
+                                  pp, packed, !last);
+    }
+    in = out;
+  }
+  return x;
+}
+
+}  // namespace
+
+FusionInput declare_fusion_input(Graph& g, const NetworkConfig& config, GlobalFeature mode) {
+  const int64_t n = config.num_points;
+  const int64_t rgb = config.rgb_feature_channels(), pt = config.point_feature_channels();
+  const int64_t per_point = rgb + pt + 2 * int64_t{config.fusion.conv2};
+  const int64_t rows = mode == GlobalFeature::kBroadcast ? config.fused_channels() : per_point;
+  FusionInput in;
+  in.mode = mode;
+  in.fused = g.tensor("rgbd_feat.fused", f32({rows, n}));
+  in.rgb_emb = rows_of(g, "rgbd_feat.rgb_emb", in.fused, 0, rgb, n);
+  in.point_emb = rows_of(g, "rgbd_feat.cld_emb", in.fused, rgb, pt, n);
+  return in;
+}
+
+FusionOutput add_dense_fusion(Graph& g, const NetworkConfig& config, const WeightStore& weights,
+                              const FusionInput& input) {
+  const int64_t n = config.num_points;
+  const int64_t rgb = config.rgb_feature_channels(), pt = config.point_feature_channels();
+  const int64_t c2 = config.fusion.conv2, c3 = config.fusion.conv3, c4 = config.fusion.conv4;
+  const int64_t feat1 = rgb + pt;
+  auto conv = [&](const std::string& key, int64_t out, int64_t in) {
+    return fold_conv(weights, "rgbd_feat." + key, {out, in, 1}, true, "");
+  };
+
+  FusionOutput out;
+  out.mode = input.mode;
+  const FoldedConv c2_rgb = conv("conv2_rgb", c2, rgb);
+  add_conv1x1(g, "rgbd_feat.conv2_rgb", input.rgb_emb, c2_rgb.weight, c2_rgb.bias, c2, rgb, true,
+              rows_of(g, "rgbd_feat.feat_2_rgb", input.fused, feat1, c2, n));
+  const FoldedConv c2_cld = conv("conv2_cld", c2, pt);
+  add_conv1x1(g, "rgbd_feat.conv2_cld", input.point_emb, c2_cld.weight, c2_cld.bias, c2, pt, true,
+              rows_of(g, "rgbd_feat.feat_2_cld", input.fused, feat1 + c2, c2, n));
+  const FoldedConv c3w = conv("conv3", c3, feat1);
+  const TensorId f1 = rows_of(g, "rgbd_feat.feat_1", input.fused, 0, feat1, n);
+  const TensorId x3 = add_conv1x1(g, "rgbd_feat.conv3", f1, c3w.weight, c3w.bias, c3, feat1, true);
+  const FoldedConv c4w = conv("conv4", c4, c3);
+  const TensorId x4 = add_conv1x1(g, "rgbd_feat.conv4", x3, c4w.weight, c4w.bias, c4, c3, true);
+  out.global = kernels::add_mean_points(g, "rgbd_feat.ap1", x4);
+  out.per_point = rows_of(g, "rgbd_feat.per_point", input.fused, 0, feat1 + 2 * c2, n);
+  if (input.mode == GlobalFeature::kBroadcast) {
+    kernels::add_broadcast_points(
+        g, "rgbd_feat.repeat", out.global, n,
+        rows_of(g, "rgbd_feat.global", input.fused, feat1 + 2 * c2, c4, n));
+    out.fused = input.fused;
+  }
+  return out;
+}
+
+Heads add_heads(Graph& g, const NetworkConfig& config, const WeightStore& weights,
+                const FusionOutput& fusion) {
+  Heads h;
+  h.seg = add_head(g, config, weights, fusion, "SEG_layer", config.heads.seg, config.num_classes);
+  h.kp = add_head(g, config, weights, fusion, "KpOF_layer", config.heads.kp,
+                  int64_t{3} * config.num_keypoints);
+  h.ctr = add_head(g, config, weights, fusion, "CtrOf_layer", config.heads.ctr, 3);
+  return h;
+}
+
+}  // namespace pvn3d
