@@ -1,5 +1,6 @@
 #include "kernels/ball_query.h"
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -12,12 +13,39 @@ namespace {
 
 constexpr uint32_t kLocal = 64;
 // Lavapipe's budget of loop iterations per invocation (see shaders/ball_query.comp); the scan
-// takes N / 4 of them and the padding at most sum nsample.
+// takes N / 4 of them (N / subgroup size for the subgroup variant) and the padding at most sum
+// nsample.
 constexpr int64_t kCpuLoopBudget = 65535;
+constexpr uint32_t kSubgroupOps = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT;
+
+int64_t ceil_div(int64_t a, int64_t b) {
+  return (a + b - 1) / b;
+}
 
 }  // namespace
 
-BallQueryOp::BallQueryOp(std::vector<BallQueryScale> scales) : scales_(std::move(scales)) {
+const char* ball_query_variant_name(BallQueryVariant v) {
+  switch (v) {
+    case BallQueryVariant::kAuto:
+      return "auto";
+    case BallQueryVariant::kInvocation:
+      return "invocation";
+    case BallQueryVariant::kSubgroup:
+      return "subgroup";
+  }
+  return "?";
+}
+
+BallQueryVariant parse_ball_query_variant(const std::string& name) {
+  if (name == "auto") return BallQueryVariant::kAuto;
+  if (name == "invocation") return BallQueryVariant::kInvocation;
+  if (name == "subgroup") return BallQueryVariant::kSubgroup;
+  throw std::invalid_argument("unknown ball query variant '" + name +
+                              "' (use auto, invocation or subgroup)");
+}
+
+BallQueryOp::BallQueryOp(std::vector<BallQueryScale> scales, BallQueryVariant variant)
+    : scales_(std::move(scales)), variant_(variant) {
   if (scales_.empty() || scales_.size() > kBallQueryMaxScales)
     throw std::invalid_argument("ball_query takes 1 to " + std::to_string(kBallQueryMaxScales) +
                                 " scales, got " + std::to_string(scales_.size()));
@@ -39,13 +67,33 @@ std::vector<TensorDesc> BallQueryOp::infer(const std::vector<TensorDesc>& in) co
   to_u32(3 * n, "3 x N");
   to_u32(npoint * total_, "npoint x sum nsample");
   to_u32(n + total_, "N + sum nsample");
-  return {i32({npoint, total_})};
+  return {i32({npoint, total_}), f32({ceil_div(n, kBallQueryBlock), 8})};
 }
 
 void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                          const std::vector<BoundTensor>& out) const {
   const int64_t n = in[0].desc.shape[1], npoint = in[1].desc.shape[1];
-  if (rec.device().is_cpu() && (n + 3) / 4 + total_ + 8 > kCpuLoopBudget)
+  const DeviceLimits& lim = rec.device().limits;
+  const bool has_subgroups =
+      (lim.subgroup_compute_ops & kSubgroupOps) == kSubgroupOps && lim.subgroup_size >= 1;
+  BallQueryVariant variant = variant_;
+  if (variant == BallQueryVariant::kAuto)
+    variant = has_subgroups ? BallQueryVariant::kSubgroup : BallQueryVariant::kInvocation;
+  if (variant == BallQueryVariant::kSubgroup && !has_subgroups)
+    throw std::invalid_argument("the subgroup ball query needs subgroup ballot in compute shaders");
+  // One subgroup per centre: enough workgroups that each subgroup scans at most a few centres.
+  const int64_t subgroups_per_group =
+      std::max<int64_t>(1, kLocal / std::max<uint32_t>(1, lim.subgroup_size));
+  const int64_t groups =
+      std::min<int64_t>(ceil_div(npoint, subgroups_per_group), lim.max_compute_workgroup_count[0]);
+  const int64_t blocks = ceil_div(n, kBallQueryBlock);
+  const int64_t width = std::max<uint32_t>(1, lim.subgroup_size);
+  const int64_t iterations =
+      variant == BallQueryVariant::kSubgroup
+          ? ceil_div(npoint, groups * subgroups_per_group) *
+                (blocks + ceil_div(blocks, width) + ceil_div(n, width) + total_ + 1)
+          : blocks + ceil_div(n, 4) + total_ + 8;
+  if (rec.device().is_cpu() && iterations > kCpuLoopBudget)
     throw std::invalid_argument("ball_query over N = " + std::to_string(n) +
                                 " points exceeds a CPU driver's budget of " +
                                 std::to_string(kCpuLoopBudget) + " loop iterations per invocation");
@@ -54,29 +102,51 @@ void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                                static_cast<uint64_t>(in[i].desc.shape.numel())))
       throw std::invalid_argument(std::string(i ? "centres" : "xyz") + " " + in[i].desc.str() +
                                   " is larger than this device's texel buffers");
+  struct BoundsPush {
+    uint32_t n, blocks;
+  } bounds_push{static_cast<uint32_t>(n), static_cast<uint32_t>(blocks)};
+  const Pipeline& bounds_pipe =
+      rec.pipeline(shader_code("ball_query_bounds"),
+                   SpecConstants().set(0, kLocal).set(1, static_cast<uint32_t>(kBallQueryBlock)));
+  const Binding bounds_bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                                     Binding::write(out[1])};
+  rec.dispatch(bounds_pipe, bounds_bindings, bounds_push,
+               grid_1d(static_cast<uint64_t>(blocks), kLocal, lim));
+
   struct Push {
-    uint32_t n, npoint, total, pad;
+    uint32_t n, npoint, total, blocks;
     float radius2[4];
     uint32_t nsample[4];
     uint32_t offset[4];
+    float reach2;
   } push{};
   push.n = static_cast<uint32_t>(n);
   push.npoint = static_cast<uint32_t>(npoint);
   push.total = static_cast<uint32_t>(total_);
+  push.blocks = static_cast<uint32_t>(blocks);
   const std::vector<int64_t> offsets = ball_query_offsets(scales_);
   for (size_t s = 0; s < scales_.size(); ++s) {
     push.radius2[s] = scales_[s].radius * scales_[s].radius;  // float32, as the official kernel
     push.nsample[s] = static_cast<uint32_t>(scales_[s].nsample);
     push.offset[s] = static_cast<uint32_t>(offsets[s]);
+    // The block skip's margin (see shaders/ball_query.comp): 16 times the worst rounding.
+    push.reach2 = std::max(push.reach2, push.radius2[s] * (1.0f + 1e-5f));
   }
   SpecConstants spec;
-  spec.set(0, kLocal).set(1, static_cast<uint32_t>(scales_.size()));
-  const Pipeline& pipe = rec.pipeline(shader_code("ball_query"), spec);
+  spec.set(0, kLocal)
+      .set(1, static_cast<uint32_t>(scales_.size()))
+      .set(2, static_cast<uint32_t>(kBallQueryBlock));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::texel_read(in[1], VK_FORMAT_R32_SFLOAT),
+                              Binding::texel_read(out[1], VK_FORMAT_R32G32B32A32_SFLOAT),
                               Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push,
-               grid_1d(static_cast<uint64_t>(npoint), kLocal, rec.device().limits));
+  if (variant == BallQueryVariant::kSubgroup) {
+    const Pipeline& pipe = rec.pipeline(shader_code("ball_query_subgroup"), spec);
+    rec.dispatch(pipe, bindings, push, {static_cast<uint32_t>(groups), 1, 1});
+  } else {
+    const Pipeline& pipe = rec.pipeline(shader_code("ball_query"), spec);
+    rec.dispatch(pipe, bindings, push, grid_1d(static_cast<uint64_t>(npoint), kLocal, lim));
+  }
 }
 
 std::vector<int64_t> ball_query_offsets(std::span<const BallQueryScale> scales) {
@@ -90,8 +160,22 @@ std::vector<int64_t> ball_query_offsets(std::span<const BallQueryScale> scales) 
 }
 
 TensorId add_ball_query(Graph& g, const std::string& name, TensorId xyz, TensorId centres,
-                        std::vector<BallQueryScale> scales) {
-  return g.add1(name, std::make_shared<BallQueryOp>(std::move(scales)), {xyz, centres});
+                        std::vector<BallQueryScale> scales, BallQueryVariant variant) {
+  return g.add(name, std::make_shared<BallQueryOp>(std::move(scales), variant), {xyz, centres})[0];
+}
+
+std::vector<float> ball_query_bounds_reference(std::span<const float> xyz, int64_t n) {
+  const int64_t blocks = ceil_div(n, kBallQueryBlock);
+  std::vector<float> bounds(static_cast<size_t>(8 * blocks), 0.0f);
+  for (int64_t b = 0; b < blocks; ++b) {
+    for (int64_t r = 0; r < 3; ++r) {
+      const auto first = xyz.begin() + r * n + b * kBallQueryBlock;
+      const auto last = xyz.begin() + r * n + std::min(n, (b + 1) * kBallQueryBlock);
+      bounds[8 * b + r] = *std::min_element(first, last);
+      bounds[8 * b + 4 + r] = *std::max_element(first, last);
+    }
+  }
+  return bounds;
 }
 
 std::vector<int32_t> ball_query_reference(std::span<const float> xyz, int64_t n,

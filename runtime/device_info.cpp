@@ -151,6 +151,8 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   lim.max_per_stage_sampled_images = l.maxPerStageDescriptorSampledImages;
   lim.max_push_descriptors = info.has_push_descriptor ? push.maxPushDescriptors : 0;
   lim.subgroup_size = subgroup.subgroupSize;
+  if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)
+    lim.subgroup_compute_ops = subgroup.supportedOperations;
   lim.timestamp_period_ns = l.timestampPeriod;
 
   VkPhysicalDeviceMemoryProperties mem{};

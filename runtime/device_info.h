@@ -28,6 +28,8 @@ struct DeviceLimits {
   uint32_t max_per_stage_sampled_images = 0;  // uniform texel buffers count against this
   uint32_t max_push_descriptors = 0;          // 0 when VK_KHR_push_descriptor is absent
   uint32_t subgroup_size = 0;
+  // VkSubgroupFeatureFlags a compute shader may use (0 when compute is not a supported stage).
+  uint32_t subgroup_compute_ops = 0;
   float timestamp_period_ns = 0;
 };
 

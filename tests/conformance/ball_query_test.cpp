@@ -1,7 +1,11 @@
-// ball_query against ball_query_reference, indices compared exactly: random clouds with one to
+// ball_query (shaders ball_query, ball_query_subgroup and ball_query_bounds) against
+// ball_query_reference, indices compared exactly, for both variants: random clouds with one to
 // four radii per scan, fewer neighbours than nsample, only the centre itself, no hit at all,
-// identical points, points at the origin, distances exactly at the radius, odd sizes.
+// identical points, points at the origin, distances exactly at the radius, odd sizes. The block
+// bounds are compared with ball_query_bounds_reference.
 #include <gtest/gtest.h>
+
+#include <memory>
 
 #include "kernels/ball_query.h"
 #include "runtime/plan.h"
@@ -12,6 +16,7 @@ namespace pvn3d::test {
 namespace {
 
 using kernels::BallQueryScale;
+using kernels::BallQueryVariant;
 
 enum class Centres {
   kFromCloud,  // every (n / npoint)-th point of the cloud, as FPS centres are points of it
@@ -23,10 +28,11 @@ struct BallCase {
   int64_t n, npoint;
   std::vector<BallQueryScale> scales;
   Centres centres = Centres::kFromCloud;
+  BallQueryVariant variant = BallQueryVariant::kInvocation;
 
   std::string name() const {
-    std::string s =
-        "ball_query_" + label + "_N" + std::to_string(n) + "_P" + std::to_string(npoint);
+    std::string s = std::string("ball_query_") + kernels::ball_query_variant_name(variant) + "_" +
+                    label + "_N" + std::to_string(n) + "_P" + std::to_string(npoint);
     for (const auto& sc : scales)
       s += "_r" + std::to_string(static_cast<int>(sc.radius * 1000 + 0.5f)) + "mm" +
            std::to_string(sc.nsample);
@@ -42,6 +48,9 @@ std::vector<float> cloud_for(const BallCase& c) {
   if (c.label == "identical") return identical_cloud(c.n, 0.05f, 0.02f, 0.7f);
   if (c.label == "lattice") return lattice_cloud(c.n);
   std::vector<float> xyz = random_cloud(c.n, c.name());
+  if (c.label == "strips")  // consecutive points close together, like image rows
+    for (int64_t i = 0; i < c.n; ++i)
+      xyz[c.n + i] = 0.001f * static_cast<float>(i / 37);
   if (c.label == "origin")
     for (int64_t i = 0; i < c.n; i += 3)
       xyz[i] = xyz[c.n + i] = xyz[2 * c.n + i] = 0.0f;
@@ -68,7 +77,10 @@ TEST_P(BallQueryConformance, MatchesReferenceExactly) {
   Graph g;
   TensorId x = g.input("xyz", f32({3, c.n}));
   TensorId ct = g.input("centres", f32({3, c.npoint}));
-  g.output("idx", kernels::add_ball_query(g, "ball", x, ct, c.scales));
+  const auto outs =
+      g.add("ball", std::make_shared<kernels::BallQueryOp>(c.scales, c.variant), {x, ct});
+  g.output("idx", outs[0]);
+  g.output("bounds", outs[1]);
   Plan plan(ctx(), g);
   plan.set_input("xyz", xyz);
   plan.set_input("centres", centres);
@@ -79,25 +91,40 @@ TEST_P(BallQueryConformance, MatchesReferenceExactly) {
   const std::string diff = index_diff(got, want);
   std::printf("[conformance] %-60s indices %s\n", c.name().c_str(), diff.c_str());
   EXPECT_EQ(got, want) << diff;
+  EXPECT_EQ(plan.output("bounds"), kernels::ball_query_bounds_reference(xyz, c.n));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    table, BallQueryConformance,
-    ::testing::Values(
-        BallCase{"random", 1, 1, {{0.02f, 1}}}, BallCase{"random", 17, 3, {{0.1f, 4}}},
-        BallCase{"random", 1000, 129, {{0.02f, 8}, {0.05f, 16}}},
-        BallCase{"random", 2053, 300, {{0.03f, 16}, {0.05f, 32}}},
-        BallCase{"random", 513, 64, {{0.01f, 3}, {0.02f, 5}, {0.04f, 9}, {0.08f, 17}}},
-        // Fewer neighbours than nsample: the rest is the first hit.
-        BallCase{"random", 300, 50, {{0.01f, 32}}},
-        // Only the centre itself is within 1 um.
-        BallCase{"random", 400, 40, {{1e-6f, 8}, {1e-6f, 2}}},
-        BallCase{"random", 100, 10, {{0.05f, 8}}, Centres::kFarAway},
-        BallCase{"identical", 50, 7, {{0.01f, 16}, {0.02f, 64}}},
-        BallCase{"origin", 333, 33, {{0.02f, 8}, {0.04f, 16}}},
-        // Lattice neighbours at exactly 1/8 m are not inside a radius of 1/8 m (strict test).
-        BallCase{"lattice", 125, 25, {{0.125f, 8}, {0.1251f, 8}}}),
-    [](const auto& info) { return info.param.name(); });
+std::vector<BallCase> cases() {
+  const std::vector<BallCase> shapes = {
+      BallCase{"random", 1, 1, {{0.02f, 1}}},
+      BallCase{"random", 17, 3, {{0.1f, 4}}},
+      BallCase{"random", 1000, 129, {{0.02f, 8}, {0.05f, 16}}},
+      BallCase{"random", 2053, 300, {{0.03f, 16}, {0.05f, 32}}},
+      BallCase{"random", 513, 64, {{0.01f, 3}, {0.02f, 5}, {0.04f, 9}, {0.08f, 17}}},
+      // Fewer neighbours than nsample: the rest is the first hit.
+      BallCase{"random", 300, 50, {{0.01f, 32}}},
+      // Only the centre itself is within 1 um.
+      BallCase{"random", 400, 40, {{1e-6f, 8}, {1e-6f, 2}}},
+      BallCase{"random", 100, 10, {{0.05f, 8}}, Centres::kFarAway},
+      BallCase{"identical", 50, 7, {{0.01f, 16}, {0.02f, 64}}},
+      BallCase{"origin", 333, 33, {{0.02f, 8}, {0.04f, 16}}},
+      // Lattice neighbours at exactly 1/8 m are not inside a radius of 1/8 m (strict test).
+      BallCase{"lattice", 125, 25, {{0.125f, 8}, {0.1251f, 8}}},
+      // Blocks far apart: most are skipped, a centre's hits lie in one or two.
+      BallCase{"strips", 4000, 200, {{0.01f, 16}, {0.03f, 32}}},
+  };
+  std::vector<BallCase> all;
+  for (BallQueryVariant v : {BallQueryVariant::kInvocation, BallQueryVariant::kSubgroup}) {
+    for (BallCase c : shapes) {
+      c.variant = v;
+      all.push_back(c);
+    }
+  }
+  return all;
+}
+
+INSTANTIATE_TEST_SUITE_P(table, BallQueryConformance, ::testing::ValuesIn(cases()),
+                         [](const auto& info) { return info.param.name(); });
 
 // The reference itself, on a cloud small enough to answer by hand.
 TEST(BallQueryReference, FirstHitsInIndexOrderPaddedWithTheFirst) {
