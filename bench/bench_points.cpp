@@ -5,8 +5,8 @@
 //   pvn3d-bench-points ball_query [--n 12288] [--npoint 2048] [--scales 0.0175:16,0.025:32]
 //                                 [--separate] [--ball-variant auto|invocation|subgroup]
 //   pvn3d-bench-points scaling    [--ns 4096,8192,12288,24576] [--npoint 2048] [--scales ...]
-//   pvn3d-bench-points heads      [--n 12288] [--global fold|broadcast]
-//   pvn3d-bench-points branch     [--n 12288] [--global fold|broadcast]
+//   pvn3d-bench-points heads      [--n 12288] [--global fold|broadcast] [--config full|tiny]
+//   pvn3d-bench-points branch     [--n 12288] [--config full|tiny]
 //   common: [--reps 5] [--warmup 1]
 //
 // The clouds are a synthetic RGB-D frame (bench/scene_cloud.h); FPS and ball query centres come
@@ -32,7 +32,7 @@ using bench::Args;
       << "\nusage: pvn3d-bench-points fps|ball_query|scaling|heads|branch [--n N] "
          "[--ns N1,N2,...] [--npoint P] [--variant auto|loop|step] [--local L] "
          "[--groups G] [--scales r:k,...] [--separate] [--ball-variant auto|invocation|subgroup] "
-         "[--global fold|broadcast] "
+         "[--global fold|broadcast] [--config full|tiny] "
          "[--reps R] [--warmup W]\n";
   std::exit(2);
 }
@@ -104,6 +104,10 @@ Args parse(int argc, char** argv) {
         if (rk.size() != 2) usage("--scales takes radius:nsample,...");
         a.scales.push_back({std::strtof(rk[0].c_str(), nullptr), positive(f, rk[1])});
       }
+    } else if (f == "--config") {
+      const std::string v = next();
+      if (v != "full" && v != "tiny") usage("--config takes full or tiny");
+      a.tiny = v == "tiny";
     } else if (f == "--global") {
       const std::string v = next();
       if (v != "fold" && v != "broadcast") usage("--global takes fold or broadcast");

@@ -21,6 +21,7 @@ struct Args {
   bool separate = false;  // ball_query: one op per radius instead of one shared scan
   kernels::BallQueryVariant ball = kernels::BallQueryVariant::kAuto;
   GlobalFeature global = GlobalFeature::kFoldIntoHeads;
+  bool tiny = false;  // heads, branch: NetworkConfig::tiny() instead of full()
   int reps = 5, warmup = 1;
 };
 

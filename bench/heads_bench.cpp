@@ -75,7 +75,7 @@ void print_profile(const Plan& plan) {
 
 int bench_heads(const Args& a) {
   Context ctx;
-  NetworkConfig config = NetworkConfig::full();
+  NetworkConfig config = a.tiny ? NetworkConfig::tiny() : NetworkConfig::full();
   config.num_points = static_cast<int>(a.n);
   const WeightStore weights = random_weights(config, 1);
   const int64_t n = a.n;
@@ -149,7 +149,7 @@ int bench_heads(const Args& a) {
 
 int bench_branch(const Args& a) {
   Context ctx;
-  NetworkConfig config = NetworkConfig::full();
+  NetworkConfig config = a.tiny ? NetworkConfig::tiny() : NetworkConfig::full();
   config.num_points = static_cast<int>(a.n);
   const WeightStore weights = random_weights(config, 1);
   const int64_t n = a.n;
@@ -181,7 +181,8 @@ int bench_branch(const Args& a) {
       return 1;
     }
   print_device(ctx);
-  std::printf("branch   full configuration, N=%lld\n", static_cast<long long>(n));
+  std::printf("branch   %s configuration, N=%lld\n", config.name.c_str(),
+              static_cast<long long>(n));
   std::map<std::string, double> by_type;
   for (const NodeProfile& p : plan.profile())
     by_type[p.type.rfind("gemm", 0) == 0 ? "gemm" : p.type] += p.ms;

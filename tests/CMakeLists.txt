@@ -54,3 +54,24 @@ if(PVN3D_BUILD_BENCH)
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
 endif()
+if(PVN3D_BUILD_BENCH)
+  # pvn3d-bench-points, every mode on small shapes: results checked against the CPU references.
+  set(points_smoke
+      "fps_loop\;fps --n 1000 --npoint 100 --reps 1"
+      "fps_step\;fps --n 1000 --npoint 50 --variant step --reps 1"
+      "ball_query\;ball_query --n 1000 --npoint 100 --reps 1"
+      "ball_query_invocation\;ball_query --n 1000 --npoint 100 --reps 1 --ball-variant invocation --separate"
+      "scaling\;scaling --ns 500,1000 --npoint 64 --reps 1"
+      "heads\;heads --n 256 --config tiny --reps 1"
+      "heads_broadcast\;heads --n 256 --config tiny --global broadcast --reps 1"
+      "branch\;branch --n 512 --config tiny --reps 1")
+  foreach(entry IN LISTS points_smoke)
+    list(GET entry 0 mode)
+    list(GET entry 1 args)
+    separate_arguments(args)
+    add_test(NAME bench.points_${mode}_smoke COMMAND pvn3d-bench-points ${args})
+    set_tests_properties(bench.points_${mode}_smoke PROPERTIES LABELS unit
+                         ENVIRONMENT "${validation_env}" PASS_REGULAR_EXPRESSION "check "
+                         FAIL_REGULAR_EXPRESSION "${validation_fail}|differ|wrong|non-finite")
+  endforeach()
+endif()
