@@ -63,7 +63,7 @@ void GroupPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                               Binding::read(in[3]), Binding::write(out[0])};
   rec.dispatch(
       pipe, bindings, push,
-      grid_1d(static_cast<uint64_t>(out[0].desc.shape.numel()), kLocal, rec.device().limits));
+      grid_1d(static_cast<uint64_t>(push.npoint) * push.nsample, kLocal, rec.device().limits));
 }
 
 TensorId add_group_points(Graph& g, const std::string& name, TensorId xyz, TensorId features,

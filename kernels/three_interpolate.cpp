@@ -48,8 +48,7 @@ void ThreeInterpolateOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
       rec.pipeline(shader_code("three_interpolate"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::read(in[1]), Binding::read(in[2]), Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push,
-               grid_1d(static_cast<uint64_t>(push.channels) * push.n, kLocal, rec.device().limits));
+  rec.dispatch(pipe, bindings, push, grid_1d(push.n, kLocal, rec.device().limits));
 }
 
 TensorId add_three_interpolate(Graph& g, const std::string& name, TensorId features, TensorId idx,

@@ -2,7 +2,11 @@
 // (3 + C) x npoint x nsample, rows 0..2 the neighbour's xyz minus its centre (relative, NOT
 // divided by the radius), rows 3.. the neighbour's features: out[c, j, s] with neighbour
 // k = idx[j * total + offset + s] (idx is ball_query's output, scale columns [offset, offset +
-// nsample)). One invocation per output element.
+// nsample)).
+//
+// One invocation per (centre, neighbour) slot, looping over the channels: the index is read and
+// decomposed once per slot instead of once per output (vector integer division is slow on CPU
+// drivers), and consecutive invocations write consecutive outputs of each channel.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
@@ -27,16 +31,13 @@ layout(push_constant) uniform Push {
 
 void main() {
   const uint e = flat_index();
-  const uint per_channel = p.npoint * p.nsample;
-  if (e >= (3 + p.channels) * per_channel) return;
-  const uint c = e / per_channel;
-  const uint rest = e - c * per_channel;
-  const uint j = rest / p.nsample;
-  const uint s = rest - j * p.nsample;
+  const uint slots = p.npoint * p.nsample;
+  if (e >= slots) return;
+  const uint j = e / p.nsample;
+  const uint s = e - j * p.nsample;
   const int k = idx[j * p.total + p.offset + s];
-  if (c < 3) {
-    o[e] = texelFetch(Xyz, int(c * p.n) + k).r - texelFetch(Centres, int(c * p.npoint + j)).r;
-  } else {
-    o[e] = texelFetch(Features, int((c - 3) * p.n) + k).r;
-  }
+  for (uint c = 0; c < 3; ++c)
+    o[c * slots + e] = texelFetch(Xyz, int(c * p.n) + k).r - texelFetch(Centres, int(c * p.npoint + j)).r;
+  for (uint c = 0; c < p.channels; ++c)
+    o[(3 + c) * slots + e] = texelFetch(Features, int(c * p.n) + k).r;
 }

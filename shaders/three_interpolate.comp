@@ -1,7 +1,10 @@
 // Inverse-distance interpolation from the three nearest known points (PointNet++
 // `three_interpolate`): out[c, i] = sum_t weight[i, t] * features[c, idx[i, t]], t = 0, 1, 2 in
 // that order. features is C x m, idx and weight are n x 3 (three_nn's outputs), out is C x n and
-// may be a slice of a concatenation (FP's [interpolated, skip]). One invocation per output.
+// may be a slice of a concatenation (FP's [interpolated, skip]).
+//
+// One invocation per point, looping over the channels: its three indices and weights are read
+// once, and consecutive invocations write consecutive outputs of each channel.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
@@ -21,12 +24,13 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const uint e = flat_index();
-  if (e >= p.channels * p.n) return;
-  const uint c = e / p.n;
-  const uint i = e - c * p.n;
-  const int row = int(c * p.m);
-  o[e] = weight[3 * i] * texelFetch(Features, row + idx[3 * i]).r +
-         weight[3 * i + 1] * texelFetch(Features, row + idx[3 * i + 1]).r +
-         weight[3 * i + 2] * texelFetch(Features, row + idx[3 * i + 2]).r;
+  const uint i = flat_index();
+  if (i >= p.n) return;
+  const int i0 = idx[3 * i], i1 = idx[3 * i + 1], i2 = idx[3 * i + 2];
+  const float w0 = weight[3 * i], w1 = weight[3 * i + 1], w2 = weight[3 * i + 2];
+  for (uint c = 0; c < p.channels; ++c) {
+    const int row = int(c * p.m);
+    o[c * p.n + i] = w0 * texelFetch(Features, row + i0).r + w1 * texelFetch(Features, row + i1).r +
+                     w2 * texelFetch(Features, row + i2).r;
+  }
 }
