@@ -63,7 +63,8 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
     std::vector<kernels::BallQueryScale> scales;
     for (const SaScaleConfig& s : sa.scales)
       scales.push_back({s.radius, s.nsample});
-    const TensorId ball = kernels::add_ball_query(g, p + ".ball_query", xyz, fps.centres, scales);
+    const TensorId ball =
+        kernels::add_ball_query(g, p + ".ball_query", xyz, fps.centres, scales, options.ball_query);
     const std::vector<int64_t> offsets = kernels::ball_query_offsets(scales);
 
     // The level's output: FP[i+1]'s skip rows, or (last level) a tensor of its own.

@@ -22,6 +22,7 @@
 
 #include "host/network_config.h"
 #include "host/weights.h"
+#include "kernels/ball_query.h"
 #include "kernels/furthest_point_sample.h"
 #include "runtime/graph.h"
 
@@ -29,6 +30,7 @@ namespace pvn3d {
 
 struct PointBranchOptions {
   kernels::FpsOptions fps;  // variant and workgroup shape of every SA level's FPS
+  kernels::BallQueryVariant ball_query = kernels::BallQueryVariant::kAuto;
 };
 
 struct PointBranch {
