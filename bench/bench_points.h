@@ -27,10 +27,16 @@ struct Args {
 
 struct Timing {
   double median_ms = 0, min_ms = 0;
+  // CPU time of the whole process per run (user + system, every thread: on a CPU driver that is
+  // the work itself, and it barely moves when other processes share the cores; wall-clock GPU
+  // timestamps grow with every process that competes).
+  double cpu_median_ms = 0, cpu_min_ms = 0;
 };
 
-// Runs `plan` warmup + reps times; the GPU time of all nodes together (Plan::profile()).
+// Runs `plan` warmup + reps times; the GPU time of all nodes together (Plan::profile()) and the
+// process's CPU time per run.
 Timing time_plan(Plan& plan, const Args& a);
+void print_timing(const Timing& t, int reps);
 // The same for the nodes whose name starts with `prefix`, from the last run.
 double profiled_ms(const Plan& plan, const std::string& prefix);
 // Prints the device line.

@@ -142,7 +142,7 @@ int bench_heads(const Args& a) {
               a.global == GlobalFeature::kBroadcast ? "broadcast (1792-channel input)"
                                                     : "folded into a per-frame bias");
   print_profile(plan);
-  std::printf("time     %.1f ms GPU (median of %d), min %.1f ms\n", t.median_ms, a.reps, t.min_ms);
+  print_timing(t, a.reps);
   std::printf("check    8 sampled points of every head, max relative error %.2e\n", worst);
   return 0;
 }
@@ -189,7 +189,7 @@ int bench_branch(const Args& a) {
   std::printf("| op | ms (last run) |\n|---|---|\n");
   for (const auto& [type, ms] : by_type)
     std::printf("| %s | %.1f |\n", type.c_str(), ms);
-  std::printf("time     %.1f ms GPU (median of %d), min %.1f ms\n", t.median_ms, a.reps, t.min_ms);
+  print_timing(t, a.reps);
   std::printf("check    SA1 FPS indices identical to the CPU reference, features finite\n");
   return 0;
 }

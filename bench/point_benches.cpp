@@ -1,4 +1,6 @@
 // pvn3d-bench-points modes fps, ball_query and scaling, and the shared timing helpers.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -87,16 +89,33 @@ BallRun run_ball_query(Context& ctx, const Args& a, int64_t n, const std::vector
   return run;
 }
 
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec / 1e3; };
+  return ms(u.ru_utime) + ms(u.ru_stime);
+}
+
 }  // namespace
 
 Timing time_plan(Plan& plan, const Args& a) {
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   for (int r = 0; r < a.warmup + a.reps; ++r) {
+    const double c0 = process_cpu_ms();
     plan.run();
+    const double c1 = process_cpu_ms();
     if (r < a.warmup) continue;
     ms.push_back(profiled_ms(plan, ""));
+    cpu.push_back(c1 - c0);
   }
-  return {median(ms), *std::min_element(ms.begin(), ms.end())};
+  return {median(ms), *std::min_element(ms.begin(), ms.end()), median(cpu),
+          *std::min_element(cpu.begin(), cpu.end())};
+}
+
+void print_timing(const Timing& t, int reps) {
+  std::printf("time     %.2f ms GPU (median of %d), min %.2f ms\n", t.median_ms, reps, t.min_ms);
+  std::printf("cpu      %.2f ms CPU per run (median), min %.2f ms\n", t.cpu_median_ms,
+              t.cpu_min_ms);
 }
 
 double profiled_ms(const Plan& plan, const std::string& prefix) {
@@ -121,8 +140,7 @@ int bench_fps(const Args& a) {
   std::printf("fps      N=%lld npoint=%lld variant %s local %u groups %u, %zu dispatches\n",
               static_cast<long long>(a.n), static_cast<long long>(a.npoint),
               kernels::fps_variant_name(a.fps.variant), a.fps.local, a.fps.groups, run.dispatches);
-  std::printf("time     %.2f ms GPU (median of %d), min %.2f ms\n", run.t.median_ms, a.reps,
-              run.t.min_ms);
+  print_timing(run.t, a.reps);
   std::printf("check    indices identical to the CPU reference\n");
   return 0;
 }
@@ -140,8 +158,7 @@ int bench_ball_query(const Args& a) {
               scales_str(a.scales).c_str(),
               a.separate ? "one scan per radius" : "one scan for all radii",
               kernels::ball_query_variant_name(a.ball));
-  std::printf("time     %.2f ms GPU (median of %d), min %.2f ms\n", run.t.median_ms, a.reps,
-              run.t.min_ms);
+  print_timing(run.t, a.reps);
   std::printf("check    indices identical to the CPU reference\n");
   return 0;
 }
@@ -151,7 +168,9 @@ int bench_scaling(const Args& a) {
   print_device(ctx);
   std::printf("scaling  npoint=%lld, ball query scales %s (one scan), median of %d (min)\n",
               static_cast<long long>(a.npoint), scales_str(a.scales).c_str(), a.reps);
-  std::printf("| N | FPS ms | FPS ns per point and pick | ball query ms |\n|---|---|---|---|\n");
+  std::printf(
+      "| N | FPS ms GPU (min) | FPS ms CPU | FPS ns CPU per point and pick | ball query ms GPU "
+      "(min) | ball query ms CPU |\n|---|---|---|---|---|---|\n");
   for (int64_t n : a.ns) {
     const std::vector<float> xyz = scene_cloud(n);
     const FpsRun fps = run_fps(ctx, a, n, xyz);
@@ -160,10 +179,11 @@ int bench_scaling(const Args& a) {
       std::cerr << "pvn3d-bench-points: N = " << n << ": indices differ from the CPU reference\n";
       return 1;
     }
-    std::printf("| %lld | %.1f (%.1f) | %.2f | %.1f (%.1f) |\n", static_cast<long long>(n),
-                fps.t.median_ms, fps.t.min_ms,
-                fps.t.median_ms * 1e6 / (static_cast<double>(n) * static_cast<double>(a.npoint)),
-                ball.t.median_ms, ball.t.min_ms);
+    std::printf(
+        "| %lld | %.1f (%.1f) | %.1f | %.2f | %.1f (%.1f) | %.1f |\n", static_cast<long long>(n),
+        fps.t.median_ms, fps.t.min_ms, fps.t.cpu_median_ms,
+        fps.t.cpu_median_ms * 1e6 / (static_cast<double>(n) * static_cast<double>(a.npoint)),
+        ball.t.median_ms, ball.t.min_ms, ball.t.cpu_median_ms);
   }
   std::printf("check    indices identical to the CPU reference at every N\n");
   return 0;
