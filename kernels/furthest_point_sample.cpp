@@ -27,8 +27,11 @@ constexpr uint32_t kMaxLoopPer = 256;
 // the pick loop, and at most 32 more if the compiler kept the reduction's loops, so 1900 picks
 // per dispatch are safe even then.
 constexpr uint32_t kLoopPicksPerDispatch = 1900;
+// The step variant: 2 workgroups of 64 were the fastest shape on lavapipe's 2 threads (8 were
+// 2.4x slower); a GPU wants many workgroups (not measured on one yet).
 constexpr uint32_t kStepLocal = 64;
-constexpr uint32_t kStepGroups = 8;
+constexpr uint32_t kCpuStepGroups = 2;
+constexpr uint32_t kGpuStepGroups = 32;
 
 }  // namespace
 
@@ -118,7 +121,9 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
   }
 
   const uint32_t step_local = std::min(options_.local ? options_.local : kStepLocal, max_local);
-  const uint32_t groups = options_.groups ? options_.groups : kStepGroups;
+  const uint32_t groups = options_.groups         ? options_.groups
+                          : rec.device().is_cpu() ? kCpuStepGroups
+                                                  : kGpuStepGroups;
   SpecConstants spec;
   spec.set(0, step_local).set(1, step_local);
   const Pipeline& pipe = rec.pipeline(shader_code("furthest_point_sample_step"), spec);
