@@ -91,7 +91,12 @@ TEST_P(BallQueryConformance, MatchesReferenceExactly) {
   const std::string diff = index_diff(got, want);
   std::printf("[conformance] %-60s indices %s\n", c.name().c_str(), diff.c_str());
   EXPECT_EQ(got, want) << diff;
-  EXPECT_EQ(plan.output("bounds"), kernels::ball_query_bounds_reference(xyz, c.n));
+  // ball_query_bounds: the block boxes are copies of coordinates, so they match exactly.
+  const bool bounds_equal = plan.output("bounds") == kernels::ball_query_bounds_reference(xyz, c.n);
+  std::printf("[conformance] %-60s %s\n",
+              ("ball_query_bounds_" + c.label + "_N" + std::to_string(c.n)).c_str(),
+              bounds_equal ? "identical" : "DIFFERENT");
+  EXPECT_TRUE(bounds_equal);
 }
 
 std::vector<BallCase> cases() {
