@@ -86,6 +86,7 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
       row += width;
     }
     out.fps_idx.push_back(fps.idx);
+    out.ball_idx.push_back(ball);
     out.centres.push_back(fps.centres);
     out.sa_features.push_back(level_out);
     xyz = fps.centres;
@@ -98,6 +99,7 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
                                 rows_of(g, root + ".FP_modules.0.skip_rows", fp_input[0],
                                         interpolated_rows(0), in_features, n));
 
+  out.fp_features.resize(levels);
   TensorId known_features = out.sa_features.back();
   for (size_t step = 0; step < levels; ++step) {
     const size_t i = levels - 1 - step;
@@ -110,6 +112,7 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
         rows_of(g, p + ".interpolated", fp_input[i], 0, interpolated_rows(i), level_points[i]));
     known_features = add_shared_mlp(g, weights, p + ".mlp", fp_input[i], pn.fp_in_channels(i),
                                     pn.fp[i], i == 0 ? into : TensorId{});
+    out.fp_features[i] = known_features;
   }
   out.features = known_features;
   return out;

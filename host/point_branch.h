@@ -38,6 +38,8 @@ struct PointBranch {
   std::vector<TensorId> fps_idx;      // per SA level: [npoint] i32
   std::vector<TensorId> centres;      // per SA level: [3, npoint] (l_xyz[1..4])
   std::vector<TensorId> sa_features;  // per SA level: [out_channels, npoint] (l_features[1..4])
+  std::vector<TensorId> ball_idx;     // per SA level: [npoint, sum nsample] i32, scales in order
+  std::vector<TensorId> fp_features;  // FP_modules[i]'s output at index i ([0] = `features`)
 };
 
 // `cloud` is [3 + input_features, num_points] f32. `into`, when valid, is a declared tensor or
