@@ -128,14 +128,14 @@ class Builder {
     return x;
   }
 
-  TensorId final_layer(TensorId features) {
+  TensorId final_layer(TensorId features, TensorId into = {}) {
     const int64_t in = c_.psp.up[2], out = c_.psp.embedding;
     const FoldedConv f = fold_conv(w_, kKeys + "final.0", {out, in, 1, 1}, true, "");
     const TensorDesc& d = g_.desc(features);
     if (d.shape.rank() < 2 || d.shape[0] != in)
       throw GraphError("`final` takes features [" + std::to_string(in) + ", ...], got " + d.str());
     TensorId y = kernels::add_gemm(g_, kNodes + "final", features, f.weight, f.bias, out, in,
-                                   {.variant = o_.conv.gemm});
+                                   {.variant = o_.conv.gemm}, into);
     if (o_.layers && d.shape.rank() == 3)
       o_.layers->push_back({kNodes + "final", Conv2dParams::square(in, out, 1), d.shape[1],
                             d.shape[2], kernels::ConvAlgorithm::kGemm});
@@ -169,11 +169,11 @@ TensorId build_rgb_branch(Graph& g, const NetworkConfig& config, const WeightSto
 
 TensorId build_rgb_branch_at_points(Graph& g, const NetworkConfig& config,
                                     const WeightStore& weights, TensorId image, TensorId choose,
-                                    const RgbBranchOptions& options) {
+                                    const RgbBranchOptions& options, TensorId into) {
   Builder b(g, config, weights, options);
   TensorId features = b.features(image);
   TensorId at_points = kernels::add_gather_points(g, kNodes + "choose", features, choose);
-  return b.final_layer(at_points);
+  return b.final_layer(at_points, into);
 }
 
 }  // namespace pvn3d

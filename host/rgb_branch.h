@@ -61,9 +61,10 @@ TensorId build_rgb_branch(Graph& g, const NetworkConfig& config, const WeightSto
 
 // The embedding at N pixels: `choose` is i32 [N], flat indices y * W + x into the image (the
 // official `choose`). Returns [embedding, N], equal to gathering build_rgb_branch's output at
-// `choose`. An index outside the image gives final's bias (its features are zeros).
+// `choose`. An index outside the image gives final's bias (its features are zeros). `into`, when
+// valid, is the declared [embedding, N] tensor or view `final` writes (DenseFusion's input slot).
 TensorId build_rgb_branch_at_points(Graph& g, const NetworkConfig& config,
                                     const WeightStore& weights, TensorId image, TensorId choose,
-                                    const RgbBranchOptions& options = {});
+                                    const RgbBranchOptions& options = {}, TensorId into = {});
 
 }  // namespace pvn3d

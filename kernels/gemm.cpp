@@ -153,7 +153,8 @@ std::vector<float> pack_gemm_weights(std::span<const float> w, int64_t m, int64_
 }
 
 TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const float> w,
-                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options) {
+                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options,
+                  TensorId into) {
   if (m <= 0 || k <= 0 || w.size() != static_cast<size_t>(m * k))
     throw GraphError("gemm '" + name + "': the weight has " + std::to_string(w.size()) +
                      " values, expected M x K = " + std::to_string(m) + " x " + std::to_string(k));
@@ -165,7 +166,9 @@ TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const
   std::copy(bias.begin(), bias.end(), b.begin());
   TensorId wt = g.constant(name + ".weight", Shape{k, mpad}, pack_gemm_weights(w, m, k));
   TensorId bt = g.constant(name + ".bias", Shape{mpad}, b);
-  return g.add1(name, std::make_shared<GemmOp>(m, k, options), {x, wt, bt});
+  std::vector<TensorId> outputs;
+  if (into.valid()) outputs.push_back(into);
+  return g.add1(name, std::make_shared<GemmOp>(m, k, options), {x, wt, bt}, outputs);
 }
 
 std::vector<float> gemm_reference(std::span<const float> x, int64_t k, int64_t n,

@@ -50,9 +50,12 @@ int64_t gemm_padded_rows(int64_t m);
 std::vector<float> pack_gemm_weights(std::span<const float> w, int64_t m, int64_t k);
 
 // Adds the packed weight and bias as constants "<name>.weight" and "<name>.bias" and the node.
-// `bias` may be empty (no bias). Throws GraphError when sizes do not match M and K.
+// `bias` may be empty (no bias). The output is a new tensor, or `into` (a declared tensor or view
+// of the output's shape, e.g. a slice of a concatenation) when it is valid. Throws GraphError
+// when sizes do not match M and K.
 TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const float> w,
-                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options = {});
+                  std::span<const float> bias, int64_t m, int64_t k, GemmOptions options = {},
+                  TensorId into = {});
 
 // CPU reference (double accumulation): out[m, n] = act(sum_k w[m, k] x[k, n] + bias[m]).
 std::vector<float> gemm_reference(std::span<const float> x, int64_t k, int64_t n,

@@ -16,37 +16,11 @@
 #include "runtime/plan.h"
 #include "tests/support/compare.h"
 #include "tests/support/device_test.h"
+#include "tests/support/golden.h"
 #include "tests/support/point_clouds.h"
 
 namespace pvn3d::test {
 namespace {
-
-// tests/data next to this file, or $PVN3D_TEST_DATA (for binaries copied to another machine).
-std::filesystem::path golden_dir() {
-  if (const char* env = std::getenv("PVN3D_TEST_DATA"))
-    return std::filesystem::path(env) / "golden_tiny";
-  return std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "golden_tiny";
-}
-
-class Golden {
- public:
-  explicit Golden(const std::filesystem::path& file)
-      : bytes_(read_file_bytes(file.string())), st_(parse_safetensors(bytes_, file.string())) {}
-  const SafetensorsTensor& at(const std::string& name) const {
-    const SafetensorsTensor* t = st_.find(name);
-    if (!t) throw std::runtime_error("golden file has no tensor '" + name + "'");
-    return *t;
-  }
-  std::vector<float> f32(const std::string& name) const { return at(name).to_f32(); }
-  std::vector<int32_t> i32(const std::string& name) const {
-    const std::vector<int64_t> v = at(name).to_i64();
-    return std::vector<int32_t>(v.begin(), v.end());
-  }
-
- private:
-  std::vector<std::byte> bytes_;
-  SafetensorsFile st_;
-};
 
 // Columns [c0, c0 + cols) of a row-major [rows, width] i32 matrix.
 std::vector<int32_t> columns(const std::vector<int32_t>& m, int64_t rows, int64_t width, int64_t c0,
@@ -69,11 +43,11 @@ class PointBranchGolden : public DeviceTest, public ::testing::WithParamInterfac
 
 TEST_P(PointBranchGolden, MatchesThePyTorchReference) {
   const GlobalFeature mode = GetParam();
-  const std::filesystem::path dir = golden_dir();
+  const std::filesystem::path dir = test_data_dir("golden_tiny");
   ASSERT_TRUE(std::filesystem::exists(dir / "io.safetensors"))
       << "no golden data at " << dir << " (set PVN3D_TEST_DATA to the tests/data folder)";
   const Model model = load_model((dir / "model.pvn3d").string());
-  const Golden io(dir / "io.safetensors");
+  const GoldenTensors io(dir / "io.safetensors");
   const NetworkConfig& config = model.config;
   const int64_t n = config.num_points;
   const int64_t rgb = config.rgb_feature_channels();
