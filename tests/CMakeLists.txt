@@ -2,7 +2,8 @@ include(GoogleTest)
 
 add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cpp
             support/rgb_reference.cpp
-            support/point_reference.cpp support/golden.cpp)
+            support/point_reference.cpp support/golden.cpp
+            support/network_golden.cpp)
 target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
 pvn3d_warnings(pvn3d_test_support)
 
@@ -22,6 +23,21 @@ file(GLOB conformance_sources CONFIGURE_DEPENDS conformance/*.cpp)
 pvn3d_test_binary(pvn3d_conformance_tests conformance ${conformance_sources})
 file(GLOB slow_sources CONFIGURE_DEPENDS slow/*.cpp)
 pvn3d_test_binary(pvn3d_slow_tests slow ${slow_sources})
+# Golden data made at test time (tests/golden/*.sh make it and run this binary, which is not
+# discovered: without the data its one test has nothing to compare).
+add_executable(pvn3d_golden_network_test golden/golden_network_test.cpp)
+target_link_libraries(pvn3d_golden_network_test PRIVATE pvn3d_test_support GTest::gtest_main)
+pvn3d_warnings(pvn3d_golden_network_test)
+add_test(NAME slow.network_full_vs_pytorch
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/network_full_size.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR} $<TARGET_FILE:pvn3d_golden_network_test>)
+add_test(NAME tools.checkpoint_to_device
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/checkpoint_to_device.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR} $<TARGET_FILE:pvn3d_golden_network_test>)
+set_tests_properties(tools.checkpoint_to_device PROPERTIES LABELS unit TIMEOUT 600
+                     PASS_REGULAR_EXPRESSION "PASSED"
+                     FAIL_REGULAR_EXPRESSION "FAILED|validation (error|warning)")
+set_tests_properties(slow.network_full_vs_pytorch PROPERTIES LABELS slow TIMEOUT 1800)
 
 # The tools, run as a user runs them, with validation on; a validation message fails the test.
 set(validation_env "PVN3D_VALIDATION=1")
