@@ -1,0 +1,43 @@
+// Input checks shared by the ops of kernels/: each throws std::invalid_argument with a message
+// that names the input and says what is wrong (the graph prefixes the node's name).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "runtime/tensor.h"
+
+namespace pvn3d::kernels {
+
+inline void expect_input_count(const std::vector<TensorDesc>& in, size_t n, const char* names) {
+  if (in.size() != n)
+    throw std::invalid_argument("takes " + std::to_string(n) + " inputs (" + names + "), got " +
+                                std::to_string(in.size()));
+}
+
+inline void expect_dtype(const TensorDesc& d, DType t, const std::string& what) {
+  if (d.dtype != t)
+    throw std::invalid_argument(what + " must be " + dtype_name(t) + ", got " + d.str());
+}
+
+// `d` must be exactly `shape` with dtype `t`.
+inline void expect_desc(const TensorDesc& d, const TensorDesc& want, const std::string& what) {
+  if (d != want) throw std::invalid_argument(what + " must be " + want.str() + ", got " + d.str());
+}
+
+inline void expect_rank(const TensorDesc& d, size_t rank, const std::string& what) {
+  if (d.shape.rank() != rank)
+    throw std::invalid_argument(what + " must have rank " + std::to_string(rank) + ", got " +
+                                d.str());
+}
+
+// Index arithmetic in the shaders is 32-bit; keep every count well inside it.
+inline void expect_count_fits(int64_t n, const std::string& what) {
+  if (n > (int64_t{1} << 30))
+    throw std::invalid_argument(what + " has " + std::to_string(n) +
+                                " elements, more than the 2^30 this op supports");
+}
+
+}  // namespace pvn3d::kernels

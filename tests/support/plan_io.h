@@ -1,0 +1,49 @@
+// Helpers for tests whose graphs take or return i32 tensors (indices, labels), which run_graph()
+// does not cover: typed reads of a Plan's outputs and an exact comparison that prints one
+// conformance line per case, like PVN3D_EXPECT_CONFORMS.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "runtime/plan.h"
+
+namespace pvn3d::test {
+
+inline std::vector<int32_t> output_i32(const Plan& plan, const std::string& name) {
+  std::vector<int32_t> v(plan.output_desc(name).shape.numel());
+  plan.read_output(name, v);
+  return v;
+}
+
+// Number of differing elements (a size mismatch counts as all of them).
+inline size_t count_mismatches(const std::vector<int32_t>& got, const std::vector<int32_t>& want,
+                               size_t* first = nullptr) {
+  if (got.size() != want.size()) return std::max(got.size(), want.size());
+  size_t bad = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    if (got[i] != want[i] && bad++ == 0 && first) *first = i;
+  }
+  return bad;
+}
+
+}  // namespace pvn3d::test
+
+// Asserts that two i32 vectors are equal and prints one line per case.
+#define PVN3D_EXPECT_EXACT(label, got, want)                                                     \
+  do {                                                                                           \
+    size_t pvn3d_first_ = 0;                                                                     \
+    const size_t pvn3d_bad_ = ::pvn3d::test::count_mismatches((got), (want), &pvn3d_first_);     \
+    std::printf("[conformance] %-60s n=%zu bad=%zu %s\n", std::string(label).c_str(),            \
+                (want).size(), pvn3d_bad_, pvn3d_bad_ ? "FAIL" : "PASS");                        \
+    EXPECT_EQ(pvn3d_bad_, 0u) << (label) << ": first difference at " << pvn3d_first_ << " (got " \
+                              << ((got).size() > pvn3d_first_ ? (got)[pvn3d_first_] : -999)      \
+                              << ", want "                                                       \
+                              << ((want).size() > pvn3d_first_ ? (want)[pvn3d_first_] : -999)    \
+                              << ")";                                                            \
+  } while (0)
