@@ -11,6 +11,7 @@ namespace {
 constexpr uint32_t kLocal = 256;
 // Two shared words per group plus the tile must fit the 32 KiB every device we target has.
 constexpr int64_t kMaxGroups = 2048;
+constexpr int64_t kMaxPoints = 49152;
 }  // namespace
 
 GroupByLabelOp::GroupByLabelOp(int64_t groups, int32_t min_label)
@@ -27,6 +28,11 @@ std::vector<TensorDesc> GroupByLabelOp::infer(const std::vector<TensorDesc>& in)
   expect_rank(in[0], 1, "labels [N]");
   expect_count_fits(in[0].shape.numel(), "labels");
   const int64_t n = in[0].shape[0];
+  // One workgroup: each invocation loops about N times in all, and lavapipe ends an
+  // invocation's loops after 65535 iterations.
+  if (n > kMaxPoints)
+    throw std::invalid_argument("labels has " + std::to_string(n) + " points, more than the " +
+                                std::to_string(kMaxPoints) + " group_by_label supports");
   return {i32({n}), i32({groups_ + 1}), i32({n}), i32({n})};
 }
 
