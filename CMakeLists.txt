@@ -66,7 +66,8 @@ pvn3d_add_shader_library(pvn3d_shaders "${PROJECT_SOURCE_DIR}/shaders")
 
 file(GLOB kernel_sources CONFIGURE_DEPENDS kernels/*.cpp)
 add_library(pvn3d_kernels STATIC ${kernel_sources})
-target_link_libraries(pvn3d_kernels PUBLIC pvn3d_runtime PRIVATE pvn3d_shaders)
+# Eigen (header-only) for the CPU references that need a small eigen solver (knn_normals).
+target_link_libraries(pvn3d_kernels PUBLIC pvn3d_runtime PRIVATE pvn3d_shaders Eigen3::Eigen)
 pvn3d_warnings(pvn3d_kernels)
 
 file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS host/*.cpp)
