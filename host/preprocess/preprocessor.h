@@ -1,0 +1,93 @@
+// Preprocessor: PVN3D's input preprocessing (spec section 1) as nodes on the frame's graph.
+//
+//   rgb  H x W x 3 u8 --unpack_rgb--> [3, H, W] f32 0-255 in the model's channel order (the CNN
+//                                      input, and the points' colours)
+//   depth u16 (or f32) --depth_to_metres--> [H, W] metres --backproject (K)--> [3, H, W] points
+//        --sample_points--> N pixels (a uniform random subset in raster order, or wrap-padded)
+//        --knn_normals--> normals (PCA of 50 neighbours: the full cloud or the sampled points,
+//                         as the model's InputSpec says)
+//        --assemble_cloud--> [9, N] xyz, colour, normals; choose [N] i32
+//
+// Per frame the host only uploads the image bytes, the depth and the camera tensor (intrinsics
+// may change per frame); the sampling permutation is uploaded once (initialize()), so a frame's
+// sample is a deterministic function of its valid pixels. Fewer valid points than the model's
+// min_points (400) leave the result unusable; read_info() says so and why.
+//
+// YCB hole filling (ip_basic, spec 1.2) is not implemented: a model that asks for it is refused
+// with that message, rather than run on a different input distribution without a word.
+//
+// Use: Preprocessor pre(config, model.input);  auto t = pre.build(graph);
+//      ... network(t.rgb, t.cloud, t.choose) ... PostProcessor::build(graph, {..., t.xyz});
+//      Plan plan(ctx, graph); pre.initialize(plan);
+//      per frame: pre.set_frame(plan, rgb, depth, K, scale); plan.run(); pre.read_info(plan).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "host/model_file.h"
+#include "host/network_config.h"
+#include "kernels/camera.h"
+#include "kernels/image_ops.h"
+#include "runtime/graph.h"
+#include "runtime/plan.h"
+
+namespace pvn3d::preprocess {
+
+struct PreprocessOptions {
+  kernels::DepthFormat depth_format = kernels::DepthFormat::kU16;
+  uint32_t sample_seed = 0;  // seeds the sampling permutation
+  int normals_k = 50;
+};
+
+struct PreprocessTensors {
+  TensorId rgb;           // [3, H, W] f32, 0-255, model channel order
+  TensorId cloud;         // [9, N] f32: xyz, colour, normals
+  TensorId xyz;           // [3, N] f32, a view of the cloud's first rows
+  TensorId choose;        // [N] i32, flat pixel indices
+  TensorId info;          // [4] i32, see read_info
+  TensorId normal_stats;  // [4] i32, knn_normals' statistics
+};
+
+struct FrameInfo {
+  int valid_points = 0;
+  bool usable = false;
+  std::string reason;  // why not, when not
+};
+
+class Preprocessor {
+ public:
+  // Throws std::invalid_argument for specs this build cannot honour (hole filling).
+  Preprocessor(const NetworkConfig& config, const InputSpec& spec, PreprocessOptions options = {});
+
+  PreprocessTensors build(Graph& g, const std::string& prefix = "input");
+
+  // Once per plan.
+  void initialize(Plan& plan) const;
+  // Per frame; throws std::invalid_argument for bad intrinsics, scale or buffer sizes.
+  void set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc, std::span<const uint16_t> depth,
+                 const kernels::Intrinsics& k, float depth_scale) const;
+  void set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc, std::span<const float> depth,
+                 const kernels::Intrinsics& k, float depth_scale) const;
+  FrameInfo read_info(const Plan& plan) const;
+
+  // The permutation initialize() uploads (tests reproduce the sample with it).
+  const std::vector<int32_t>& sample_order() const { return order_; }
+  int64_t height() const { return h_; }
+  int64_t width() const { return w_; }
+
+ private:
+  void set_common(Plan& plan, std::span<const uint8_t> rgb_hwc, const kernels::Intrinsics& k,
+                  float depth_scale) const;
+  std::string name(const std::string& n) const { return prefix_ + "." + n; }
+
+  int64_t h_, w_, n_;
+  InputSpec spec_;
+  PreprocessOptions options_;
+  std::vector<int32_t> order_;
+  std::string prefix_;
+};
+
+}  // namespace pvn3d::preprocess
