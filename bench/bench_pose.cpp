@@ -2,6 +2,13 @@
 //
 //   pvn3d-bench-pose mean_shift [--n 12288] [--groups 1] [--batches 1] [--iterations 300]
 //                               [--workgroups 0] [--reps 3] [--warmup 1]
+//   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod] [--reps 3]
+//   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled] [--reps 3]
+//
+// post: the whole PostProcessor on synthetic head outputs (objects of ~1000-1500 points, the
+// rest background, 5 mm noise and 10 % outlier votes); poses are checked against the truth.
+// pre: the whole Preprocessor on a synthetic depth image (plane, sphere, box); the normal search
+// must prove every result exact. Both print the time of every node.
 //
 // mean_shift: N slots split evenly into `groups` problems of PVN3D-like centre votes (a Gaussian
 // cluster, sigma 1 cm, plus 10 % outliers in a 0.5 m cube) in each of `batches` batches. The
@@ -15,9 +22,13 @@
 #include <string>
 #include <vector>
 
+#include "host/pose/post_processor.h"
+#include "host/preprocess/preprocessor.h"
 #include "kernels/mean_shift.h"
 #include "runtime/context.h"
 #include "runtime/plan.h"
+#include "tests/support/depth_scene.h"
+#include "tests/support/pose_scene.h"
 
 namespace {
 
@@ -28,13 +39,17 @@ struct Args {
   int64_t n = 12288, groups = 1, batches = 1;
   int iterations = 300, reps = 3, warmup = 1;
   uint32_t workgroups = 0;
+  int objects = 6, classes = 22, height = 480, width = 640;
+  bool multi = false, linemod = false, sampled = false;
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "pvn3d-bench-pose: " << why
             << "\nusage: pvn3d-bench-pose mean_shift [--n N] [--groups G] [--batches B] "
                "[--iterations I] [--workgroups W] [--reps R] "
-               "[--warmup W]\n";
+               "[--warmup W]\n       pvn3d-bench-pose post [--n N] [--objects O] [--classes C] "
+               "[--multi] [--linemod] [--reps R]\n       pvn3d-bench-pose pre [--height H] "
+               "[--width W] [--n N] [--sampled] [--reps R]\n";
   std::exit(2);
 }
 
@@ -50,7 +65,7 @@ Args parse(int argc, char** argv) {
   if (argc < 2) usage("no op given");
   Args a;
   a.op = argv[1];
-  if (a.op != "mean_shift") usage("unknown op '" + a.op + "'");
+  if (a.op != "mean_shift" && a.op != "post" && a.op != "pre") usage("unknown op '" + a.op + "'");
   for (int i = 2; i < argc; ++i) {
     std::string f = argv[i];
     auto next = [&]() -> const char* {
@@ -67,6 +82,20 @@ Args parse(int argc, char** argv) {
       a.iterations = static_cast<int>(positive(f, next()));
     else if (f == "--workgroups")
       a.workgroups = static_cast<uint32_t>(positive(f, next()));
+    else if (f == "--objects")
+      a.objects = static_cast<int>(positive(f, next()));
+    else if (f == "--classes")
+      a.classes = static_cast<int>(positive(f, next()));
+    else if (f == "--height")
+      a.height = static_cast<int>(positive(f, next()));
+    else if (f == "--width")
+      a.width = static_cast<int>(positive(f, next()));
+    else if (f == "--multi")
+      a.multi = true;
+    else if (f == "--linemod")
+      a.linemod = true;
+    else if (f == "--sampled")
+      a.sampled = true;
     else if (f == "--reps")
       a.reps = static_cast<int>(positive(f, next()));
     else if (f == "--warmup")
@@ -164,11 +193,152 @@ int bench_mean_shift(const Args& a) {
   return 0;
 }
 
+// Runs `plan` warmup + reps times and prints the per-node GPU times (medians) and the total.
+void time_plan(Plan& plan, const Args& a) {
+  std::vector<std::vector<double>> per_node;
+  std::vector<double> total, wall;
+  std::vector<NodeProfile> last;
+  for (int r = 0; r < a.warmup + a.reps; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    plan.run();
+    const double w =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (r < a.warmup) continue;
+    last = plan.profile();
+    per_node.resize(last.size());
+    double sum = 0;
+    for (size_t i = 0; i < last.size(); ++i) {
+      per_node[i].push_back(last[i].ms);
+      sum += last[i].ms;
+    }
+    total.push_back(sum);
+    wall.push_back(w);
+  }
+  for (size_t i = 0; i < last.size(); ++i)
+    std::printf("  %-34s %-18s %9.2f ms\n", last[i].name.c_str(), last[i].type.c_str(),
+                median(per_node[i]));
+  std::printf("total      %.2f ms GPU (median of %d), %.2f ms wall, min GPU %.2f ms\n",
+              median(total), a.reps, median(wall), *std::min_element(total.begin(), total.end()));
+}
+
+int bench_post(const Args& a) {
+  Context ctx;
+  const int keypoints = 8;
+  std::vector<test::PlacedObject> objs;
+  const int per_object = static_cast<int>(a.n * 2 / 3 / a.objects);
+  for (int o = 0; o < a.objects; ++o) {
+    const double x = -0.25 + 0.5 * o / std::max(1, a.objects - 1);
+    objs.push_back({1 + (o * 3) % (a.classes - 1),
+                    test::make_pose(0.2 + o, 1, 0.3 * o, 20.0 + 25 * o, {x, 0.03 * (o % 3), 0.9}),
+                    per_object});
+  }
+  int64_t used = 0;
+  for (const auto& o : objs)
+    used += o.points;
+  const test::PoseScene s = test::make_pose_scene(
+      a.classes, keypoints, objs, static_cast<int>(a.n - used), {0.005f, 0.1f, 0}, 1);
+  NetworkConfig config = NetworkConfig::tiny(a.classes);
+  config.num_points = static_cast<int>(a.n);
+  config.num_keypoints = keypoints;
+  const VotingSpec voting = a.linemod ? VotingSpec{0.08f, false, false} : VotingSpec{};
+  pose::PostProcessOptions options;
+  options.multi_instance = a.multi;
+  Graph g;
+  pose::HeadTensors h{g.input("seg", f32({a.classes, a.n})),
+                      g.input("kp", f32({3 * keypoints, a.n})), g.input("ctr", f32({3, a.n})),
+                      g.input("xyz", f32({3, a.n}))};
+  pose::PostProcessor post(config, s.objects, voting, options);
+  post.build(g, h);
+  // The mean-shift states, to report how many iterations each ran.
+  std::vector<std::string> shifts;
+  for (const char* node : {"pose.class_centres", "pose.instance_centres", "pose.keypoints"}) {
+    if (auto id = g.find(std::string(node) + ":4")) {
+      g.output(std::string(node) + ".state", *id);
+      shifts.push_back(node);
+    }
+  }
+  Plan plan(ctx, std::move(g), {.profile = true});
+  plan.set_input("seg", s.seg);
+  plan.set_input("kp", s.kp);
+  plan.set_input("ctr", s.ctr);
+  plan.set_input("xyz", s.xyz);
+  std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
+  std::printf("post       N=%lld, %d objects of %d points, %d classes, %s%s, %zu dispatches\n",
+              static_cast<long long>(a.n), a.objects, per_object, a.classes,
+              a.linemod ? "linemod" : "ycb", a.multi ? ", multi-instance" : "",
+              plan.dispatch_count());
+  time_plan(plan, a);
+  for (const std::string& node : shifts) {
+    std::vector<int32_t> state(plan.output_desc(node + ".state").shape.numel());
+    plan.read_output(node + ".state", state);
+    int most = 0;
+    for (size_t q = 0; q < state.size() / kernels::kMeanShiftStateWords; ++q)
+      most = std::max(most,
+                      state[q * kernels::kMeanShiftStateWords + kernels::kMeanShiftIterationsWord]);
+    std::printf("iterations %-24s at most %d\n", node.c_str(), most);
+  }
+  const auto poses = post.read(plan);
+  double worst_mm = 0, worst_deg = 0;
+  for (const auto& o : objs) {
+    double best = 1e9, deg = 0;
+    for (const auto& p : poses) {
+      if (p.class_id != o.class_id) continue;
+      const double mm = (p.pose.translation - o.pose.translation).norm() * 1000;
+      if (mm < best) best = mm, deg = pose::rotation_error_deg(p.pose.rotation, o.pose.rotation);
+    }
+    worst_mm = std::max(worst_mm, best);
+    worst_deg = std::max(worst_deg, deg);
+  }
+  if (!(worst_mm < 5 && worst_deg < 2)) {
+    std::cerr << "pvn3d-bench-pose: poses are off (" << worst_mm << " mm, " << worst_deg
+              << " deg)\n";
+    return 1;
+  }
+  std::printf("check      %zu poses, worst %.2f mm, %.2f deg\n", poses.size(), worst_mm, worst_deg);
+  return 0;
+}
+
+int bench_pre(const Args& a) {
+  Context ctx;
+  NetworkConfig config = NetworkConfig::tiny(4);
+  config.height = a.height;
+  config.width = a.width;
+  config.num_points = static_cast<int>(a.n);
+  InputSpec spec;
+  spec.normals = a.sampled ? NormalsMode::kSampled : NormalsMode::kFullCloud;
+  const test::DepthScene scene = test::make_depth_scene(a.height, a.width, 3);
+  std::vector<uint8_t> rgb(3 * a.height * a.width, 128);
+  preprocess::Preprocessor pre(config, spec);
+  Graph g;
+  const auto t = pre.build(g);
+  g.output("stats", t.normal_stats);
+  Plan plan(ctx, std::move(g), {.profile = true});
+  pre.initialize(plan);
+  pre.set_frame(plan, rgb, scene.raw, scene.k, scene.depth_scale);
+  std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
+  std::printf("pre        %d x %d, N=%lld, normals on the %s, %zu dispatches\n", a.height, a.width,
+              static_cast<long long>(a.n), a.sampled ? "sampled points" : "full cloud",
+              plan.dispatch_count());
+  time_plan(plan, a);
+  std::vector<int32_t> stats(4);
+  plan.read_output("stats", stats);
+  const auto info = pre.read_info(plan);
+  if (stats[0] != 0 || !info.usable) {
+    std::cerr << "pvn3d-bench-pose: " << stats[0] << " normals not proven exact\n";
+    return 1;
+  }
+  std::printf("check      %d valid points, every normal search proven exact (largest radius %d)\n",
+              info.valid_points, stats[1]);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a = parse(argc, argv);
   try {
+    if (a.op == "post") return bench_post(a);
+    if (a.op == "pre") return bench_pre(a);
     return bench_mean_shift(a);
   } catch (const std::exception& e) {
     std::cerr << "pvn3d-bench-pose: " << e.what() << "\n";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "kernels/fill_depth.h"
 #include "kernels/knn_normals.h"
 #include "kernels/sample_points.h"
 
@@ -13,10 +14,6 @@ using namespace kernels;
 Preprocessor::Preprocessor(const NetworkConfig& config, const InputSpec& spec,
                            PreprocessOptions options)
     : h_(config.height), w_(config.width), n_(config.num_points), spec_(spec), options_(options) {
-  if (spec.fill_depth_holes)
-    throw std::invalid_argument(
-        "this model asks for YCB depth hole filling (ip_basic), which pvn3d-vk does not "
-        "implement yet");
   if (spec.min_points < 0) throw std::invalid_argument("min_points must be >= 0");
   order_ = random_sample_order(h_ * w_, options.sample_seed);
 }
@@ -33,8 +30,9 @@ PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
 
   t.rgb =
       add_unpack_rgb(g, name("image"), bytes, h_, w_, spec_.channel_order == ChannelOrder::kBgr);
-  const TensorId metres =
+  TensorId metres =
       add_depth_to_metres(g, name("metres"), raw, camera, h_, w_, options_.depth_format);
+  if (spec_.fill_depth_holes) metres = add_fill_depth(g, name("filled"), metres);
   const TensorId points = add_backproject(g, name("points"), metres, camera);
   const SampledPoints s = add_sample_points(g, name("sample"), points, order, n_, spec_.min_points);
   KnnNormalsOptions no;

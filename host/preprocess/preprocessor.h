@@ -2,7 +2,8 @@
 //
 //   rgb  H x W x 3 u8 --unpack_rgb--> [3, H, W] f32 0-255 in the model's channel order (the CNN
 //                                      input, and the points' colours)
-//   depth u16 (or f32) --depth_to_metres--> [H, W] metres --backproject (K)--> [3, H, W] points
+//   depth u16 (or f32) --depth_to_metres--> [H, W] metres [--fill_depth: YCB's ip_basic hole
+//        filling, when the InputSpec asks for it] --backproject (K)--> [3, H, W] points
 //        --sample_points--> N pixels (a uniform random subset in raster order, or wrap-padded)
 //        --knn_normals--> normals (PCA of 50 neighbours: the full cloud or the sampled points,
 //                         as the model's InputSpec says)
@@ -12,9 +13,6 @@
 // may change per frame); the sampling permutation is uploaded once (initialize()), so a frame's
 // sample is a deterministic function of its valid pixels. Fewer valid points than the model's
 // min_points (400) leave the result unusable; read_info() says so and why.
-//
-// YCB hole filling (ip_basic, spec 1.2) is not implemented: a model that asks for it is refused
-// with that message, rather than run on a different input distribution without a word.
 //
 // Use: Preprocessor pre(config, model.input);  auto t = pre.build(graph);
 //      ... network(t.rgb, t.cloud, t.choose) ... PostProcessor::build(graph, {..., t.xyz});
@@ -59,7 +57,7 @@ struct FrameInfo {
 
 class Preprocessor {
  public:
-  // Throws std::invalid_argument for specs this build cannot honour (hole filling).
+  // Throws std::invalid_argument for a bad spec.
   Preprocessor(const NetworkConfig& config, const InputSpec& spec, PreprocessOptions options = {});
 
   PreprocessTensors build(Graph& g, const std::string& prefix = "input");

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "host/preprocess/preprocessor.h"
+#include "kernels/fill_depth.h"
 #include "kernels/knn_normals.h"
 #include "kernels/sample_points.h"
 #include "runtime/plan.h"
@@ -44,7 +45,9 @@ Reference reference(const NetworkConfig& c, const InputSpec& spec, const Frame& 
   const int64_t h = c.height, w = c.width, p = h * w;
   const auto cam = camera_tensor(f.scene.k, f.scene.depth_scale);
   std::vector<float> raw(f.scene.raw.begin(), f.scene.raw.end());
-  const auto xyz = backproject_reference(depth_to_metres_reference(raw, cam), h, w, cam);
+  auto metres = depth_to_metres_reference(raw, cam);
+  if (spec.fill_depth_holes) metres = fill_depth_reference(metres, h, w);
+  const auto xyz = backproject_reference(metres, h, w, cam);
   const auto s = sample_points_reference(xyz, order, c.num_points, spec.min_points);
   KnnNormalsOptions no;
   no.sampled = spec.normals == NormalsMode::kSampled;
@@ -89,13 +92,16 @@ Outputs run(Context& ctx, const NetworkConfig& c, const InputSpec& spec, const F
 TEST_F(DeviceTest, PreprocessorMatchesTheReferenceChain) {
   const NetworkConfig c = NetworkConfig::tiny(4);
   const Frame f = make_frame(c, 0.05);
+  // YCB: RGB, hole filling, full-cloud normals; LineMOD: BGR, sampled normals; and the mixes.
   for (NormalsMode normals : {NormalsMode::kFullCloud, NormalsMode::kSampled}) {
     for (ChannelOrder order : {ChannelOrder::kRgb, ChannelOrder::kBgr}) {
       InputSpec spec;
       spec.normals = normals;
       spec.channel_order = order;
+      spec.fill_depth_holes = (normals == NormalsMode::kFullCloud) == (order == ChannelOrder::kRgb);
       const std::string tag = std::string(normals == NormalsMode::kSampled ? "sampled" : "full") +
-                              (order == ChannelOrder::kBgr ? "_bgr" : "_rgb");
+                              (order == ChannelOrder::kBgr ? "_bgr" : "_rgb") +
+                              (spec.fill_depth_holes ? "_filled" : "");
       std::vector<int32_t> perm;
       const Outputs got = run(ctx(), c, spec, f, &perm);
       const Reference want = reference(c, spec, f, perm);
@@ -136,9 +142,9 @@ TEST_F(DeviceTest, PreprocessorRejectsBadFrames) {
   EXPECT_THROW(pre.set_frame(plan, short_rgb, f.scene.raw, f.scene.k, 1000), std::invalid_argument);
   const std::vector<uint16_t> short_depth(10);
   EXPECT_THROW(pre.set_frame(plan, f.rgb, short_depth, f.scene.k, 1000), std::invalid_argument);
-  InputSpec fill;
-  fill.fill_depth_holes = true;
-  EXPECT_THROW(Preprocessor(c, fill), std::invalid_argument);
+  InputSpec bad;
+  bad.min_points = -1;
+  EXPECT_THROW(Preprocessor(c, bad), std::invalid_argument);
 }
 
 }  // namespace
