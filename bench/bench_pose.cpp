@@ -2,7 +2,8 @@
 //
 //   pvn3d-bench-pose mean_shift [--n 12288] [--groups 1] [--batches 1] [--iterations 300]
 //                               [--workgroups 0] [--reps 3] [--warmup 1]
-//   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod] [--reps 3]
+//   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod]
+//                         [--densest] [--reps 3]
 //   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled] [--reps 3]
 //
 // post: the whole PostProcessor on synthetic head outputs (objects of ~1000-1500 points, the
@@ -40,16 +41,17 @@ struct Args {
   int iterations = 300, reps = 3, warmup = 1;
   uint32_t workgroups = 0;
   int objects = 6, classes = 22, height = 480, width = 640;
-  bool multi = false, linemod = false, sampled = false;
+  bool multi = false, linemod = false, sampled = false, densest = false;
 };
 
 [[noreturn]] void usage(const std::string& why) {
-  std::cerr << "pvn3d-bench-pose: " << why
-            << "\nusage: pvn3d-bench-pose mean_shift [--n N] [--groups G] [--batches B] "
-               "[--iterations I] [--workgroups W] [--reps R] "
-               "[--warmup W]\n       pvn3d-bench-pose post [--n N] [--objects O] [--classes C] "
-               "[--multi] [--linemod] [--reps R]\n       pvn3d-bench-pose pre [--height H] "
-               "[--width W] [--n N] [--sampled] [--reps R]\n";
+  std::cerr
+      << "pvn3d-bench-pose: " << why
+      << "\nusage: pvn3d-bench-pose mean_shift [--n N] [--groups G] [--batches B] "
+         "[--iterations I] [--workgroups W] [--reps R] "
+         "[--warmup W]\n       pvn3d-bench-pose post [--n N] [--objects O] [--classes C] "
+         "[--multi] [--linemod] [--densest] [--reps R]\n       pvn3d-bench-pose pre [--height H] "
+         "[--width W] [--n N] [--sampled] [--reps R]\n";
   std::exit(2);
 }
 
@@ -96,6 +98,8 @@ Args parse(int argc, char** argv) {
       a.linemod = true;
     else if (f == "--sampled")
       a.sampled = true;
+    else if (f == "--densest")
+      a.densest = true;
     else if (f == "--reps")
       a.reps = static_cast<int>(positive(f, next()));
     else if (f == "--warmup")
@@ -243,6 +247,7 @@ int bench_post(const Args& a) {
   const VotingSpec voting = a.linemod ? VotingSpec{0.08f, false, false} : VotingSpec{};
   pose::PostProcessOptions options;
   options.multi_instance = a.multi;
+  if (a.densest) options.mean_shift_seeds = kernels::MeanShiftSeeds::kDensest;
   Graph g;
   pose::HeadTensors h{g.input("seg", f32({a.classes, a.n})),
                       g.input("kp", f32({3 * keypoints, a.n})), g.input("ctr", f32({3, a.n})),
@@ -263,10 +268,10 @@ int bench_post(const Args& a) {
   plan.set_input("ctr", s.ctr);
   plan.set_input("xyz", s.xyz);
   std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
-  std::printf("post       N=%lld, %d objects of %d points, %d classes, %s%s, %zu dispatches\n",
+  std::printf("post       N=%lld, %d objects of %d points, %d classes, %s%s%s, %zu dispatches\n",
               static_cast<long long>(a.n), a.objects, per_object, a.classes,
               a.linemod ? "linemod" : "ycb", a.multi ? ", multi-instance" : "",
-              plan.dispatch_count());
+              a.densest ? ", densest seeds only" : "", plan.dispatch_count());
   time_plan(plan, a);
   for (const std::string& node : shifts) {
     std::vector<int32_t> state(plan.output_desc(node + ".state").shape.numel());

@@ -97,20 +97,37 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const Binding votes_texel = Binding::texel_read(votes, VK_FORMAT_R32G32B32A32_SFLOAT);
   const Binding iterate[] = {votes_texel, Binding::read(offsets), Binding::read(slot_group),
                              Binding::read_write(seeds), Binding::read_write(state)};
-  const Pipeline& step = rec.pipeline(shader_code("mean_shift_step"), spec);
-  for (int t = 0; t < options_.max_iterations; ++t) {
-    push.iteration = static_cast<uint32_t>(t);
-    rec.dispatch(step, iterate, push, strided);
-  }
-  push.iteration = 0;
-
   const Binding select[] = {votes_texel, Binding::read(offsets), Binding::read(slot_group),
                             Binding::write(density), Binding::read_write(state)};
-  rec.dispatch(rec.pipeline(shader_code("mean_shift_select"), spec), select, push, strided);
   const Binding pick[] = {Binding::read(offsets), Binding::read(seeds), Binding::write(modes),
                           Binding::read_write(state)};
-  rec.dispatch(rec.pipeline(shader_code("mean_shift_modes"), spec), pick, push,
-               grid_1d(problems, kLocal, lim));
+  const Pipeline& select_pipe = rec.pipeline(shader_code("mean_shift_select"), spec);
+  const Pipeline& pick_pipe = rec.pipeline(shader_code("mean_shift_modes"), spec);
+  const auto problem_grid = grid_1d(problems, kLocal, lim);
+  if (options_.seeds == MeanShiftSeeds::kAll) {
+    const Pipeline& step = rec.pipeline(shader_code("mean_shift_step"), spec);
+    for (int t = 0; t < options_.max_iterations; ++t) {
+      push.iteration = static_cast<uint32_t>(t);
+      rec.dispatch(step, iterate, push, strided);
+    }
+    push.iteration = 0;
+    rec.dispatch(select_pipe, select, push, strided);
+    rec.dispatch(pick_pipe, pick, push, problem_grid);
+  } else {
+    // The densest vote first (it depends on the votes only), then only its seed moves; the modes
+    // are picked again once it has.
+    rec.dispatch(select_pipe, select, push, strided);
+    rec.dispatch(pick_pipe, pick, push, problem_grid);
+    const Binding densest[] = {votes_texel, Binding::read(offsets), Binding::read_write(seeds),
+                               Binding::read_write(state)};
+    const Pipeline& step = rec.pipeline(shader_code("mean_shift_densest"), spec);
+    for (int t = 0; t < options_.max_iterations; ++t) {
+      push.iteration = static_cast<uint32_t>(t);
+      rec.dispatch(step, densest, push, problem_grid);
+    }
+    push.iteration = 0;
+    rec.dispatch(pick_pipe, pick, push, problem_grid);
+  }
   const Binding label[] = {Binding::read(votes), Binding::read(slot_group), Binding::read(state),
                            Binding::write(inliers)};
   rec.dispatch(rec.pipeline(shader_code("mean_shift_inliers"), spec), label, push, strided);
@@ -154,10 +171,19 @@ MeanShiftReference mean_shift_reference(std::span<const float> votes, int64_t ba
       if (end <= begin) continue;
       auto vote = [&](int64_t s) { return &votes[(b * n + s) * 4]; };
       auto seed = [&](int64_t s) { return &r.seeds[(b * n + s) * 4]; };
+      int64_t best = begin;
+      for (int64_t s = begin; s < end; ++s) {
+        int32_t count = 0;
+        for (int64_t j = begin; j < end; ++j)
+          count += distance2_f32(vote(s), vote(j)) < bw2 ? 1 : 0;
+        r.density[b * n + s] = count;
+        if (count > r.density[b * n + best]) best = s;
+      }
+      const bool all = options.seeds == MeanShiftSeeds::kAll;
       int iterations = 0;
       for (int t = 0; t < options.max_iterations; ++t) {
         double max_shift = 0;
-        for (int64_t s = begin; s < end; ++s) {
+        for (int64_t s = all ? begin : best; s < (all ? end : best + 1); ++s) {
           float* c = seed(s);
           double num[3] = {0, 0, 0}, den = 0;
           for (int64_t j = begin; j < end; ++j) {
@@ -182,14 +208,6 @@ MeanShiftReference mean_shift_reference(std::span<const float> votes, int64_t ba
         if (max_shift < tol) break;
       }
       r.iterations[b * groups + g] = iterations;
-      int64_t best = begin;
-      for (int64_t s = begin; s < end; ++s) {
-        int32_t count = 0;
-        for (int64_t j = begin; j < end; ++j)
-          count += distance2_f32(vote(s), vote(j)) < bw2 ? 1 : 0;
-        r.density[b * n + s] = count;
-        if (count > r.density[b * n + best]) best = s;
-      }
       float* m = &r.modes[(b * groups + g) * 4];
       for (int k = 0; k < 3; ++k)
         m[k] = seed(best)[k];

@@ -33,11 +33,21 @@
 
 namespace pvn3d::kernels {
 
+// Which seeds iterate. kAll is PVN3D's MeanShiftTorch: every vote is a seed, all move until the
+// largest shift is below the tolerance. kDensest moves only the seed of the densest original
+// vote, the one whose converged position is the mode, and stops when its own shift is below the
+// tolerance: the modes and inliers need nothing else, at a fraction of the cost (O(n) instead of
+// O(n^2) per iteration). Its mode differs from kAll's by the distance the official rule lets the
+// seed travel while other seeds are still moving: micrometres on PVN3D-like votes
+// (tests/conformance/mean_shift_test.cpp measures it). The other seeds stay at their votes.
+enum class MeanShiftSeeds { kAll, kDensest };
+
 struct MeanShiftOptions {
   float bandwidth = 0.08f;
   int max_iterations = 300;
   // Stop when the largest shift is below this; 0 means bandwidth * 1e-3 (PVN3D's rule).
   float tolerance = 0.0f;
+  MeanShiftSeeds seeds = MeanShiftSeeds::kAll;
   // Workgroups of the grid-stride dispatches; 0: one block of 4 seeds per invocation on GPUs, at
   // most 64 workgroups on CPU devices (a launched workgroup costs time there even when it has
   // nothing to do, and a few dozen keep every core busy). Never fewer than keep each invocation

@@ -51,13 +51,17 @@ void PostProcessor::build(Graph& g, const HeadTensors& h, const std::string& pre
   ms.bandwidth = voting_.bandwidth;
   ms.max_iterations = options_.max_iterations;
   ms.max_workgroups = options_.mean_shift_workgroups;
+  ms.seeds = options_.mean_shift_seeds;
+  MeanShiftOptions class_ms_options = ms;
+  if (options_.multi_instance) class_ms_options.seeds = MeanShiftSeeds::kAll;
 
   const TensorId labels = add_argmax(g, name("labels"), h.seg_logits);
   const Groups by_class = add_group_by_label(g, name("by_class"), labels, classes_, 1);
   const TensorId class_votes =
       add_gather_votes(g, name("class_votes"), h.xyz, h.ctr_offsets, by_class.order);
-  const MeanShiftTensors class_ms = add_mean_shift(g, name("class_centres"), class_votes,
-                                                   by_class.offsets, by_class.slot_group, ms);
+  const MeanShiftTensors class_ms =
+      add_mean_shift(g, name("class_centres"), class_votes, by_class.offsets, by_class.slot_group,
+                     class_ms_options);
 
   // Without refinement and with one instance per class, instances are the classes and their
   // centres the ones just found (LineMOD); otherwise points are (re)assigned and every instance's

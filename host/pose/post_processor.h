@@ -30,6 +30,7 @@
 
 #include "host/model_file.h"
 #include "host/pose/kabsch.h"
+#include "kernels/mean_shift.h"
 #include "runtime/graph.h"
 #include "runtime/plan.h"
 
@@ -42,6 +43,11 @@ struct PostProcessOptions {
   int max_instances_per_class = 4;
   int min_votes = 30;
   int max_iterations = 300;  // per mean-shift
+  // kAll: PVN3D's mean-shift (every seed moves until the largest shift is below 8e-5 m). kDensest:
+  // only the seed that becomes the mode moves (kernels/mean_shift.h): modes within micrometres
+  // of kAll's, far cheaper on CPU devices (bench/RESULTS.md). The class stage of the
+  // multi-instance mode always uses kAll: it clusters all converged seeds.
+  kernels::MeanShiftSeeds mean_shift_seeds = kernels::MeanShiftSeeds::kAll;
   // 0: the device default (see kernels/mean_shift.h).
   uint32_t mean_shift_workgroups = 0;
 };

@@ -6,6 +6,7 @@
 // block of seeds, several batches, the full grid and a tiny one, an iteration cap.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "kernels/mean_shift.h"
@@ -36,9 +37,11 @@ struct MeanShiftCase {
   std::vector<Problem> problems;
   uint32_t max_workgroups = 0;
   int max_iterations = 300;
+  kernels::MeanShiftSeeds seeds = kernels::MeanShiftSeeds::kAll;
   std::string name() const {
     return "mean_shift_" + tag + "_N" + std::to_string(n) + "_B" + std::to_string(batches) + "_" +
-           (max_workgroups ? "wg" + std::to_string(max_workgroups) : "grid");
+           (max_workgroups ? "wg" + std::to_string(max_workgroups) : "grid") +
+           (seeds == kernels::MeanShiftSeeds::kDensest ? "_densest" : "");
   }
 };
 
@@ -103,6 +106,7 @@ TEST_P(MeanShiftConformance, MatchesReference) {
   MeanShiftOptions opt;
   opt.max_workgroups = c.max_workgroups;
   opt.max_iterations = c.max_iterations;
+  opt.seeds = c.seeds;
 
   Graph g;
   auto ms = kernels::add_mean_shift(g, "ms", g.input("votes", f32({c.batches, c.n, 4})),
@@ -131,6 +135,7 @@ TEST_P(MeanShiftConformance, MatchesReference) {
   }
 }
 
+constexpr kernels::MeanShiftSeeds kDensest = kernels::MeanShiftSeeds::kDensest;
 const Problem kTight{200, VoteShape::kCluster, 0.01f, 0.0f};
 const Problem kWide{311, VoteShape::kCluster, 0.02f, 0.15f};
 const Problem kNone{0, VoteShape::kCluster, 0.0f, 0.0f};
@@ -164,8 +169,43 @@ INSTANTIATE_TEST_SUITE_P(
         // Few workgroups: every invocation walks many blocks.
         MeanShiftCase{"classes", 1000, 1, kClasses, 1},
         MeanShiftCase{"keypoints", 517, 8, {kNone, kTight, kWide}, 3},
-        MeanShiftCase{"capped", 200, 1, {{200, VoteShape::kUniform, 0, 0}}, 0, 3}),
+        MeanShiftCase{"capped", 200, 1, {{200, VoteShape::kUniform, 0, 0}}, 0, 3},
+        // Only the densest seed moves.
+        MeanShiftCase{"one_vote", 1, 1, {{1, VoteShape::kCluster, 0.01f, 0.0f}}, 0, 300, kDensest},
+        MeanShiftCase{
+            "identical", 37, 1, {{37, VoteShape::kIdentical, 0.0f, 0.0f}}, 0, 300, kDensest},
+        MeanShiftCase{"classes", 1000, 1, kClasses, 0, 300, kDensest},
+        MeanShiftCase{"keypoints", 517, 8, {kNone, kTight, kWide}, 0, 300, kDensest},
+        MeanShiftCase{
+            "uniform", 129, 1, {{129, VoteShape::kUniform, 0.0f, 0.0f}}, 0, 300, kDensest}),
     [](const auto& info) { return info.param.name(); });
+
+// What kDensest costs in accuracy: its modes against PVN3D's rule on the same votes (CPU
+// references of both), PVN3D-like clusters with noise and outliers.
+TEST(MeanShift, DensestSeedModesStayWithinMicrometresOfTheOfficialRule) {
+  MeanShiftCase c{"deviation",
+                  2000,
+                  2,
+                  {kNone,
+                   kWide,
+                   {700, VoteShape::kCluster, 0.01f, 0.1f},
+                   {800, VoteShape::kTwoClusters, 0.015f, 0.15f}}};
+  const Votes v = make_votes(c);
+  MeanShiftOptions all, densest;
+  densest.seeds = kernels::MeanShiftSeeds::kDensest;
+  const auto a = kernels::mean_shift_reference(v.votes, c.batches, c.n, v.offsets, all);
+  const auto d = kernels::mean_shift_reference(v.votes, c.batches, c.n, v.offsets, densest);
+  double worst = 0;
+  for (size_t q = 0; q < a.modes.size() / 4; ++q) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k)
+      d2 += std::pow(double(a.modes[q * 4 + k]) - d.modes[q * 4 + k], 2);
+    worst = std::max(worst, std::sqrt(d2));
+  }
+  std::printf("[mean_shift] densest-seed modes vs all seeds: at most %.2e m apart\n", worst);
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_EQ(a.inliers, d.inliers);
+}
 
 TEST_F(DeviceTest, MeanShiftRejectsTooManySlots) {
   Graph g;

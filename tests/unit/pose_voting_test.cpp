@@ -105,6 +105,28 @@ TEST_F(DeviceTest, PoseVotingToleratesNoiseAndOutliers) {
   }
 }
 
+// Moving only the densest seed gives the same poses to within micrometres.
+TEST_F(DeviceTest, PoseVotingDensestSeedsMatchTheOfficialMeanShift) {
+  const auto objs = three_objects();
+  const PoseScene s = make_pose_scene(kClasses, kKeypoints, objs, 200, {0.005f, 0.15f, 0}, 8);
+  PostProcessOptions fast;
+  fast.mean_shift_seeds = kernels::MeanShiftSeeds::kDensest;
+  for (const VotingSpec& voting : {kYcb, kLinemod}) {
+    const auto official = run_post(ctx(), s, voting, {});
+    const auto densest = run_post(ctx(), s, voting, fast);
+    expect_recovers(densest, objs, 3.0, 1.5,
+                    voting.refine_mask ? "densest ycb" : "densest linemod");
+    ASSERT_EQ(official.size(), densest.size());
+    for (size_t i = 0; i < official.size(); ++i) {
+      EXPECT_EQ(official[i].class_id, densest[i].class_id);
+      EXPECT_EQ(official[i].num_inliers, densest[i].num_inliers);
+      EXPECT_LT((official[i].pose.translation - densest[i].pose.translation).norm(), 2e-5);
+      EXPECT_LT(pose::rotation_error_deg(official[i].pose.rotation, densest[i].pose.rotation),
+                0.01);
+    }
+  }
+}
+
 // YCB's mask refinement gives mislabelled points back to the object whose centre their vote
 // names: every instance ends up with exactly its own points. Without refinement (LineMOD's
 // rule) the instances keep the wrong labels, and only the robustness of mean-shift saves the
