@@ -139,7 +139,7 @@ void scan_ring(vec3 pt, int u, int v, int done, int r) {
 // Eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix: cyclic Jacobi rotations.
 vec3 smallest_eigenvector(mat3 a) {
   mat3 v = mat3(1.0);
-  for (int sweep = 0; sweep < 8; ++sweep) {
+  for (int sweep = 0; sweep < 5; ++sweep) {
     for (int pq = 0; pq < 3; ++pq) {
       const int i = pq == 2 ? 1 : 0;
       const int j = pq == 0 ? 1 : 2;
@@ -180,7 +180,9 @@ void main() {
   int r = min(p.first_radius, p.max_radius);
   bool certified = false;
   while (true) {
-    scan_ring(pt, u, v, done, r);
+    // Ring by ring from the inside out: the nearest pixels come first, so once the heap is full
+    // most later candidates are turned away by one comparison with its top.
+    for (int ring = done + 1; ring <= r; ++ring) scan_ring(pt, u, v, ring - 1, ring);
     done = r;
     const float bound = outside_bound(pt, u, v, r);
     if (bound >= 1e30 || (heap_size == K && heap_d[0] < bound * bound)) {
