@@ -106,9 +106,9 @@ std::vector<TensorDesc> AssembleCloudOp::infer(const std::vector<TensorDesc>& in
   expect_input_count(in, 4, "xyz, rgb, normals, choose");
   const auto [h, w] = image_hw(in[0], 3, "xyz");
   expect_desc(in[1], f32({3, h, w}), "rgb");
-  expect_desc(in[2], f32({3, h, w}), "normals");
   expect_dtype(in[3], DType::kI32, "choose");
   expect_rank(in[3], 1, "choose [N]");
+  expect_desc(in[2], f32({3, in[3].shape[0]}), "normals");
   return {f32({9, in[3].shape[0]})};
 }
 
@@ -181,7 +181,7 @@ std::vector<float> assemble_cloud_reference(std::span<const float> xyz, std::spa
     for (int c = 0; c < 3; ++c) {
       out[c * n + i] = xyz[c * pixels + choose[i]];
       out[(3 + c) * n + i] = rgb[c * pixels + choose[i]];
-      out[(6 + c) * n + i] = normals[c * pixels + choose[i]];
+      out[(6 + c) * n + i] = normals[c * n + i];
     }
   return out;
 }

@@ -4,8 +4,8 @@
 //   depth_to_metres  raw depth (u16 packed two to an i32 word, or f32) + camera -> [H, W] metres,
 //                    0 where raw <= 1e-6
 //   backproject      [H, W] metres + camera -> [3, H, W] points, zeros where the depth is 0
-//   assemble_cloud   point image, rgb, normal image, choose [N] -> [9, N] cloud (xyz, rgb,
-//                    normals: PVN3D's cld_rgb_nrm, channel-major)
+//   assemble_cloud   point image, rgb image, normals [3, N], choose [N] -> [9, N] cloud (xyz,
+//                    rgb, normals: PVN3D's cld_rgb_nrm, channel-major)
 // The camera tensor is kernels/camera.h's.
 #pragma once
 

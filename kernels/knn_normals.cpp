@@ -18,38 +18,45 @@ constexpr uint32_t kLocal = 64;
 // lavapipe ends an invocation's loops after 65535 iterations in all: a window of radius 80 is
 // 25921 pixels, which leaves room for the heap's loops. GPUs have no such limit.
 constexpr int kCpuMaxRadius = 80;
+constexpr int64_t kMaxSampled = 40000;
 }  // namespace
 
 KnnNormalsOp::KnnNormalsOp(KnnNormalsOptions options) : options_(options) {
   if (options.k < 3 || options.k > 128)
     throw std::invalid_argument("knn_normals: k must be in 3..128");
-  if (!(options.density > 0) || options.density > 1)
-    throw std::invalid_argument("knn_normals: the density must be in (0, 1]");
 }
 
 std::vector<TensorDesc> KnnNormalsOp::infer(const std::vector<TensorDesc>& in) const {
-  expect_input_count(in, 3, "xyz, member, camera");
+  expect_input_count(in, 3, "xyz, queries, camera");
   expect_dtype(in[0], DType::kF32, "xyz");
   if (in[0].shape.rank() != 3 || in[0].shape[0] != 3)
     throw std::invalid_argument("xyz must be [3, H, W], got " + in[0].str());
   expect_count_fits(in[0].shape.numel(), "xyz");
-  expect_desc(in[1], i32({in[0].shape.numel_from(1)}), "member");
+  expect_dtype(in[1], DType::kI32, "queries");
+  expect_rank(in[1], 1, "queries [Q]");
+  const int64_t q = in[1].shape[0];
+  // The sampled cloud is scanned whole by every invocation (lavapipe: at most 65535 loop
+  // iterations per invocation, heap included).
+  if (options_.sampled && q > kMaxSampled)
+    throw std::invalid_argument(std::to_string(q) + " sampled points, more than the " +
+                                std::to_string(kMaxSampled) + " one brute-force scan supports");
   expect_desc(in[2], f32({kCameraWords}), "camera");
-  return {in[0], i32({4})};
+  return {f32({3, q}), i32({4})};
 }
 
 void KnnNormalsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                           const std::vector<BoundTensor>& out) const {
   const int64_t h = in[0].desc.shape[1], w = in[0].desc.shape[2];
-  // A window holding about 1.5 K points of the expected density.
-  const int first =
-      static_cast<int>(std::ceil(std::sqrt(1.5 * options_.k / (4.0 * options_.density)) - 0.5));
+  // A first window of about 1.5 K pixels.
+  const int first = static_cast<int>(std::ceil(std::sqrt(1.5 * options_.k / 4.0) - 0.5));
   const int full = static_cast<int>(std::max(h, w));
   struct Push {
     uint32_t width, height;
     int32_t first_radius, max_radius;
+    uint32_t queries;
   } push{static_cast<uint32_t>(w), static_cast<uint32_t>(h), std::max(first, 1),
-         rec.device().is_cpu() ? std::min(kCpuMaxRadius, full) : full};
+         rec.device().is_cpu() ? std::min(kCpuMaxRadius, full) : full,
+         static_cast<uint32_t>(in[1].desc.shape[0])};
   const Binding clear[] = {Binding::write(out[1])};
   rec.dispatch(rec.pipeline(shader_code("knn_normals_clear"), SpecConstants()), clear,
                std::span<const std::byte>(), {1, 1, 1});
@@ -58,51 +65,63 @@ void KnnNormalsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
       SpecConstants().set(0, kLocal).set_int(1, options_.k).set_bool(2, options_.sampled));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                        Binding::write(out[0]), Binding::read_write(out[1])};
-  rec.dispatch(pipe, b, push, grid_1d(uint64_t(h * w), kLocal, rec.device().limits));
+  rec.dispatch(pipe, b, push, grid_1d(push.queries, kLocal, rec.device().limits));
 }
 
-Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId member,
+Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId queries,
                         TensorId camera, const KnnNormalsOptions& options) {
-  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, member, camera});
+  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, queries, camera});
   return {o[0], o[1]};
 }
 
+std::vector<int32_t> all_pixels(int64_t pixels) {
+  std::vector<int32_t> q(pixels);
+  for (int64_t i = 0; i < pixels; ++i)
+    q[i] = static_cast<int32_t>(i);
+  return q;
+}
+
 std::vector<float> knn_normals_reference(std::span<const float> xyz,
-                                         std::span<const int32_t> member, int64_t height,
+                                         std::span<const int32_t> queries, int64_t height,
                                          int64_t width, const KnnNormalsOptions& options) {
   const int64_t pixels = height * width;
+  const int64_t nq = static_cast<int64_t>(queries.size());
   auto point = [&](int64_t q) {
     return std::array<float, 3>{xyz[q], xyz[pixels + q], xyz[2 * pixels + q]};
   };
-  auto copies = [&](int64_t q) {
-    return options.sampled ? member[q] : (xyz[2 * pixels + q] > 0 ? 1 : 0);
-  };
+  auto valid = [&](int64_t q) { return xyz[2 * pixels + q] > 0; };
+  // The cloud: every valid pixel once, or the valid queries with their repeats.
   std::vector<int64_t> cloud;
-  for (int64_t q = 0; q < pixels; ++q)
-    if (copies(q) > 0) cloud.push_back(q);
-  std::vector<float> out(3 * pixels, 0.0f);
+  if (options.sampled) {
+    for (int32_t q : queries)
+      if (valid(q)) cloud.push_back(q);
+  } else {
+    for (int64_t q = 0; q < pixels; ++q)
+      if (valid(q)) cloud.push_back(q);
+  }
+  std::vector<float> out(3 * nq, 0.0f);
   std::vector<std::pair<float, int64_t>> cand;
-  for (int64_t p : cloud) {
+  for (int64_t i = 0; i < nq; ++i) {
+    const int64_t p = queries[i];
+    if (!valid(p)) continue;
     const auto pp = point(p);
     cand.clear();
     for (int64_t q : cloud) {
       const auto qq = point(q);
-      const float d = distance2_f32(pp.data(), qq.data());
-      for (int c = 0; c < copies(q); ++c)
-        cand.emplace_back(d, q);
+      cand.emplace_back(distance2_f32(pp.data(), qq.data()), q);
     }
     const size_t k = std::min<size_t>(options.k, cand.size());
     std::partial_sort(cand.begin(), cand.begin() + k, cand.end());
     if (k < 3) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < k; ++i) {
-      const auto qq = point(cand[i].second);
+    for (size_t j = 0; j < k; ++j) {
+      const auto qq = point(cand[j].second);
       mean += Eigen::Vector3d(qq[0], qq[1], qq[2]);
     }
     mean /= static_cast<double>(k);
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (size_t i = 0; i < k; ++i) {
-      const auto qq = point(cand[i].second);
+    for (size_t j = 0; j < k; ++j) {
+      const auto qq = point(cand[j].second);
       const Eigen::Vector3d d = Eigen::Vector3d(qq[0], qq[1], qq[2]) - mean;
       cov += d * d.transpose();
     }
@@ -112,7 +131,7 @@ std::vector<float> knn_normals_reference(std::span<const float> xyz,
     Eigen::Vector3d n = eig.eigenvectors().col(0);  // eigenvalues ascending
     if (n.dot(Eigen::Vector3d(pp[0], pp[1], pp[2])) > 0) n = -n;
     for (int c = 0; c < 3; ++c)
-      out[c * pixels + p] = static_cast<float>(n[c]);
+      out[c * nq + i] = static_cast<float>(n[c]);
   }
   return out;
 }

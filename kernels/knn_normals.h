@@ -3,16 +3,18 @@
 // covariance, the eigenvector of the smallest eigenvalue, flipped toward the camera (n . p <= 0);
 // 0 where there are fewer than 3 neighbours or they all coincide (PCL's NaN, PVN3D's 0).
 //
-// The neighbour search uses the image as its spatial structure and proves each result exact (see
-// shaders/knn_normals.comp): no brute force over ~300k points. Full cloud (YCB): every valid pixel
-// of the point image. Sampled (LineMOD): the sampled points, with their multiplicities from
-// sample_points (wrap-padding takes points more than once).
+// Normals are computed for a list of query pixels (the sampled points: the only normals PVN3D
+// keeps). Full cloud (YCB): the neighbours are every valid pixel of the point image, found by a
+// window search that uses the image as its spatial structure and proves each result exact (see
+// shaders/knn_normals.comp), not a brute force over ~300k points. Sampled (LineMOD): the
+// neighbours are the query points themselves, duplicates of wrap-padding included, by brute
+// force over the N points.
 //
-// Inputs: xyz [3, H, W] f32, member [H W] i32 (read only in sampled mode), camera [8] f32.
-// Outputs: 0 normals [3, H, W] f32 (zeros where there is no point)
-//          1 stats [4] i32: points whose search hit the radius limit before it was proven exact
-//            (0 unless a point has fewer than K neighbours in a ~160-pixel window), the largest
-//            window radius any search needed.
+// Inputs: xyz [3, H, W] f32, queries [Q] i32 (pixel indices), camera [8] f32.
+// Outputs: 0 normals [3, Q] f32 (zeros for a query pixel without depth)
+//          1 stats [4] i32: full-cloud searches that hit the radius limit before they were proven
+//            exact (0 unless a point has too few neighbours within ~80 pixels on lavapipe), the
+//            largest window radius any search needed.
 #pragma once
 
 #include <span>
@@ -25,10 +27,7 @@ namespace pvn3d::kernels {
 
 struct KnnNormalsOptions {
   int k = 50;
-  bool sampled = false;
-  // Expected density of the cloud (points per pixel) for the first window: 1 for the full cloud,
-  // N / (H W) for the sampled one.
-  double density = 1.0;
+  bool sampled = false;  // neighbours among the queries (LineMOD), not the full cloud (YCB)
 };
 
 class KnnNormalsOp : public Op {
@@ -48,13 +47,16 @@ struct Normals {
   TensorId normals, stats;
 };
 
-Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId member,
+Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId queries,
                         TensorId camera, const KnnNormalsOptions& options);
 
-// Brute force: every point against every point, sorted by (float |p - q|^2, pixel), double PCA
-// (Eigen's self-adjoint solver).
+// Brute force: every query against every point of the cloud, sorted by (float |p - q|^2,
+// pixel), double PCA (Eigen's self-adjoint solver). Returns [3, Q].
 std::vector<float> knn_normals_reference(std::span<const float> xyz,
-                                         std::span<const int32_t> member, int64_t height,
+                                         std::span<const int32_t> queries, int64_t height,
                                          int64_t width, const KnnNormalsOptions& options);
+
+// All pixels 0..pixels-1, as queries.
+std::vector<int32_t> all_pixels(int64_t pixels);
 
 }  // namespace pvn3d::kernels

@@ -3,15 +3,21 @@
 // eigenvalue, oriented toward the camera at the origin (n . p <= 0); 0 where the point has fewer
 // than 3 neighbours or they all coincide (PCL's NaN, which PVN3D turns into 0).
 //
-// The spatial structure is the image itself: every point sits at its own pixel. The search scans
-// a window of pixels around the point, then proves the result exact: a point outside the window
-// lies beyond one of the planes through the camera centre and the window's edges, so it is at
-// least the distance from p to that plane away. Once the K-th distance found is below the nearest
-// such plane (sides at the image border do not count), no point outside can be nearer, and the
-// window grows until that holds. Ties are broken by pixel index, as the CPU reference does.
+// One invocation per query pixel (the sampled points: the only normals PVN3D keeps).
 //
-// SAMPLED: the cloud is the sampled points, `member` their multiplicities (wrap-padding takes
-// points twice, and PCL's kd-tree would see every copy); otherwise every valid pixel once.
+// Full cloud (YCB): the neighbours are every valid pixel, and the spatial structure is the image
+// itself: every point sits at its own pixel. The search scans a window of pixels around the
+// point, ring by ring, then proves the result exact: a point outside the window lies beyond one
+// of the planes through the camera centre and the window's edges, so it is at least the distance
+// from p to that plane away. Once the K-th distance found is below the nearest such plane (sides
+// at the image border do not count), no point outside can be nearer; the window grows until that
+// holds.
+//
+// SAMPLED (LineMOD): the neighbours are the query points themselves, duplicates included
+// (wrap-padding takes points twice, and PCL's kd-tree sees every copy): a brute-force scan of the
+// N points, exact by construction, in the same order in every lane.
+//
+// Ties are broken by pixel index, as the CPU reference does.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
@@ -21,10 +27,10 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 50;
 layout(constant_id = 2) const bool SAMPLED = false;
 
-layout(binding = 0) readonly buffer Xyz { float xyz[]; };        // [3, H, W]
-layout(binding = 1) readonly buffer Member { int member[]; };    // [H, W] (SAMPLED)
-layout(binding = 2) readonly buffer Camera { float camera[]; };  // [8]
-layout(binding = 3) writeonly buffer Normals { float normals[]; };  // [3, H, W]
+layout(binding = 0) readonly buffer Xyz { float xyz[]; };          // [3, H, W]
+layout(binding = 1) readonly buffer Queries { int queries[]; };    // [Q] pixels
+layout(binding = 2) readonly buffer Camera { float camera[]; };    // [8]
+layout(binding = 3) writeonly buffer Normals { float normals[]; };  // [3, Q]
 // [4]: points whose search hit max_radius before it could prove the result exact, the largest
 // radius any search needed. Cleared by knn_normals_clear.
 layout(binding = 4) buffer Stats { int stats[]; };
@@ -34,6 +40,7 @@ layout(push_constant) uniform Push {
   uint height;
   int first_radius;
   int max_radius;  // lavapipe ends an invocation's loops after 65535 iterations in all
+  uint queries;
 } p;
 
 // A max-heap of the K best (distance^2, pixel) pairs so far.
@@ -84,8 +91,8 @@ vec3 point_at(int q) {
   return vec3(xyz[q], xyz[pixels() + q], xyz[2 * pixels() + q]);
 }
 
-int copies_at(int q) {
-  return SAMPLED ? member[q] : (xyz[2 * pixels() + q] > 0.0 ? 1 : 0);
+bool valid_at(int q) {
+  return xyz[2 * pixels() + q] > 0.0;
 }
 
 float distance2(vec3 a, vec3 b) {
@@ -114,10 +121,7 @@ float outside_bound(vec3 pt, int u, int v, int r) {
 }
 
 void offer_pixel(vec3 pt, int q) {
-  const int copies = copies_at(q);
-  if (copies == 0) return;
-  const float d = distance2(pt, point_at(q));
-  for (int c = 0; c < copies; ++c) heap_offer(d, q);
+  if (valid_at(q)) heap_offer(distance2(pt, point_at(q)), q);
 }
 
 // Offers the pixels of window r that are not in window `done` (-1: none yet).
@@ -165,16 +169,10 @@ vec3 smallest_eigenvector(mat3 a) {
   return v[best];
 }
 
-void main() {
-  const uint pix = flat_index();
-  if (pix >= pixels()) return;
-  normals[pix] = 0.0;
-  normals[pixels() + pix] = 0.0;
-  normals[2 * pixels() + pix] = 0.0;
-  if (copies_at(int(pix)) == 0) return;
-
-  const vec3 pt = point_at(int(pix));
-  const int u = int(pix % p.width), v = int(pix / p.width);
+// The full cloud: the window search, proven exact (or counted in stats[0] when max_radius
+// stops it first).
+void search_window(vec3 pt, int pix) {
+  const int u = pix % int(p.width), v = pix / int(p.width);
   const int full = int(max(p.width, p.height));
   int done = -1;
   int r = min(p.first_radius, p.max_radius);
@@ -200,6 +198,25 @@ void main() {
   }
   if (!certified) atomicAdd(stats[0], 1);
   atomicMax(stats[1], done);
+}
+
+void main() {
+  const uint i = flat_index();
+  if (i >= p.queries) return;
+  normals[i] = 0.0;
+  normals[p.queries + i] = 0.0;
+  normals[2 * p.queries + i] = 0.0;
+  const int pix = queries[i];
+  if (!valid_at(pix)) return;
+  const vec3 pt = point_at(pix);
+  if (SAMPLED) {
+    for (uint j = 0; j < p.queries; ++j) {
+      const int q = queries[j];
+      if (valid_at(q)) heap_offer(distance2(pt, point_at(q)), q);
+    }
+  } else {
+    search_window(pt, pix);
+  }
   if (heap_size < 3) return;
 
   // Two passes, relative to the point itself (small numbers, no cancellation).
@@ -215,7 +232,7 @@ void main() {
   if (cov[0][0] + cov[1][1] + cov[2][2] <= 0.0) return;
   vec3 n = normalize(smallest_eigenvector(cov));
   if (dot(n, pt) > 0.0) n = -n;
-  normals[pix] = n.x;
-  normals[pixels() + pix] = n.y;
-  normals[2 * pixels() + pix] = n.z;
+  normals[i] = n.x;
+  normals[p.queries + i] = n.y;
+  normals[2 * p.queries + i] = n.z;
 }

@@ -52,6 +52,14 @@ if(PVN3D_BUILD_BENCH)
   set_tests_properties(bench.gemm_smoke_tiled PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  # The pre- and post-processing benchmarks on small inputs (they check their results first).
+  add_test(NAME bench.pose_mean_shift_smoke COMMAND pvn3d-bench-pose mean_shift --n 300 --groups 3 --reps 1)
+  add_test(NAME bench.pose_post_smoke COMMAND pvn3d-bench-pose post --n 1500 --objects 2 --classes 4 --reps 1 --densest)
+  add_test(NAME bench.pose_pre_smoke COMMAND pvn3d-bench-pose pre --height 48 --width 64 --n 512 --reps 1)
+  set_tests_properties(bench.pose_mean_shift_smoke bench.pose_post_smoke bench.pose_pre_smoke
+                       PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "check "
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
 endif()
 
 if(PVN3D_BUILD_CLI)

@@ -91,7 +91,7 @@ TEST_P(ImageOps, AssembleCloudIsExact) {
   const int64_t p = c.h * c.w, n = 2 * p + 3;  // more points than pixels: repeats
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1, 1);
-  std::vector<float> xyz(3 * p), rgb(3 * p), nrm(3 * p);
+  std::vector<float> xyz(3 * p), rgb(3 * p), nrm(3 * n);
   for (auto* v : {&xyz, &rgb, &nrm})
     for (float& x : *v)
       x = u(rng);
@@ -99,10 +99,9 @@ TEST_P(ImageOps, AssembleCloudIsExact) {
   for (auto& q : choose)
     q = static_cast<int32_t>(rng() % p);
   Graph g;
-  g.output("cloud",
-           add_assemble_cloud(g, "assemble", g.input("xyz", f32({3, c.h, c.w})),
-                              g.input("rgb", f32({3, c.h, c.w})),
-                              g.input("nrm", f32({3, c.h, c.w})), g.input("choose", i32({n}))));
+  g.output("cloud", add_assemble_cloud(g, "assemble", g.input("xyz", f32({3, c.h, c.w})),
+                                       g.input("rgb", f32({3, c.h, c.w})),
+                                       g.input("nrm", f32({3, n})), g.input("choose", i32({n}))));
   Plan plan(ctx(), g);
   plan.set_input("xyz", xyz);
   plan.set_input("rgb", rgb);

@@ -51,7 +51,7 @@ Reference reference(const NetworkConfig& c, const InputSpec& spec, const Frame& 
   const auto s = sample_points_reference(xyz, order, c.num_points, spec.min_points);
   KnnNormalsOptions no;
   no.sampled = spec.normals == NormalsMode::kSampled;
-  const auto normals = knn_normals_reference(xyz, s.member, h, w, no);
+  const auto normals = knn_normals_reference(xyz, s.choose, h, w, no);
   Reference r;
   r.rgb = unpack_rgb_reference(f.rgb, p, spec.channel_order == ChannelOrder::kBgr);
   r.cloud = assemble_cloud_reference(xyz, r.rgb, normals, s.choose);
