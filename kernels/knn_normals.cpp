@@ -15,19 +15,22 @@ namespace pvn3d::kernels {
 
 namespace {
 constexpr uint32_t kLocal = 64;
-// lavapipe ends an invocation's loops after 65535 iterations in all: a window of radius 80 is
-// 25921 pixels, which leaves room for the heap's loops. GPUs have no such limit.
-constexpr int kCpuMaxRadius = 80;
-constexpr int64_t kMaxSampled = 40000;
+// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all. The ring
+// scan of a window of radius r runs about 6 r^2 loop iterations (the heap does not loop): 48600
+// at r = 90. In the sampled cloud, a search that falls back to brute force after a window of
+// radius 64 (about 24600) scans at most 30000 points. GPUs have no such limit.
+constexpr int kCpuMaxRadius = 90;
+constexpr int kCpuMaxRadiusSampled = 64;
+constexpr int64_t kMaxSampled = 30000;
 }  // namespace
 
 KnnNormalsOp::KnnNormalsOp(KnnNormalsOptions options) : options_(options) {
-  if (options.k < 3 || options.k > 128)
-    throw std::invalid_argument("knn_normals: k must be in 3..128");
+  if (options.k < 3 || options.k > 127)
+    throw std::invalid_argument("knn_normals: k must be in 3..127");
 }
 
 std::vector<TensorDesc> KnnNormalsOp::infer(const std::vector<TensorDesc>& in) const {
-  expect_input_count(in, 3, "xyz, queries, camera");
+  expect_input_count(in, 4, "xyz, queries, member, camera");
   expect_dtype(in[0], DType::kF32, "xyz");
   if (in[0].shape.rank() != 3 || in[0].shape[0] != 3)
     throw std::invalid_argument("xyz must be [3, H, W], got " + in[0].str());
@@ -35,42 +38,63 @@ std::vector<TensorDesc> KnnNormalsOp::infer(const std::vector<TensorDesc>& in) c
   expect_dtype(in[1], DType::kI32, "queries");
   expect_rank(in[1], 1, "queries [Q]");
   const int64_t q = in[1].shape[0];
-  // The sampled cloud is scanned whole by every invocation (lavapipe: at most 65535 loop
-  // iterations per invocation, heap included).
+  // A search that falls back scans the whole sampled cloud after its window (lavapipe: at most
+  // 65535 loop iterations per invocation, heap included).
   if (options_.sampled && q > kMaxSampled)
     throw std::invalid_argument(std::to_string(q) + " sampled points, more than the " +
                                 std::to_string(kMaxSampled) + " one brute-force scan supports");
-  expect_desc(in[2], f32({kCameraWords}), "camera");
-  return {f32({3, q}), i32({4})};
+  expect_desc(in[2], i32({in[0].shape.numel_from(1)}), "member");
+  expect_desc(in[3], f32({kCameraWords}), "camera");
+  return {f32({3, q}), i32({4}), f32({q, 4})};
 }
 
 void KnnNormalsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                           const std::vector<BoundTensor>& out) const {
   const int64_t h = in[0].desc.shape[1], w = in[0].desc.shape[2];
-  // A first window of about 1.5 K pixels.
-  const int first = static_cast<int>(std::ceil(std::sqrt(1.5 * options_.k / 4.0) - 0.5));
+  // A first window holding about 1.5 K points (the sampled cloud covers N of H W pixels).
+  const double density =
+      options_.sampled ? std::min(1.0, double(in[1].desc.shape[0]) / double(h * w)) : 1.0;
+  const int first =
+      static_cast<int>(std::ceil(std::sqrt(1.5 * options_.k / (4.0 * density)) - 0.5));
   const int full = static_cast<int>(std::max(h, w));
   struct Push {
     uint32_t width, height;
     int32_t first_radius, max_radius;
     uint32_t queries;
   } push{static_cast<uint32_t>(w), static_cast<uint32_t>(h), std::max(first, 1),
-         rec.device().is_cpu() ? std::min(kCpuMaxRadius, full) : full,
+         rec.device().is_cpu()
+             ? std::min(options_.sampled ? kCpuMaxRadiusSampled : kCpuMaxRadius, full)
+             : full,
          static_cast<uint32_t>(in[1].desc.shape[0])};
   const Binding clear[] = {Binding::write(out[1])};
   rec.dispatch(rec.pipeline(shader_code("knn_normals_clear"), SpecConstants()), clear,
                std::span<const std::byte>(), {1, 1, 1});
+  const auto grid = grid_1d(push.queries, kLocal, rec.device().limits);
+  if (options_.sampled) {
+    if (!rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, push.queries))
+      throw std::invalid_argument("the sampled points do not fit a texel buffer on this device");
+    struct {
+      uint32_t pixels, queries;
+    } gather{static_cast<uint32_t>(h * w), push.queries};
+    const Binding g[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[2])};
+    rec.dispatch(rec.pipeline(shader_code("knn_candidates"), SpecConstants().set(0, kLocal)), g,
+                 gather, grid);
+  }
   const Pipeline& pipe = rec.pipeline(
       shader_code("knn_normals"),
       SpecConstants().set(0, kLocal).set_int(1, options_.k).set_bool(2, options_.sampled));
-  const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
-                       Binding::write(out[0]), Binding::read_write(out[1])};
-  rec.dispatch(pipe, b, push, grid_1d(push.queries, kLocal, rec.device().limits));
+  // Without SAMPLED the candidates are never read (nor written).
+  const Binding b[] = {
+      Binding::read(in[0]),        Binding::read(in[1]),
+      Binding::read(in[3]),        Binding::write(out[0]),
+      Binding::read_write(out[1]), Binding::texel_read(out[2], VK_FORMAT_R32G32B32A32_SFLOAT),
+      Binding::read(in[2])};
+  rec.dispatch(pipe, b, push, grid);
 }
 
 Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId queries,
-                        TensorId camera, const KnnNormalsOptions& options) {
-  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, queries, camera});
+                        TensorId member, TensorId camera, const KnnNormalsOptions& options) {
+  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, queries, member, camera});
   return {o[0], o[1]};
 }
 

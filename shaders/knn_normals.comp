@@ -13,13 +13,15 @@
 // at the image border do not count), no point outside can be nearer; the window grows until that
 // holds.
 //
-// SAMPLED (LineMOD): the neighbours are the query points themselves, duplicates included
-// (wrap-padding takes points twice, and PCL's kd-tree sees every copy): a brute-force scan of the
-// N points, exact by construction, in the same order in every lane.
+// SAMPLED (LineMOD): the neighbours are the sampled points themselves, `member` their
+// multiplicities (wrap-padding takes points twice, and PCL's kd-tree sees every copy); the same
+// window search over the pixels with member > 0. A search that reaches max_radius unproven falls
+// back to a brute-force scan of the N sampled points, exact by construction.
 //
 // Ties are broken by pixel index, as the CPU reference does.
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
 
 layout(local_size_x_id = 0) in;
 #include "common.glsl"
@@ -29,11 +31,13 @@ layout(constant_id = 2) const bool SAMPLED = false;
 
 layout(binding = 0) readonly buffer Xyz { float xyz[]; };          // [3, H, W]
 layout(binding = 1) readonly buffer Queries { int queries[]; };    // [Q] pixels
+layout(binding = 6) readonly buffer Member { int member[]; };      // [H, W] (SAMPLED)
 layout(binding = 2) readonly buffer Camera { float camera[]; };    // [8]
 layout(binding = 3) writeonly buffer Normals { float normals[]; };  // [3, Q]
 // [4]: points whose search hit max_radius before it could prove the result exact, the largest
 // radius any search needed. Cleared by knn_normals_clear.
 layout(binding = 4) buffer Stats { int stats[]; };
+layout(binding = 5) uniform textureBuffer Cands;  // [Q] (SAMPLED), knn_candidates
 
 layout(push_constant) uniform Push {
   uint width;
@@ -43,7 +47,9 @@ layout(push_constant) uniform Push {
   uint queries;
 } p;
 
-// A max-heap of the K best (distance^2, pixel) pairs so far.
+// A max-heap of the K best (distance^2, pixel) pairs so far. Its sifts are unrolled to a fixed
+// depth (K <= 127: 7 levels) instead of looping: lavapipe counts every loop iteration of an
+// invocation against a limit of 65535, and the search's pixel loops need that budget.
 float heap_d[K];
 int heap_q[K];
 int heap_size = 0;
@@ -52,31 +58,44 @@ bool worse(float da, int qa, float db, int qb) {
   return da > db || (da == db && qa > qb);
 }
 
+// One step of sift-up from i: moves the parent down when (d, q) is worse; false when done.
+bool sift_up_step(inout int i, float d, int q) {
+  if (i == 0) return false;
+  const int parent = (i - 1) / 2;
+  if (!worse(d, q, heap_d[parent], heap_q[parent])) return false;
+  heap_d[i] = heap_d[parent];
+  heap_q[i] = heap_q[parent];
+  i = parent;
+  return true;
+}
+
+// One step of sift-down from i: moves the worse child up when it is worse than (d, q).
+bool sift_down_step(inout int i, float d, int q) {
+  const int l = 2 * i + 1;
+  if (l >= K) return false;
+  int c = l;
+  if (l + 1 < K && worse(heap_d[l + 1], heap_q[l + 1], heap_d[l], heap_q[l])) c = l + 1;
+  if (!worse(heap_d[c], heap_q[c], d, q)) return false;
+  heap_d[i] = heap_d[c];
+  heap_q[i] = heap_q[c];
+  i = c;
+  return true;
+}
+
 void heap_offer(float d, int q) {
   int i;
   if (heap_size < K) {
-    // Sift up.
     i = heap_size++;
-    while (i > 0) {
-      const int parent = (i - 1) / 2;
-      if (!worse(d, q, heap_d[parent], heap_q[parent])) break;
-      heap_d[i] = heap_d[parent];
-      heap_q[i] = heap_q[parent];
-      i = parent;
+    if (sift_up_step(i, d, q) && sift_up_step(i, d, q) && sift_up_step(i, d, q) &&
+        sift_up_step(i, d, q) && sift_up_step(i, d, q) && sift_up_step(i, d, q)) {
+      sift_up_step(i, d, q);
     }
   } else {
     if (!worse(heap_d[0], heap_q[0], d, q)) return;
-    // Replace the worst and sift down.
     i = 0;
-    while (true) {
-      const int l = 2 * i + 1;
-      if (l >= K) break;
-      int c = l;
-      if (l + 1 < K && worse(heap_d[l + 1], heap_q[l + 1], heap_d[l], heap_q[l])) c = l + 1;
-      if (!worse(heap_d[c], heap_q[c], d, q)) break;
-      heap_d[i] = heap_d[c];
-      heap_q[i] = heap_q[c];
-      i = c;
+    if (sift_down_step(i, d, q) && sift_down_step(i, d, q) && sift_down_step(i, d, q) &&
+        sift_down_step(i, d, q) && sift_down_step(i, d, q) && sift_down_step(i, d, q)) {
+      sift_down_step(i, d, q);
     }
   }
   heap_d[i] = d;
@@ -93,6 +112,11 @@ vec3 point_at(int q) {
 
 bool valid_at(int q) {
   return xyz[2 * pixels() + q] > 0.0;
+}
+
+// How often pixel q is in the cloud.
+int copies_at(int q) {
+  return SAMPLED ? member[q] : (valid_at(q) ? 1 : 0);
 }
 
 float distance2(vec3 a, vec3 b) {
@@ -121,7 +145,12 @@ float outside_bound(vec3 pt, int u, int v, int r) {
 }
 
 void offer_pixel(vec3 pt, int q) {
-  if (valid_at(q)) heap_offer(distance2(pt, point_at(q)), q);
+  const int copies = copies_at(q);
+  if (copies == 0) return;
+  const float d = distance2(pt, point_at(q));
+  heap_offer(d, q);
+  // Repeats only exist where wrap-padding took every valid point (small clouds).
+  for (int c = 1; c < copies; ++c) heap_offer(d, q);
 }
 
 // Offers the pixels of window r that are not in window `done` (-1: none yet).
@@ -169,9 +198,8 @@ vec3 smallest_eigenvector(mat3 a) {
   return v[best];
 }
 
-// The full cloud: the window search, proven exact (or counted in stats[0] when max_radius
-// stops it first).
-void search_window(vec3 pt, int pix) {
+// The window search; false when max_radius stopped it before it was proven exact.
+bool search_window(vec3 pt, int pix) {
   const int u = pix % int(p.width), v = pix / int(p.width);
   const int full = int(max(p.width, p.height));
   int done = -1;
@@ -196,8 +224,8 @@ void search_window(vec3 pt, int pix) {
     }
     r = min(next, p.max_radius);
   }
-  if (!certified) atomicAdd(stats[0], 1);
   atomicMax(stats[1], done);
+  return certified;
 }
 
 void main() {
@@ -209,13 +237,17 @@ void main() {
   const int pix = queries[i];
   if (!valid_at(pix)) return;
   const vec3 pt = point_at(pix);
-  if (SAMPLED) {
-    for (uint j = 0; j < p.queries; ++j) {
-      const int q = queries[j];
-      if (valid_at(q)) heap_offer(distance2(pt, point_at(q)), q);
+  if (!search_window(pt, pix)) {
+    if (SAMPLED) {
+      // Every sampled point (with its repeats) is in the candidate list: scan it all.
+      heap_size = 0;
+      for (int j = 0; j < int(p.queries); ++j) {
+        const vec4 c = texelFetch(Cands, j);
+        if (floatBitsToInt(c.w) >= 0) heap_offer(distance2(pt, c.xyz), floatBitsToInt(c.w));
+      }
+    } else {
+      atomicAdd(stats[0], 1);
     }
-  } else {
-    search_window(pt, pix);
   }
   if (heap_size < 3) return;
 

@@ -38,14 +38,19 @@ std::vector<float> run_normals(Context& ctx, const Cloud& c, const std::vector<i
                                const KnnNormalsOptions& opt, std::vector<int32_t>* stats) {
   Graph g;
   const int64_t q = static_cast<int64_t>(queries.size());
-  auto n =
-      add_knn_normals(g, "normals", g.input("xyz", f32({3, c.h, c.w})),
-                      g.input("queries", i32({q})), g.input("camera", f32({kCameraWords})), opt);
+  auto n = add_knn_normals(g, "normals", g.input("xyz", f32({3, c.h, c.w})),
+                           g.input("queries", i32({q})), g.input("member", i32({c.h * c.w})),
+                           g.input("camera", f32({kCameraWords})), opt);
   g.output("normals", n.normals);
   g.output("stats", n.stats);
   Plan plan(ctx, g);
   plan.set_input("xyz", c.xyz);
   plan.set_input("queries", queries);
+  // How often each pixel is queried: the sampled cloud's multiplicities.
+  std::vector<int32_t> member(c.h * c.w, 0);
+  for (int32_t p : queries)
+    ++member[p];
+  plan.set_input("member", member);
   plan.set_input("camera", c.camera);
   plan.run();
   *stats = output_i32(plan, "stats");
