@@ -15,11 +15,14 @@ namespace {
 constexpr uint32_t kLocal = 64;
 constexpr uint32_t kBlock = 4;  // seeds per block, as in the shaders
 constexpr uint32_t kCpuMaxWorkgroups = 64;
-// lavapipe (gallivm) stops all loops of an invocation after 65535 iterations in total; an
-// invocation of mean_shift_step or mean_shift_select runs (blocks it owns) x (votes + a few).
+// lavapipe (gallivm) stops all loops of an invocation (a SIMD group) after 65535 iterations in
+// total. An invocation of mean_shift_step or mean_shift_select runs, per block it owns, the vote
+// loop of its problem; a SIMD group whose lanes sit on a problem boundary runs the loops of both
+// problems: count 2 x votes per block.
 constexpr uint64_t kLoopBudget = 60000;
-// Densities and slots share one 32-bit word in the shaders.
-constexpr int64_t kMaxSlots = 65535;
+// Densities and slots share one 32-bit word in the shaders; mean_shift_densest loops over a whole
+// problem in one invocation (lavapipe's loop budget).
+constexpr int64_t kMaxSlots = 49152;
 
 struct Push {
   uint32_t n, batches, groups, iteration;
@@ -79,7 +82,7 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const uint64_t work = std::max(blocks, problems);
   uint64_t max_groups = options_.max_workgroups;
   if (max_groups == 0) max_groups = rec.device().is_cpu() ? kCpuMaxWorkgroups : UINT32_MAX;
-  const uint64_t per_invocation = std::max<uint64_t>(1, kLoopBudget / (push.n + 16));
+  const uint64_t per_invocation = std::max<uint64_t>(1, kLoopBudget / (2 * push.n + 32));
   const uint64_t fewest = (work + per_invocation * kLocal - 1) / (per_invocation * kLocal);
   const uint64_t groups = std::max(std::min((work + kLocal - 1) / kLocal, max_groups), fewest);
   const std::array<uint32_t, 3> strided = grid_1d(groups * kLocal, kLocal, lim);

@@ -136,6 +136,8 @@ TEST_P(MeanShiftConformance, MatchesReference) {
 }
 
 constexpr kernels::MeanShiftSeeds kDensest = kernels::MeanShiftSeeds::kDensest;
+const std::vector<Problem> kLarge = {{6001, VoteShape::kCluster, 0.02f, 0.1f},
+                                     {4998, VoteShape::kTwoClusters, 0.01f, 0.1f}};
 const Problem kTight{200, VoteShape::kCluster, 0.01f, 0.0f};
 const Problem kWide{311, VoteShape::kCluster, 0.02f, 0.15f};
 const Problem kNone{0, VoteShape::kCluster, 0.0f, 0.0f};
@@ -177,7 +179,11 @@ INSTANTIATE_TEST_SUITE_P(
         MeanShiftCase{"classes", 1000, 1, kClasses, 0, 300, kDensest},
         MeanShiftCase{"keypoints", 517, 8, {kNone, kTight, kWide}, 0, 300, kDensest},
         MeanShiftCase{
-            "uniform", 129, 1, {{129, VoteShape::kUniform, 0.0f, 0.0f}}, 0, 300, kDensest}),
+            "uniform", 129, 1, {{129, VoteShape::kUniform, 0.0f, 0.0f}}, 0, 300, kDensest},
+        // Full-size problems (a PVN3D object has ~1-6k points): every loop of an invocation
+        // within lavapipe's budget, on the CPU grid and on a small one.
+        MeanShiftCase{"large", 11001, 1, kLarge, 0, 300, kDensest},
+        MeanShiftCase{"large", 11001, 1, kLarge, 2, 300, kDensest}),
     [](const auto& info) { return info.param.name(); });
 
 // What kDensest costs in accuracy: its modes against PVN3D's rule on the same votes (CPU
