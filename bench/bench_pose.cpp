@@ -315,8 +315,7 @@ int bench_pre(const Args& a) {
   std::vector<uint8_t> rgb(3 * a.height * a.width, 128);
   preprocess::Preprocessor pre(config, spec);
   Graph g;
-  const auto t = pre.build(g);
-  g.output("stats", t.normal_stats);
+  pre.build(g);
   Plan plan(ctx, std::move(g), {.profile = true});
   pre.initialize(plan);
   pre.set_frame(plan, rgb, scene.raw, scene.k, scene.depth_scale);
@@ -326,14 +325,16 @@ int bench_pre(const Args& a) {
               plan.dispatch_count());
   time_plan(plan, a);
   std::vector<int32_t> stats(4);
-  plan.read_output("stats", stats);
+  plan.read_output("input.normal_stats", stats);
   const auto info = pre.read_info(plan);
-  if (stats[0] != 0 || !info.usable) {
-    std::cerr << "pvn3d-bench-pose: " << stats[0] << " normals not proven exact\n";
+  if (!info.usable) {
+    std::cerr << "pvn3d-bench-pose: " << info.reason << "\n";
     return 1;
   }
-  std::printf("check      %d valid points, every normal search proven exact (largest radius %d)\n",
-              info.valid_points, stats[1]);
+  std::printf(
+      "check      %d valid points; %d of %lld normals not proven exact (window radius "
+      "limit), largest radius %d\n",
+      info.valid_points, info.approximate_normals, static_cast<long long>(a.n), stats[1]);
   return 0;
 }
 

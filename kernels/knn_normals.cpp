@@ -15,10 +15,11 @@ namespace pvn3d::kernels {
 
 namespace {
 constexpr uint32_t kLocal = 64;
-// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all. The ring
-// scan of a window of radius r runs about 6 r^2 loop iterations (the heap does not loop): 48600
-// at r = 90. In the sampled cloud, a search that falls back to brute force after a window of
-// radius 64 (about 24600) scans at most 30000 points. GPUs have no such limit.
+// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all: the
+// group runs the loops of its slowest lane plus every lane's heap sifts. A window of radius r
+// costs about (2r + 1)^2 iterations: 33000 at r = 90 leaves room for the sifts (radius 110 was
+// measured to overrun it). In the sampled cloud, a search that falls back to brute force after a
+// window of radius 64 (about 17000) scans at most 30000 points. GPUs have no such limit.
 constexpr int kCpuMaxRadius = 90;
 constexpr int kCpuMaxRadiusSampled = 64;
 constexpr int64_t kMaxSampled = 30000;

@@ -47,9 +47,7 @@ layout(push_constant) uniform Push {
   uint queries;
 } p;
 
-// A max-heap of the K best (distance^2, pixel) pairs so far. Its sifts are unrolled to a fixed
-// depth (K <= 127: 7 levels) instead of looping: lavapipe counts every loop iteration of an
-// invocation against a limit of 65535, and the search's pixel loops need that budget.
+// A max-heap of the K best (distance^2, pixel) pairs so far.
 float heap_d[K];
 int heap_q[K];
 int heap_size = 0;
@@ -58,44 +56,31 @@ bool worse(float da, int qa, float db, int qb) {
   return da > db || (da == db && qa > qb);
 }
 
-// One step of sift-up from i: moves the parent down when (d, q) is worse; false when done.
-bool sift_up_step(inout int i, float d, int q) {
-  if (i == 0) return false;
-  const int parent = (i - 1) / 2;
-  if (!worse(d, q, heap_d[parent], heap_q[parent])) return false;
-  heap_d[i] = heap_d[parent];
-  heap_q[i] = heap_q[parent];
-  i = parent;
-  return true;
-}
-
-// One step of sift-down from i: moves the worse child up when it is worse than (d, q).
-bool sift_down_step(inout int i, float d, int q) {
-  const int l = 2 * i + 1;
-  if (l >= K) return false;
-  int c = l;
-  if (l + 1 < K && worse(heap_d[l + 1], heap_q[l + 1], heap_d[l], heap_q[l])) c = l + 1;
-  if (!worse(heap_d[c], heap_q[c], d, q)) return false;
-  heap_d[i] = heap_d[c];
-  heap_q[i] = heap_q[c];
-  i = c;
-  return true;
-}
-
 void heap_offer(float d, int q) {
   int i;
   if (heap_size < K) {
+    // Sift up.
     i = heap_size++;
-    if (sift_up_step(i, d, q) && sift_up_step(i, d, q) && sift_up_step(i, d, q) &&
-        sift_up_step(i, d, q) && sift_up_step(i, d, q) && sift_up_step(i, d, q)) {
-      sift_up_step(i, d, q);
+    while (i > 0) {
+      const int parent = (i - 1) / 2;
+      if (!worse(d, q, heap_d[parent], heap_q[parent])) break;
+      heap_d[i] = heap_d[parent];
+      heap_q[i] = heap_q[parent];
+      i = parent;
     }
   } else {
     if (!worse(heap_d[0], heap_q[0], d, q)) return;
+    // Replace the worst and sift down.
     i = 0;
-    if (sift_down_step(i, d, q) && sift_down_step(i, d, q) && sift_down_step(i, d, q) &&
-        sift_down_step(i, d, q) && sift_down_step(i, d, q) && sift_down_step(i, d, q)) {
-      sift_down_step(i, d, q);
+    while (true) {
+      const int l = 2 * i + 1;
+      if (l >= K) break;
+      int c = l;
+      if (l + 1 < K && worse(heap_d[l + 1], heap_q[l + 1], heap_d[l], heap_q[l])) c = l + 1;
+      if (!worse(heap_d[c], heap_q[c], d, q)) break;
+      heap_d[i] = heap_d[c];
+      heap_q[i] = heap_q[c];
+      i = c;
     }
   }
   heap_d[i] = d;
@@ -206,9 +191,15 @@ bool search_window(vec3 pt, int pix) {
   int r = min(p.first_radius, p.max_radius);
   bool certified = false;
   while (true) {
-    // Ring by ring from the inside out: the nearest pixels come first, so once the heap is full
-    // most later candidates are turned away by one comparison with its top.
-    for (int ring = done + 1; ring <= r; ++ring) scan_ring(pt, u, v, ring - 1, ring);
+    // The first window ring by ring from the inside out: the nearest pixels come first, so once
+    // the heap is full most later candidates are turned away by one comparison with its top.
+    // Growth adds one annulus, scanned row by row (fewer loop iterations than rings; its pixels
+    // are mostly farther than the heap's already).
+    if (done < 0) {
+      for (int ring = 0; ring <= r; ++ring) scan_ring(pt, u, v, ring - 1, ring);
+    } else {
+      scan_ring(pt, u, v, done, r);
+    }
     done = r;
     const float bound = outside_bound(pt, u, v, r);
     if (bound >= 1e30 || (heap_size == K && heap_d[0] < bound * bound)) {

@@ -47,6 +47,7 @@ PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
   t.info = s.info;
   t.normal_stats = normals.stats;
   g.output(name("info"), s.info);
+  g.output(name("normal_stats"), normals.stats);
   return t;
 }
 
@@ -92,7 +93,10 @@ void Preprocessor::set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc,
 FrameInfo Preprocessor::read_info(const Plan& plan) const {
   std::vector<int32_t> info(kSampleInfoWords);
   plan.read_output(name("info"), info);
+  std::vector<int32_t> stats(4);
+  plan.read_output(name("normal_stats"), stats);
   FrameInfo f;
+  f.approximate_normals = stats[0];
   f.valid_points = info[0];
   f.usable = info[1] == 0;
   if (!f.usable)

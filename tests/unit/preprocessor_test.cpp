@@ -113,6 +113,7 @@ TEST_F(DeviceTest, PreprocessorMatchesTheReferenceChain) {
       EXPECT_TRUE(got.info.usable) << tag;
       EXPECT_EQ(got.info.valid_points, want.info[0]) << tag;
       EXPECT_EQ(got.normal_stats[0], 0) << tag << ": normals not proven exact";
+      EXPECT_EQ(got.info.approximate_normals, 0) << tag;
     }
   }
 }
