@@ -226,13 +226,14 @@ void time_plan(Plan& plan, const Args& a) {
 }
 
 int bench_post(const Args& a) {
+  if (a.objects > a.classes - 1) usage("--objects must be less than --classes (one per class)");
   Context ctx;
   const int keypoints = 8;
   std::vector<test::PlacedObject> objs;
   const int per_object = static_cast<int>(a.n * 2 / 3 / a.objects);
   for (int o = 0; o < a.objects; ++o) {
     const double x = -0.25 + 0.5 * o / std::max(1, a.objects - 1);
-    objs.push_back({1 + (o * 3) % (a.classes - 1),
+    objs.push_back({1 + o % (a.classes - 1),
                     test::make_pose(0.2 + o, 1, 0.3 * o, 20.0 + 25 * o, {x, 0.03 * (o % 3), 0.9}),
                     per_object});
   }
