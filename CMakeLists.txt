@@ -94,7 +94,9 @@ if(PVN3D_BUILD_CLI)
   file(GLOB_RECURSE cli_sources CONFIGURE_DEPENDS host/cli/*.cpp)
   add_executable(pvn3d_cli ${cli_sources})
   set_target_properties(pvn3d_cli PROPERTIES OUTPUT_NAME pvn3d)
-  target_link_libraries(pvn3d_cli PRIVATE pvn3d)
+  # OpenCV only here (the overlay drawing): the library and the tests do not need it.
+  target_link_libraries(pvn3d_cli PRIVATE pvn3d ${OpenCV_LIBS})
+  target_include_directories(pvn3d_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   pvn3d_warnings(pvn3d_cli)
 endif()
 

@@ -13,12 +13,13 @@
 
 #include "host/network_config.h"
 #include "host/weights.h"
+#include "runtime/error.h"
 
 namespace pvn3d {
 
-class ModelError : public std::runtime_error {
+class ModelError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 using Vec3 = std::array<float, 3>;

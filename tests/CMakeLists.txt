@@ -72,11 +72,19 @@ if(PVN3D_BUILD_CLI)
            --out ${mini}/results.json)
   set_tests_properties(cli.eval_gt PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
                        PASS_REGULAR_EXPRESSION "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n")
-  add_test(NAME cli.eval_model_unavailable COMMAND pvn3d_cli eval --dataset ${mini}
+  add_test(NAME cli.eval_model_missing COMMAND pvn3d_cli eval --dataset ${mini}
            --model missing.pvn3d)
-  set_tests_properties(cli.eval_model_unavailable PROPERTIES LABELS unit
+  set_tests_properties(cli.eval_model_missing PROPERTIES LABELS unit
                        FIXTURES_REQUIRED mini_dataset
-                       PASS_REGULAR_EXPRESSION "pose estimator is not available yet in this build")
+                       PASS_REGULAR_EXPRESSION "missing.pvn3d: cannot open")
+  # The estimator behind `eval --model`, with a tiny random-weight model at the dataset's size:
+  # the scores mean nothing, the evaluation of real predictions runs end to end.
+  add_test(NAME cli.eval_random_model
+           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --classes 6 --size 128x96 --out ${mini}/random.pvn3d && $<TARGET_FILE:pvn3d_cli> eval --dataset ${mini} --model ${mini}/random.pvn3d --out ${mini}/random_results.json")
+  set_tests_properties(cli.eval_random_model PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
+                       ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "\nALL +[1-9]"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
   # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
   add_test(NAME cli.object_info COMMAND pvn3d_cli object-info ${mini}/models/obj_000001.ply)
   set_tests_properties(cli.object_info PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
@@ -158,3 +166,23 @@ add_test(NAME tools.python
                  /usr/bin/python3 -m unittest discover -s tools/tests -t tools
          WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools.python PROPERTIES LABELS unit TIMEOUT 600)
+
+if(PVN3D_BUILD_CLI)
+  # `pvn3d estimate` end to end on the committed frame with a tiny random-weight model.
+  add_test(NAME cli.estimate_tiny_frame
+           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --config tiny --classes 6 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_estimate.pvn3d && $<TARGET_FILE:pvn3d_cli> estimate --model ${CMAKE_CURRENT_BINARY_DIR}/cli_estimate.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/camera.json --out ${CMAKE_CURRENT_BINARY_DIR}/cli_poses.json --overlay ${CMAKE_CURRENT_BINARY_DIR}/cli_overlay.png")
+  set_tests_properties(cli.estimate_tiny_frame PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "frame +2831 valid depth points.*wrote .*cli_poses.json.*wrote .*cli_overlay.png"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  # The depth image must be 16-bit: an 8-bit PNG (here the RGB image) is refused by name.
+  add_test(NAME cli.estimate_8bit_depth
+           COMMAND pvn3d_cli estimate --model /nonexistent.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png
+                   --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/camera.json)
+  set_tests_properties(cli.estimate_8bit_depth PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "rgb.png.*16-bit")
+  add_test(NAME cli.estimate_missing_file
+           COMMAND pvn3d_cli estimate --model /nonexistent.pvn3d --rgb /nonexistent/rgb.png
+                   --depth /nonexistent/depth.png --camera /nonexistent/camera.json)
+  set_tests_properties(cli.estimate_missing_file PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "/nonexistent/rgb.png")
+endif()

@@ -22,7 +22,9 @@ const char* const kEvalUsage =
     "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
     "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
     "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
-    "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n";
+    "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n"
+    "      --multi-instance (--model: every centre cluster an instance)  --device D\n"
+    "      the model's class c is the dataset's object id c\n";
 
 namespace {
 
@@ -66,7 +68,9 @@ int eval_command(int argc, char** argv) {
                 {"--csv", true},
                 {"--symmetric", true},
                 {"--min-visib", true},
-                {"--max-frames", true}});
+                {"--max-frames", true},
+                {"--multi-instance", false},
+                {"--device", true}});
   if (!a.positional().empty())
     throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
   if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
@@ -82,6 +86,8 @@ int eval_command(int argc, char** argv) {
   } else {
     throw std::runtime_error("eval: --model M or --predictor gt is required");
   }
+  p.multi_instance = a.has("--multi-instance");
+  p.device = a.get("--device", "");
   const std::string dir = *a.get("--dataset");
   const std::string split = a.get("--split", "test");
   const bop::Dataset dataset = bop::Dataset::open(dir, split, a.get("--models", ""));

@@ -21,8 +21,8 @@ constexpr const char* kEnvironment =
 void print_usage(std::ostream& out) {
   using namespace pvn3d::cli;
   out << "usage: pvn3d <command> [options]\n\ncommands:\n"
-      << kDevicesUsage << kSelfcheckUsage << kInfoUsage << kMakeRandomModelUsage << kSynthUsage
-      << kEvalUsage << kObjectInfoUsage << "  help\n      this text\n"
+      << kDevicesUsage << kSelfcheckUsage << kEstimateUsage << kInfoUsage << kMakeRandomModelUsage
+      << kSynthUsage << kEvalUsage << kObjectInfoUsage << "  help\n      this text\n"
       << kEnvironment;
 }
 
@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, Command> commands = {
       {"devices", devices_command},
       {"selfcheck", selfcheck_command},
+      {"estimate", estimate_command},
       {"info", info_command},
       {"make-random-model", make_random_model_command},
       {"synth", synth_command},

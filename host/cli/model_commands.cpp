@@ -1,5 +1,6 @@
 // `pvn3d info MODEL` and `pvn3d make-random-model`.
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "host/cli/args.h"
@@ -23,6 +24,7 @@ const char* const kInfoUsage =
     "count\n";
 const char* const kMakeRandomModelUsage =
     "  make-random-model --out M.pvn3d [--config tiny|full (tiny)] [--classes N] [--seed S (1)]\n"
+    "      [--size WxH (the configuration's image size)]\n"
     "      write a model file with random weights and made-up cube objects (tests, pipelines)\n";
 
 int info_command(int argc, char** argv) {
@@ -61,7 +63,11 @@ int info_command(int argc, char** argv) {
 
 int make_random_model_command(int argc, char** argv) {
   const Args a("make-random-model", argc, argv,
-               {{"--out", true}, {"--config", true}, {"--classes", true}, {"--seed", true}});
+               {{"--out", true},
+                {"--config", true},
+                {"--classes", true},
+                {"--seed", true},
+                {"--size", true}});
   const auto out_path = a.get("--out");
   if (!out_path) throw std::runtime_error("make-random-model: --out is required");
   const std::string out = *out_path;
@@ -72,6 +78,15 @@ int make_random_model_command(int argc, char** argv) {
   const uint32_t seed = static_cast<uint32_t>(a.integer("--seed", 1, 0, UINT32_MAX));
   NetworkConfig c = config == "tiny" ? NetworkConfig::tiny() : NetworkConfig::full();
   if (classes > 0) c.num_classes = classes;
+  if (const auto size = a.get("--size")) {
+    int w = 0, h = 0;
+    char x = 0;
+    std::istringstream in(*size);
+    if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
+      throw std::runtime_error("make-random-model: --size must be WIDTHxHEIGHT, e.g. 128x96");
+    c.width = w;
+    c.height = h;
+  }
   c.validate();
   save_model(make_random_model(c, seed), out);
   std::cout << "wrote " << out << " (" << config << ", " << c.num_classes

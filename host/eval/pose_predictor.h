@@ -1,7 +1,7 @@
 // What `pvn3d eval` asks of a pose estimator: one frame in, a list of object poses out. The
-// PVN3D estimator implements this once it exists (host/eval/predictors.cpp makes it from
-// `--model`); GtPredictor returns the ground truth so the whole evaluation path can be checked
-// end to end (its AUC must be 100).
+// PVN3D estimator implements it (host/eval/model_predictor.cpp, made from `--model`); GtPredictor
+// returns the ground truth so the whole evaluation path can be checked end to end (its AUC must be
+// 100).
 #pragma once
 
 #include <map>
@@ -56,11 +56,15 @@ class GtPredictor final : public PosePredictor {
 struct PredictorOptions {
   std::string kind;        // "gt" or "model"
   std::string model_path;  // for "model"
+  bool multi_instance = false;
+  std::string device;  // for "model": the Vulkan device selector
 };
 
-// Throws std::runtime_error for an unknown kind, and for "model" until the PVN3D estimator is in
-// this build (the message says so; no results are faked).
+// Throws std::runtime_error for an unknown kind; "model" loads the model and opens the device
+// (PoseEstimator's errors). The model's class c is the dataset's object id c.
 std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
                                               const bop::Dataset& dataset);
+// The PVN3D estimator (PoseEstimator) behind the predictor interface.
+std::unique_ptr<PosePredictor> make_model_predictor(const PredictorOptions& options);
 
 }  // namespace pvn3d

@@ -22,11 +22,7 @@ std::vector<PosePrediction> GtPredictor::predict(const FrameInput& frame) {
 std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
                                               const bop::Dataset& dataset) {
   if (options.kind == "gt") return std::make_unique<GtPredictor>(dataset);
-  if (options.kind == "model") {
-    throw std::runtime_error("--model " + options.model_path +
-                             ": the PVN3D pose estimator is not available yet in this build; "
-                             "'--predictor gt' evaluates the ground truth to check the pipeline");
-  }
+  if (options.kind == "model") return make_model_predictor(options);
   throw std::runtime_error("unknown predictor '" + options.kind + "' (expected gt or model)");
 }
 

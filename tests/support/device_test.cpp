@@ -10,8 +10,8 @@ namespace pvn3d::test {
 
 namespace {
 
-std::unique_ptr<Context>& shared(bool push) {
-  static std::unique_ptr<Context> with_push, with_pool;
+std::shared_ptr<Context>& shared(bool push) {
+  static std::shared_ptr<Context> with_push, with_pool;
   return push ? with_push : with_pool;
 }
 
@@ -22,7 +22,7 @@ Context& make(bool push) {
     options.validation = true;
     options.sync_validation = true;
     options.push_descriptors = push;
-    slot = std::make_unique<Context>(options);
+    slot = std::make_shared<Context>(options);
     // Keep the validation layer mapped until exit: the loader unloads it with the last instance,
     // and LeakSanitizer could then no longer attribute the layer's own leaks to it (see
     // tests/lsan.supp). RTLD_NOLOAD only pins the copy the loader already opened.
@@ -43,7 +43,7 @@ class ContextEnvironment : public ::testing::Environment {
 [[maybe_unused]] ::testing::Environment* const context_environment =
     ::testing::AddGlobalTestEnvironment(new ContextEnvironment);
 
-void drain(std::unique_ptr<Context>& c) {
+void drain(std::shared_ptr<Context>& c) {
   if (!c) return;
   for (const std::string& m : c->validation_messages())
     ADD_FAILURE() << m;
@@ -54,6 +54,10 @@ void drain(std::unique_ptr<Context>& c) {
 
 Context& context() {
   return make(true);
+}
+std::shared_ptr<Context> shared_context() {
+  make(true);
+  return shared(true);
 }
 Context& pool_context() {
   return make(false);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@ namespace pvn3d::test {
 
 // The shared validated context (push descriptors where the device has them).
 Context& context();
+// The same context as a shared pointer (for PoseEstimator, which shares its device).
+std::shared_ptr<Context> shared_context();
 // A second validated context that uses descriptor pools instead of push descriptors.
 Context& pool_context();
 

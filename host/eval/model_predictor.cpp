@@ -1,0 +1,70 @@
+// `pvn3d eval --model M`: PoseEstimator as a PosePredictor.
+#include <cmath>
+#include <stdexcept>
+
+#include "host/eval/pose_predictor.h"
+#include "pvn3d/pose_estimator.h"
+
+namespace pvn3d {
+
+namespace {
+
+// The evaluator hands depth in metres; the estimator takes raw 16-bit depth and its scale. At
+// 10000 units per metre (YCB-Video's) the round trip costs at most 0.05 mm, far below any
+// sensor's noise, and reaches 6.5 m.
+constexpr float kUnitsPerMetre = 10000.0f;
+
+class ModelPredictor final : public PosePredictor {
+ public:
+  explicit ModelPredictor(const PredictorOptions& o)
+      : estimator_(o.model_path, options(o)), name_("pvn3d:" + o.model_path) {}
+
+  std::string name() const override { return name_; }
+  bool needs_images() const override { return true; }
+
+  std::vector<PosePrediction> predict(const FrameInput& f) override {
+    depth_.resize(f.depth_m.size());
+    for (size_t i = 0; i < f.depth_m.size(); ++i) {
+      const float units = std::round(f.depth_m[i] * kUnitsPerMetre);
+      depth_[i] = units > 0 && units < 65536.0f ? static_cast<uint16_t>(units) : 0;
+    }
+    const CameraIntrinsics k{static_cast<float>(f.K(0, 0)), static_cast<float>(f.K(1, 1)),
+                             static_cast<float>(f.K(0, 2)), static_cast<float>(f.K(1, 2))};
+    const FrameResult r =
+        estimator_.estimate({f.rgb.width, f.rgb.height, f.rgb.data},
+                            {f.depth_width, f.depth_height, depth_}, k, kUnitsPerMetre);
+    std::vector<PosePrediction> out;
+    for (const ObjectPose& o : r.objects) {
+      PosePrediction p;
+      p.obj_id = o.class_id;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j)
+          p.R(i, j) = o.rotation[i][j];
+        p.t(i) = o.translation[i];
+      }
+      p.score = o.score;
+      out.push_back(p);
+    }
+    return out;
+  }
+
+ private:
+  static EstimatorOptions options(const PredictorOptions& o) {
+    EstimatorOptions e;
+    e.multi_instance = o.multi_instance;
+    e.device = o.device;
+    return e;
+  }
+
+  PoseEstimator estimator_;
+  std::string name_;
+  std::vector<uint16_t> depth_;
+};
+
+}  // namespace
+
+std::unique_ptr<PosePredictor> make_model_predictor(const PredictorOptions& options) {
+  return std::make_unique<ModelPredictor>(options);
+}
+
+}  // namespace pvn3d

@@ -1,0 +1,140 @@
+// The public API end to end on the committed 64 x 48 frame (tests/data/frame_tiny, made by
+// `pvn3d synth --frames 1 --seed 3 --width 64 --height 48`) with a tiny random-weight model: the
+// poses mean nothing, the pipeline is real. What is checked: the frame's valid-point count against
+// the depth image itself, determinism over repeated frames, and the errors a caller sees.
+#include "pvn3d/pose_estimator.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+
+#include "host/io/camera_json.h"
+#include "host/io/image_io.h"
+#include "host/model_file.h"
+#include "tests/support/device_test.h"
+#include "tests/support/golden.h"
+
+namespace pvn3d::test {
+namespace {
+
+struct Frame {
+  Image8 rgb;
+  Image16 depth;
+  CameraFile camera;
+
+  static Frame load() {
+    const auto dir = test_data_dir("frame_tiny");
+    return {read_image8((dir / "rgb.png").string(), 3), read_png16((dir / "depth.png").string()),
+            read_camera_json((dir / "camera.json").string())};
+  }
+  RgbImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
+  DepthImage depth_view() const { return {depth.width, depth.height, depth.data}; }
+  CameraIntrinsics k() const { return {camera.fx, camera.fy, camera.cx, camera.cy}; }
+  float scale() const { return *camera.units_per_metre; }
+};
+
+// Written once per process under a unique name: tests run in parallel processes.
+std::string tiny_model_path() {
+  static const std::string path = [] {
+    const auto p = std::filesystem::temp_directory_path() /
+                   ("pvn3d_estimator_test_" + std::to_string(::getpid()) + ".pvn3d");
+    save_model(make_random_model(NetworkConfig::tiny(6), 11), p.string());
+    return p.string();
+  }();
+  return path;
+}
+
+class Estimator : public DeviceTest {
+ protected:
+  PoseEstimator make(EstimatorOptions options = {}) {
+    return PoseEstimator(tiny_model_path(), options, shared_context());
+  }
+};
+
+TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
+  const Frame f = Frame::load();
+  PoseEstimator est = make();
+  EXPECT_EQ(est.model().config, "tiny");
+  EXPECT_EQ(est.model().width, 64);
+  EXPECT_EQ(est.model().classes.size(), 6u);
+  const FrameResult r = est.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  int valid = 0;
+  for (uint16_t d : f.depth.data)
+    valid += d > 0;
+  EXPECT_EQ(r.valid_points, valid);
+  EXPECT_TRUE(r.usable) << r.reason;
+  for (const ObjectPose& o : r.objects) {
+    EXPECT_GE(o.class_id, 1);
+    EXPECT_LT(o.class_id, 6);
+    EXPECT_EQ(o.class_name, est.model().classes[o.class_id]);
+    EXPECT_EQ(o.keypoints.size(), 8u);
+    // A rotation, whatever the weights: orthonormal with determinant +1.
+    double det = 0;
+    const auto& R = o.rotation;
+    det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) -
+          R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+          R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+    EXPECT_NEAR(det, 1.0, 1e-6);
+    EXPECT_GE(o.score, 0.0);
+    EXPECT_LE(o.score, 1.0);
+  }
+  EXPECT_GT(r.times.device_ms, 0.0);
+}
+
+TEST_F(Estimator, RepeatedFramesGiveIdenticalPoses) {
+  const Frame f = Frame::load();
+  PoseEstimator est = make();
+  const FrameResult a = est.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  for (int i = 0; i < 3; ++i) {
+    const FrameResult b = est.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    for (size_t o = 0; o < a.objects.size(); ++o) {
+      EXPECT_EQ(a.objects[o].rotation, b.objects[o].rotation);
+      EXPECT_EQ(a.objects[o].translation, b.objects[o].translation);
+    }
+  }
+}
+
+TEST_F(Estimator, AFrameWithoutDepthIsNotUsableAndSaysWhy) {
+  const Frame f = Frame::load();
+  PoseEstimator est = make();
+  const std::vector<uint16_t> zeros(f.depth.data.size(), 0);
+  const FrameResult r =
+      est.estimate(f.rgb_view(), {f.depth.width, f.depth.height, zeros}, f.k(), f.scale());
+  EXPECT_FALSE(r.usable);
+  EXPECT_EQ(r.valid_points, 0);
+  EXPECT_TRUE(r.objects.empty());
+  EXPECT_NE(r.reason.find("400"), std::string::npos) << r.reason;
+}
+
+TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
+  const Frame f = Frame::load();
+  PoseEstimator est = make();
+  auto message = [&](const RgbImage& rgb, const DepthImage& depth, CameraIntrinsics k, float s) {
+    try {
+      est.estimate(rgb, depth, k, s);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::vector<uint8_t> small_rgb(32 * 24 * 3);
+  EXPECT_NE(message({32, 24, small_rgb}, f.depth_view(), f.k(), f.scale())
+                .find("32 x 24 but the model takes 64 x 48"),
+            std::string::npos);
+  EXPECT_NE(message({64, 48, small_rgb}, f.depth_view(), f.k(), f.scale()).find("holds"),
+            std::string::npos);
+  CameraIntrinsics bad = f.k();
+  bad.fx = -1;
+  EXPECT_NE(message(f.rgb_view(), f.depth_view(), bad, f.scale()).find("fx"), std::string::npos);
+  EXPECT_NE(message(f.rgb_view(), f.depth_view(), f.k(), 0.0f).find("scale"), std::string::npos);
+}
+
+TEST_F(Estimator, AMissingModelIsAModelError) {
+  EXPECT_THROW(PoseEstimator("/nonexistent/model.pvn3d", {}, shared_context()), ModelError);
+}
+
+}  // namespace
+}  // namespace pvn3d::test
