@@ -69,11 +69,40 @@ def tiny(num_classes=4):
     return c
 
 
-NAMED = {"full": full, "tiny": tiny}
+def compact(num_classes=6):
+    """The trained default model: the full structure at 120 x 160 with 1536 points and narrow
+    layers, small enough to train in about an hour on 2 CPU cores (tools/train.py).
+
+    Radii suit `pvn3d synth` scenes (objects of 0.1-0.25 m seen from 0.5-1.2 m): SA1 samples a
+    quarter of the points, about twice the official spacing, so its radii are twice the official.
+    """
+    c = {
+        "name": "compact", "height": 120, "width": 160, "num_points": 1024,
+        "num_classes": num_classes, "num_keypoints": 8,
+        "resnet": {"stem": 16, "widths": [16, 32, 64, 128], "blocks": [3, 4, 6, 3]},
+        "psp": {"pool_sizes": [1, 2, 3, 6], "bottleneck": 128, "up": [64, 32, 16], "embedding": 32},
+        "pointnet": {
+            "input_features": 6,
+            "sa": [
+                _sa(256, (0.035, 8, [16, 16, 32]), (0.05, 16, [16, 16, 32])),
+                _sa(128, (0.05, 8, [32, 32, 64]), (0.1, 16, [32, 48, 64])),
+                _sa(64, (0.1, 8, [64, 64, 128]), (0.2, 16, [64, 64, 128])),
+                _sa(16, (0.2, 8, [128, 128, 256]), (0.4, 16, [128, 128, 256])),
+            ],
+            "fp": [[64, 64], [128, 128], [128, 128], [256, 256]],
+        },
+        "fusion": {"conv2": 64, "conv3": 128, "conv4": 256},
+        "heads": {"seg": [256, 128, 64], "kp": [256, 128, 128], "ctr": [256, 128, 64]},
+    }
+    validate(c)
+    return c
+
+
+NAMED = {"full": full, "tiny": tiny, "compact": compact}
 
 
 def named(name, num_classes=None):
-    """`full` or `tiny`, optionally with another class count (LineMOD models have 2)."""
+    """`full`, `tiny` or `compact`, optionally with another class count (LineMOD models have 2)."""
     if name not in NAMED:
         raise ValueError(f"unknown configuration '{name}' (known: {', '.join(NAMED)})")
     return NAMED[name]() if num_classes is None else NAMED[name](num_classes)
@@ -188,7 +217,7 @@ def from_json(text):
 
 
 def load(spec, num_classes=None):
-    """A named configuration (`full`, `tiny`) or the path of a JSON file holding one."""
+    """A named configuration (`full`, `tiny`, `compact`) or the path of a JSON file holding one."""
     if spec in NAMED:
         return named(spec, num_classes)
     with open(spec, encoding="utf-8") as f:
