@@ -1,5 +1,7 @@
 #include "kernels/image_ops.h"
 
+#include <cmath>
+
 #include <cstring>
 #include <memory>
 
@@ -153,7 +155,7 @@ std::vector<float> depth_to_metres_reference(std::span<const float> raw,
                                              std::span<const float> camera) {
   std::vector<float> out(raw.size());
   for (size_t i = 0; i < raw.size(); ++i)
-    out[i] = raw[i] > 1e-6f ? raw[i] * camera[7] : 0.0f;
+    out[i] = raw[i] > 1e-6f && !std::isinf(raw[i]) ? raw[i] * camera[7] : 0.0f;
   return out;
 }
 

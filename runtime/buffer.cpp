@@ -58,6 +58,8 @@ Buffer::Buffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, 
                                " allocating buffer '" + name_ + "' (" +
                                std::to_string(req.size >> 20) + " MiB)");
     }
+    allocated_ = req.size;
+    ctx.note_allocation(static_cast<int64_t>(allocated_));
     PVN3D_VK_CHECK(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0));
     if (use != MemoryUse::kDevice)
       PVN3D_VK_CHECK(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
@@ -83,6 +85,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
     size_ = std::exchange(o.size_, 0);
     mapped_ = std::exchange(o.mapped_, nullptr);
+    allocated_ = std::exchange(o.allocated_, 0);
     coherent_ = o.coherent_;
     name_ = std::move(o.name_);
   }
@@ -94,6 +97,8 @@ void Buffer::release() {
   if (mapped_) vkUnmapMemory(ctx_->device(), memory_);
   if (buffer_) vkDestroyBuffer(ctx_->device(), buffer_, nullptr);
   if (memory_) vkFreeMemory(ctx_->device(), memory_, nullptr);
+  if (allocated_) ctx_->note_allocation(-static_cast<int64_t>(allocated_));
+  allocated_ = 0;
   mapped_ = nullptr;
   buffer_ = VK_NULL_HANDLE;
   memory_ = VK_NULL_HANDLE;

@@ -50,6 +50,7 @@ class Buffer {
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
+  VkDeviceSize allocated_ = 0;  // counted in the context's device memory in use
   bool coherent_ = true;
   std::string name_;
 };

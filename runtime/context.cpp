@@ -195,6 +195,8 @@ void Context::create_device(const ContextOptions& options) {
   info_ = infos[chosen];
   queue_family_ = static_cast<uint32_t>(info_.compute_queue_family);
   vkGetPhysicalDeviceMemoryProperties(physical_device_, &memory_);
+  memory_limit_ =
+      options.device_memory_limit ? options.device_memory_limit : info_.device_local_bytes;
 
   use_push_descriptors_ = options.push_descriptors && info_.has_push_descriptor;
   std::vector<const char*> extensions;

@@ -29,6 +29,9 @@ struct ContextOptions {
   bool push_descriptors = true;
   // Print validation messages to stderr as they arrive.
   bool print_validation = true;
+  // Device memory pvn3d may allocate on this context, in bytes; 0: the device-local heaps' size.
+  // A plan that would need more is refused before it allocates anything.
+  uint64_t device_memory_limit = 0;
 
   // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE).
   static ContextOptions from_environment();
@@ -67,6 +70,11 @@ class Context {
 
   PipelineCache& pipelines() const { return *pipelines_; }
 
+  // Device memory accounting: every Buffer adds its allocation here while it lives.
+  uint64_t device_memory_limit() const { return memory_limit_; }
+  uint64_t device_memory_in_use() const { return memory_in_use_.load(); }
+  void note_allocation(int64_t bytes) const { memory_in_use_ += static_cast<uint64_t>(bytes); }
+
   // Validation messages (warnings and errors) received so far.
   std::vector<std::string> validation_messages() const;
   size_t validation_message_count() const { return message_count_.load(); }
@@ -95,6 +103,8 @@ class Context {
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn_ = nullptr;
   std::unique_ptr<PipelineCache> pipelines_;
 
+  uint64_t memory_limit_ = 0;
+  mutable std::atomic<uint64_t> memory_in_use_{0};
   mutable std::mutex submit_mutex_;
   mutable std::mutex message_mutex_;
   std::vector<std::string> messages_;

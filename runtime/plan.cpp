@@ -286,6 +286,24 @@ void Plan::plan_memory_and_buffers() {
   MemoryPlan act_plan = plan_memory(act, alignment, max_arena);
   MemoryPlan const_plan = plan_memory(consts, alignment, max_arena);
 
+  // Refuse before allocating anything when the whole plan cannot fit: a clear message now rather
+  // than an out-of-memory error half-way through, or later on the first frame.
+  size_t staging_needed = 0;
+  for (const auto& [name, io] : inputs_)
+    staging_needed += align_up(io.desc.bytes(), kStagingAlignment);
+  for (const auto& [name, io] : outputs_)
+    staging_needed += align_up(io.desc.bytes(), kStagingAlignment);
+  const uint64_t needed = act_plan.planned_bytes() + const_plan.planned_bytes() + staging_needed;
+  const uint64_t limit = ctx_.device_memory_limit(), in_use = ctx_.device_memory_in_use();
+  if (in_use + needed > limit) {
+    auto mib = [](uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+    throw Error("the graph needs " + mib(needed) + " of device memory (activations " +
+                mib(act_plan.planned_bytes()) + ", constants " + mib(const_plan.planned_bytes()) +
+                ", staging " + mib(staging_needed) + ") but device '" + ctx_.info().name +
+                "' has " + mib(limit > in_use ? limit - in_use : 0) + " left of " + mib(limit) +
+                (in_use ? " (" + mib(in_use) + " already in use)" : std::string()));
+  }
+
   root_buffer_.assign(n_tensors, -1);
   root_offset_.assign(n_tensors, 0);
   for (size_t a = 0; a < act_plan.arena_bytes.size(); ++a)

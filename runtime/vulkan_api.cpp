@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <mutex>
 #include <string>
 
@@ -24,11 +25,19 @@ std::string instance_error;
 
 void open_loader() {
   // The handle is never closed: function pointers stay valid for the life of the process.
-  void* lib = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
-  if (lib == nullptr) lib = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+  // PVN3D_VULKAN_LOADER names another loader (an application's bundled one, or a test's).
+  const char* custom = std::getenv("PVN3D_VULKAN_LOADER");
+  void* lib = nullptr;
+  if (custom != nullptr && *custom != '\0') {
+    lib = dlopen(custom, RTLD_NOW | RTLD_LOCAL);
+  } else {
+    lib = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
+    if (lib == nullptr) lib = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+  }
   if (lib == nullptr) {
     const char* why = dlerror();
-    loader_error = std::string("no Vulkan loader: could not open libvulkan.so.1 (") +
+    loader_error = std::string("no Vulkan loader: could not open ") +
+                   (custom && *custom ? custom : "libvulkan.so.1") + " (" +
                    (why ? why : "unknown reason") +
                    "); install the Debian packages libvulkan1 and mesa-vulkan-drivers "
                    "(or your GPU vendor's Vulkan driver)";

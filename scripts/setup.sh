@@ -10,7 +10,7 @@ packages=(
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libstb-dev libgtest-dev nlohmann-json3-dev
   # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
-  python3 python3-numpy python3-torch python3-torchvision
+  python3 python3-numpy python3-torch libopenblas0-pthread python3-torchvision
 )
 
 missing=()

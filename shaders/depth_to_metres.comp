@@ -21,5 +21,6 @@ void main() {
   if (i >= p.pixels) return;
   const float d = U16 ? float((raw[i >> 1] >> (16 * (i & 1))) & 0xFFFFu) : uintBitsToFloat(raw[i]);
   precise float z = d * camera[kCamInvDepthScale];
-  depth[i] = d > 1e-6 ? z : 0.0;
+  // No measurement: zero, negative, NaN (fails the comparison) or infinite (float input).
+  depth[i] = d > 1e-6 && !isinf(d) ? z : 0.0;
 }

@@ -186,3 +186,12 @@ if(PVN3D_BUILD_CLI)
   set_tests_properties(cli.estimate_missing_file PROPERTIES LABELS unit
                        PASS_REGULAR_EXPRESSION "/nonexistent/rgb.png")
 endif()
+
+if(PVN3D_BUILD_CLI)
+  # No Vulkan loader at all (PVN3D_VULKAN_LOADER points at a file that does not exist): the message
+  # names the packages that fix it.
+  add_test(NAME cli.devices_without_loader COMMAND pvn3d_cli devices)
+  set_tests_properties(cli.devices_without_loader PROPERTIES LABELS unit
+                       ENVIRONMENT "PVN3D_VULKAN_LOADER=/nonexistent/libvulkan.so.1"
+                       PASS_REGULAR_EXPRESSION "no Vulkan loader: could not open /nonexistent/libvulkan.so.1.*libvulkan1 and mesa-vulkan-drivers")
+endif()

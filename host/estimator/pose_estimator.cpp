@@ -61,8 +61,11 @@ std::array<double, 3> to_array(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-std::shared_ptr<Context> open_device(const std::string& device, bool validation) {
-  return std::make_shared<Context>(context_options(device, validation));
+std::shared_ptr<Context> open_device(const std::string& device, bool validation,
+                                     uint64_t memory_limit_bytes) {
+  ContextOptions o = context_options(device, validation);
+  o.device_memory_limit = memory_limit_bytes;
+  return std::make_shared<Context>(o);
 }
 
 struct PoseEstimator::Impl {

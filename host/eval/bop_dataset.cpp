@@ -229,8 +229,10 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
         GtInfo g;
         g.bbox_obj = read_bbox(json_field(list[i], "bbox_obj", where), where, "bbox_obj");
         g.bbox_visib = read_bbox(json_field(list[i], "bbox_visib", where), where, "bbox_visib");
+        // A named reference: clang before 16 cannot capture the structured binding `list`.
+        const nlohmann::json& entry = list[i];
         auto count = [&](const char* k) {
-          return json_integer(json_field(list[i], k, where), where, k, 0, kMaxCount);
+          return json_integer(json_field(entry, k, where), where, k, 0, kMaxCount);
         };
         g.px_count_all = count("px_count_all");
         g.px_count_valid = count("px_count_valid");

@@ -45,6 +45,19 @@ void write_file(const std::string& path, const uint8_t* data, size_t size) {
 
 void check_size(const std::string& path, int w, int h) {
   if (w <= 0 || h <= 0) throw std::runtime_error(path + ": image has no pixels");
+  if (w > kMaxImageSide || h > kMaxImageSide)
+    throw std::runtime_error(path + ": image is " + std::to_string(w) + " x " + std::to_string(h) +
+                             ", larger than the " + std::to_string(kMaxImageSide) +
+                             " pixels per side pvn3d reads");
+}
+
+// The header's size, checked before anything is decoded: a few bytes of PNG can claim a
+// 30000 x 30000 image, and decoding it first would allocate gigabytes.
+void check_header(std::span<const uint8_t> bytes, const std::string& name) {
+  int w = 0, h = 0, c = 0;
+  if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c))
+    throw std::runtime_error(name + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
+  check_size(name, w, h);
 }
 
 // The CRC of PNG chunks (ISO 3309, polynomial 0xEDB88320), table built once.
@@ -182,10 +195,20 @@ std::vector<uint8_t> png_file(int width, int height, int bit_depth, const uint8_
 }  // namespace
 
 Image8 read_image8(const std::string& path, int channels) {
+  return decode_image8(read_file(path), channels, path);
+}
+
+Image16 read_png16(const std::string& path) {
+  return decode_png16(read_file(path), path);
+}
+
+Image8 decode_image8(std::span<const uint8_t> bytes, int channels, const std::string& path) {
   if (channels != 1 && channels != 3) {
     throw std::invalid_argument("read_image8: channels must be 1 or 3");
   }
-  const auto bytes = read_file(path);
+  if (bytes.size() > static_cast<size_t>(INT32_MAX))
+    throw std::runtime_error(path + ": file too large for an image");
+  check_header(bytes, path);
   int w = 0, h = 0, c = 0;
   uint8_t* px =
       stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c, channels);
@@ -201,8 +224,10 @@ Image8 read_image8(const std::string& path, int channels) {
   return img;
 }
 
-Image16 read_png16(const std::string& path) {
-  const auto bytes = read_file(path);
+Image16 decode_png16(std::span<const uint8_t> bytes, const std::string& path) {
+  if (bytes.size() > static_cast<size_t>(INT32_MAX))
+    throw std::runtime_error(path + ": file too large for an image");
+  check_header(bytes, path);
   const int n = static_cast<int>(bytes.size());
   int w = 0, h = 0, c = 0;
   if (!stbi_info_from_memory(bytes.data(), n, &w, &h, &c)) {

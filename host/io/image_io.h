@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,12 +33,19 @@ struct Image16 {
   uint16_t at(int x, int y) const { return data[static_cast<size_t>(y) * width + x]; }
 };
 
+// Images larger than this per side are refused before decoding (a small file can claim a huge
+// image; decoding it first would allocate gigabytes).
+constexpr int kMaxImageSide = 16384;
+
 // A PNG or JPEG converted to `channels` (1 grey, 3 RGB); throws std::runtime_error naming the
-// path when the file is missing or not a readable image.
+// path when the file is missing, not a readable image, or larger than kMaxImageSide.
 Image8 read_image8(const std::string& path, int channels);
 // A single-channel 16-bit PNG (a BOP depth image). An 8-bit or multi-channel file is refused:
 // promoting it would silently scale the values.
 Image16 read_png16(const std::string& path);
+// The same from bytes in memory; `name` appears in the errors.
+Image8 decode_image8(std::span<const uint8_t> bytes, int channels, const std::string& name);
+Image16 decode_png16(std::span<const uint8_t> bytes, const std::string& name);
 
 void write_png8(const std::string& path, const Image8& image);
 // A single-channel 8-bit PNG compressed by run-length deflate only (zlib's Z_RLE idea: matches at

@@ -145,8 +145,11 @@ struct MemorySummary {
   size_t staging_bytes = 0;
 };
 
-// A Vulkan device several estimators share (for example one per thread).
-std::shared_ptr<Context> open_device(const std::string& device = "", bool validation = false);
+// A Vulkan device several estimators share (for example one per thread). `memory_limit_bytes`
+// caps the device memory the estimators on it may use (0: the device's own size); a model that
+// does not fit is refused when its estimator is made, never later.
+std::shared_ptr<Context> open_device(const std::string& device = "", bool validation = false,
+                                     uint64_t memory_limit_bytes = 0);
 
 class PoseEstimator {
  public:

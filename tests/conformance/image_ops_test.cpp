@@ -61,7 +61,13 @@ TEST_P(ImageOps, DepthAndBackprojectionAreExact) {
   const ImageCase& c = GetParam();
   const DepthScene s = make_depth_scene(c.h, c.w, 11);
   const auto cam = camera_tensor(s.k, s.depth_scale);
-  std::vector<float> raw_f(s.raw.begin(), s.raw.end());
+  const std::vector<float> raw_u16(s.raw.begin(), s.raw.end());
+  std::vector<float> raw_f = raw_u16;
+  // Float depth may hold what a 16-bit image cannot: NaN, infinities, negative values. All of
+  // them mean no measurement.
+  const float specials[] = {NAN, INFINITY, -INFINITY, -5.0f};
+  for (size_t i = 0; i < std::size(specials) && i < raw_f.size(); ++i)
+    raw_f[(i * 7919) % raw_f.size()] = specials[i];
   for (DepthFormat format : {DepthFormat::kU16, DepthFormat::kF32}) {
     const bool u16 = format == DepthFormat::kU16;
     Graph g;
@@ -78,7 +84,7 @@ TEST_P(ImageOps, DepthAndBackprojectionAreExact) {
       plan.set_input("raw", raw_f);
     plan.set_input("camera", cam);
     plan.run();
-    const auto want_depth = depth_to_metres_reference(raw_f, cam);
+    const auto want_depth = depth_to_metres_reference(u16 ? raw_u16 : raw_f, cam);
     const std::string tag = c.name() + (u16 ? "_u16" : "_f32");
     expect_bit_exact("depth_to_metres_" + tag, plan.output("depth"), want_depth);
     expect_bit_exact("backproject_" + tag, plan.output("xyz"),

@@ -132,6 +132,32 @@ TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
   EXPECT_NE(message(f.rgb_view(), f.depth_view(), f.k(), 0.0f).find("scale"), std::string::npos);
 }
 
+TEST_F(Estimator, MorePointsThanValidPixelsAreWrapPadded) {
+  // 4096 points from a 64 x 48 frame with 2831 valid pixels: every valid pixel is taken once and
+  // the sample is wrap-padded to N (spec 1.5), as the official code does for small clouds.
+  const Frame f = Frame::load();
+  EstimatorOptions o;
+  o.num_points = 4096;
+  PoseEstimator est = make(o);
+  EXPECT_EQ(est.model().num_points, 4096);
+  const FrameResult r = est.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  EXPECT_TRUE(r.usable) << r.reason;
+  EXPECT_EQ(r.valid_points, 2831);
+}
+
+TEST_F(Estimator, FewerPointsThanTheFirstCentresAreRefused) {
+  EstimatorOptions o;
+  o.num_points = 100;  // the tiny network's SA1 picks 128 centres
+  try {
+    make(o);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fewer than the network's first 128 centres"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(Estimator, AMissingModelIsAModelError) {
   EXPECT_THROW(PoseEstimator("/nonexistent/model.pvn3d", {}, shared_context()), ModelError);
 }

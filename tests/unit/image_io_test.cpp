@@ -99,3 +99,35 @@ TEST(ImageIo, MaskPngRoundTripsRunsAndNoise) {
 
 }  // namespace
 }  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// A PNG signature and an IHDR chunk claiming `w` x `h` pixels, then nothing: the size check must
+// refuse it before anything is decoded (no pixel data exists to decode).
+std::vector<uint8_t> png_header(uint32_t w, uint32_t h) {
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n',
+                              0,    0,   0,   13,  'I',  'H',  'D',  'R'};
+  for (uint32_t v : {w, h})
+    for (int s = 24; s >= 0; s -= 8)
+      png.push_back(static_cast<uint8_t>(v >> s));
+  png.insert(png.end(), {8, 2, 0, 0, 0, 0, 0, 0, 0});  // 8-bit RGB, CRC left zero
+  return png;
+}
+
+TEST(ImageIo, HugeImagesAreRefusedBeforeDecoding) {
+  for (auto [w, h] : {std::pair{20000u, 10u}, std::pair{10u, 70000u}}) {
+    try {
+      decode_image8(png_header(w, h), 3, "bomb.png");
+      FAIL() << w << " x " << h << " was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("bomb.png: image is " + std::to_string(w) + " x " +
+                                           std::to_string(h) + ", larger than the 16384"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pvn3d

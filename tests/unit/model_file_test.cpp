@@ -159,6 +159,11 @@ TEST(ModelFile, RefusesWeightsThatDoNotFitTheConfiguration) {
     p.data[p.index(key)][3] = NAN;
     expect_error(p.write(), key + " holds a NaN");
   }
+  {
+    Parts p = Parts::of(tiny_model());
+    p.data[p.index("cnn.model.feats.bn1.running_var")][0] = INFINITY;
+    expect_error(p.write(), "cnn.model.feats.bn1.running_var holds a NaN or infinite value");
+  }
 }
 
 TEST(ModelFile, RefusesBadMetadata) {
