@@ -195,3 +195,16 @@ if(PVN3D_BUILD_CLI)
                        ENVIRONMENT "PVN3D_VULKAN_LOADER=/nonexistent/libvulkan.so.1"
                        PASS_REGULAR_EXPRESSION "no Vulkan loader: could not open /nonexistent/libvulkan.so.1.*libvulkan1 and mesa-vulkan-drivers")
 endif()
+
+if(PVN3D_BUILD_CLI)
+  # A camera file made for another image size is refused, naming both sizes.
+  add_test(NAME cli.estimate_camera_size_mismatch
+           COMMAND sh -c "printf '{\"fx\": 100, \"fy\": 100, \"cx\": 64, \"cy\": 48, \"depth_scale\": 0.1, \"width\": 128, \"height\": 96}' > ${CMAKE_CURRENT_BINARY_DIR}/camera_128x96.json && $<TARGET_FILE:pvn3d_cli> estimate --model /nonexistent.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/depth.png --camera ${CMAKE_CURRENT_BINARY_DIR}/camera_128x96.json")
+  set_tests_properties(cli.estimate_camera_size_mismatch PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "camera file is for 128 x 96 images, the RGB image is 64 x 48")
+  # Validation asked for but the layer missing (VK_LAYER_PATH hides it): the package is named.
+  add_test(NAME cli.validation_layer_missing COMMAND pvn3d_cli selfcheck)
+  set_tests_properties(cli.validation_layer_missing PROPERTIES LABELS unit
+                       ENVIRONMENT "PVN3D_VALIDATION=1;VK_LAYER_PATH=/nonexistent"
+                       PASS_REGULAR_EXPRESSION "VK_LAYER_KHRONOS_validation is not installed: install vulkan-validationlayers")
+endif()

@@ -26,7 +26,9 @@ nlohmann::json read_json_file(const std::string& path) {
   ss << in.rdbuf();
   try {
     return nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // Not only parse errors: a number too large for a double is out_of_range (found by
+    // fuzz_bop_scene; tests/unit/json_fields_test.cpp).
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
 }
