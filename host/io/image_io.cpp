@@ -51,10 +51,51 @@ void check_size(const std::string& path, int w, int h) {
                              " pixels per side pvn3d reads");
 }
 
+// stb_image's JPEG reader (Debian's libstb 0.0~git20230129) builds each Huffman table without
+// checking that its 16 code counts sum to at most 256, and then writes past the table's arrays
+// (found by fuzz_image: tests/unit/image_io_test.cpp). Walk the markers the way stb does and
+// refuse such a table before stb sees it.
+void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& name) {
+  if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return;  // not a JPEG
+  size_t i = 2;
+  while (i + 1 < b.size()) {
+    if (b[i] != 0xFF) {  // entropy-coded data between markers
+      ++i;
+      continue;
+    }
+    const uint8_t m = b[i + 1];
+    if (m == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD7)) {  // stuffing, TEM, RSTn: no length
+      i += 2;
+      continue;
+    }
+    if (m == 0xD9 || i + 3 >= b.size()) return;  // EOI, or truncated (stb refuses that itself)
+    const size_t length = (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3];
+    const size_t end = i + 2 + length;
+    if (m == 0xC4) {
+      for (size_t p = i + 4; p + 17 <= b.size() && p < end;) {
+        size_t codes = 0;
+        for (size_t k = 1; k <= 16; ++k)
+          codes += b[p + k];
+        if (codes > 256)
+          throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
+                                   std::to_string(codes) + " codes (at most 256)");
+        p += 17 + codes;
+      }
+    }
+    if (length < 2) return;
+    i = end;
+  }
+}
+
 // The header's size, checked before anything is decoded: a few bytes of PNG can claim a
 // 30000 x 30000 image, and decoding it first would allocate gigabytes.
 void check_header(std::span<const uint8_t> bytes, const std::string& name) {
   int w = 0, h = 0, c = 0;
+  check_jpeg_huffman_tables(bytes, name);
   if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c))
     throw std::runtime_error(name + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
   check_size(name, w, h);

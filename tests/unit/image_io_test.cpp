@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "tests/support/golden.h"
 #include "tests/support/temp_dir.h"
 
 namespace pvn3d {
@@ -127,6 +128,32 @@ TEST(ImageIo, HugeImagesAreRefusedBeforeDecoding) {
           << e.what();
     }
   }
+}
+
+}  // namespace
+}  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// fuzz_image: a JPEG whose Huffman table claims more than 256 codes made stb_image write past its
+// table arrays (UBSan: index 257 out of bounds in stbi__build_huffman). It is refused before stb
+// sees it. Under scripts/test-sanitizers.sh a regression is also caught as memory corruption.
+TEST(ImageIo, JpegWithAnOversizedHuffmanTableIsRefused) {
+  const std::string path =
+      test::test_data_dir("regression").string() + "/jpeg_huffman_overflow.jpg";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  try {
+    decode_image8(bytes, 3, "bad.jpg");
+    FAIL() << "the malformed JPEG was decoded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.jpg: malformed JPEG: a Huffman table with"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(decode_png16(bytes, "bad.jpg"), std::runtime_error);
 }
 
 }  // namespace
