@@ -7,6 +7,7 @@
 
 #include "kernels/conv2d_winograd.h"
 #include "kernels/shader_library.h"
+#include "kernels/tensor_checks.h"
 #include "runtime/error.h"
 
 namespace pvn3d::kernels {
@@ -27,12 +28,6 @@ constexpr int64_t kTiledBlock = 64;
 
 uint32_t ceil_div(int64_t a, int64_t b) {
   return static_cast<uint32_t>((a + b - 1) / b);
-}
-
-int32_t checked_i32(int64_t v, const std::string& what) {
-  if (v < 0 || v > INT32_MAX)
-    throw std::invalid_argument(what + " = " + std::to_string(v) + " is out of range");
-  return static_cast<int32_t>(v);
 }
 
 int activation_code(Activation a) {

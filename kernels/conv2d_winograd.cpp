@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/shader_library.h"
+#include "kernels/tensor_checks.h"
 #include "runtime/error.h"
 
 namespace pvn3d::kernels {
@@ -12,12 +13,6 @@ namespace pvn3d::kernels {
 namespace {
 
 constexpr uint32_t kLocalX = 64;
-
-int32_t checked_i32(int64_t v, const std::string& what) {
-  if (v < 0 || v > INT32_MAX)
-    throw std::invalid_argument(what + " = " + std::to_string(v) + " is out of range");
-  return static_cast<int32_t>(v);
-}
 
 uint32_t ceil_div(int64_t a, int64_t b) {
   return static_cast<uint32_t>((a + b - 1) / b);

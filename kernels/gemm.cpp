@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "kernels/shader_library.h"
+#include "kernels/tensor_checks.h"
 #include "runtime/error.h"
 
 namespace pvn3d::kernels {
@@ -19,12 +20,6 @@ constexpr uint32_t kTexelLocalX = 8;
 constexpr uint32_t kTexelLocalY = 8;
 // gemm_tiled: fixed in the shader.
 constexpr uint32_t kTiledBlock = 64;
-
-uint32_t checked_u32(int64_t v, const char* what) {
-  if (v < 0 || v > static_cast<int64_t>(UINT32_MAX))
-    throw std::invalid_argument(std::string(what) + " = " + std::to_string(v) + " is out of range");
-  return static_cast<uint32_t>(v);
-}
 
 uint32_t ceil_div(uint64_t a, uint64_t b) {
   return static_cast<uint32_t>((a + b - 1) / b);

@@ -7,18 +7,13 @@
 
 #include "kernels/image_grid.h"
 #include "kernels/shader_library.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
 namespace {
 
 constexpr uint32_t kLocal = 64;
-
-int32_t checked_i32(int64_t v, const char* what) {
-  if (v < 0 || v > INT32_MAX)
-    throw std::invalid_argument(std::string(what) + " = " + std::to_string(v) + " is out of range");
-  return static_cast<int32_t>(v);
-}
 
 }  // namespace
 

@@ -33,6 +33,19 @@ inline void expect_rank(const TensorDesc& d, size_t rank, const std::string& wha
                                 d.str());
 }
 
+// A size or index handed to a shader (push constants are 32-bit); throws naming `what`.
+inline int32_t checked_i32(int64_t v, const std::string& what) {
+  if (v < 0 || v > INT32_MAX)
+    throw std::invalid_argument(what + " = " + std::to_string(v) + " is out of range");
+  return static_cast<int32_t>(v);
+}
+
+inline uint32_t checked_u32(int64_t v, const std::string& what) {
+  if (v < 0 || v > static_cast<int64_t>(UINT32_MAX))
+    throw std::invalid_argument(what + " = " + std::to_string(v) + " is out of range");
+  return static_cast<uint32_t>(v);
+}
+
 // Index arithmetic in the shaders is 32-bit; keep every count well inside it.
 inline void expect_count_fits(int64_t n, const std::string& what) {
   if (n > (int64_t{1} << 30))
