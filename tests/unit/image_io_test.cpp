@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "tests/support/golden.h"
 #include "tests/support/temp_dir.h"
 
 namespace pvn3d {
@@ -95,6 +96,64 @@ TEST(ImageIo, MaskPngRoundTripsRunsAndNoise) {
   write_mask_png(dir.file("big.png"), big);
   EXPECT_EQ(read_image8(dir.file("big.png"), 1).data, big.data);
   EXPECT_LT(bytes_of(dir.file("big.png")).size(), 4000u);
+}
+
+}  // namespace
+}  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// A PNG signature and an IHDR chunk claiming `w` x `h` pixels, then nothing: the size check must
+// refuse it before anything is decoded (no pixel data exists to decode).
+std::vector<uint8_t> png_header(uint32_t w, uint32_t h) {
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n',
+                              0,    0,   0,   13,  'I',  'H',  'D',  'R'};
+  for (uint32_t v : {w, h})
+    for (int s = 24; s >= 0; s -= 8)
+      png.push_back(static_cast<uint8_t>(v >> s));
+  png.insert(png.end(), {8, 2, 0, 0, 0, 0, 0, 0, 0});  // 8-bit RGB, CRC left zero
+  return png;
+}
+
+TEST(ImageIo, HugeImagesAreRefusedBeforeDecoding) {
+  for (auto [w, h] : {std::pair{20000u, 10u}, std::pair{10u, 70000u}}) {
+    try {
+      decode_image8(png_header(w, h), 3, "bomb.png");
+      FAIL() << w << " x " << h << " was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("bomb.png: image is " + std::to_string(w) + " x " +
+                                           std::to_string(h) + ", larger than the 16384"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// fuzz_image: a JPEG whose Huffman table claims more than 256 codes made stb_image write past its
+// table arrays (UBSan: index 257 out of bounds in stbi__build_huffman). It is refused before stb
+// sees it. Under scripts/test-sanitizers.sh a regression is also caught as memory corruption.
+TEST(ImageIo, JpegWithAnOversizedHuffmanTableIsRefused) {
+  const std::string path =
+      test::test_data_dir("regression").string() + "/jpeg_huffman_overflow.jpg";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  try {
+    decode_image8(bytes, 3, "bad.jpg");
+    FAIL() << "the malformed JPEG was decoded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.jpg: malformed JPEG: a Huffman table with"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(decode_png16(bytes, "bad.jpg"), std::runtime_error);
 }
 
 }  // namespace
