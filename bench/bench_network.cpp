@@ -1,7 +1,8 @@
 // pvn3d-bench: the whole pose estimator (preprocessing, network, voting, fitting) frame by frame,
 // or the network alone on given inputs (for bench/compare_torch.py).
 //
-//   pvn3d-bench [--model M | --config full|tiny] [--classes N] [--frames K (10)] [--warmup W (2)]
+//   pvn3d-bench [--model M | --config full|tiny|compact] [--classes N] [--frames K (10)] [--warmup
+//   W (2)]
 //               [--device D] [--points N] [--size HxW] [--top 15] [--json out.json]
 //               [--sweep points|size] [--mean-shift auto|official|densest]
 //   pvn3d-bench --network-only --model M --inputs io.safetensors [--frames K] [--warmup W]
@@ -55,9 +56,7 @@ struct Setup {
 };
 
 NetworkConfig named_config(const std::string& name, int classes) {
-  if (name == "full") return NetworkConfig::full(classes > 0 ? classes : 22);
-  if (name == "tiny") return NetworkConfig::tiny(classes > 0 ? classes : 4);
-  throw std::runtime_error("--config must be full or tiny");
+  return NetworkConfig::named(name, classes);
 }
 
 // A random model of `config` in a temporary file (PoseEstimator loads from a path).

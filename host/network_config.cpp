@@ -100,6 +100,42 @@ NetworkConfig NetworkConfig::tiny(int num_classes) {
   return c;
 }
 
+NetworkConfig NetworkConfig::compact(int num_classes) {
+  NetworkConfig c;
+  c.name = "compact";
+  c.height = 120;
+  c.width = 160;
+  c.num_points = 1024;
+  c.num_classes = num_classes;
+  c.resnet.stem = 16;
+  c.resnet.widths = {16, 32, 64, 128};
+  c.psp.bottleneck = 128;
+  c.psp.up = {64, 32, 16};
+  c.psp.embedding = 32;
+  // Radii suit `pvn3d synth` scenes (objects of 0.1-0.25 m seen from 0.5-1.2 m): SA1 keeps a
+  // quarter of the points, about twice the official spacing, so its radii are about twice.
+  c.pointnet.sa = {
+      {256, {{0.035f, 8, {16, 16, 32}}, {0.05f, 16, {16, 16, 32}}}},
+      {128, {{0.05f, 8, {32, 32, 64}}, {0.1f, 16, {32, 48, 64}}}},
+      {64, {{0.1f, 8, {64, 64, 128}}, {0.2f, 16, {64, 64, 128}}}},
+      {16, {{0.2f, 8, {128, 128, 256}}, {0.4f, 16, {128, 128, 256}}}},
+  };
+  c.pointnet.fp = {{64, 64}, {128, 128}, {128, 128}, {256, 256}};
+  c.fusion = {64, 128, 256};
+  c.heads.seg = {256, 128, 64};
+  c.heads.kp = {256, 128, 128};
+  c.heads.ctr = {256, 128, 64};
+  c.validate();
+  return c;
+}
+
+NetworkConfig NetworkConfig::named(const std::string& name, int num_classes) {
+  if (name == "full") return num_classes > 0 ? full(num_classes) : full();
+  if (name == "tiny") return num_classes > 0 ? tiny(num_classes) : tiny();
+  if (name == "compact") return num_classes > 0 ? compact(num_classes) : compact();
+  throw std::invalid_argument("unknown configuration '" + name + "' (known: full, tiny, compact)");
+}
+
 void NetworkConfig::validate() const {
   require(!name.empty(), "name is empty");
   require(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0,

@@ -2,9 +2,11 @@
 // PointNet++ MSG point branch, DenseFusion, three heads; ../shared/reference/pvn3d-spec.md
 // section 2); a configuration says how wide and how big each part is.
 //
-// Two configurations are defined here and nowhere else: `full` (the official sizes) and `tiny`
-// (the same structure with a 48 x 64 image, 512 points and narrow layers) that every test and
-// golden file uses. A model file stores its configuration in its metadata (to_json / from_json).
+// Three configurations are defined here and in tools/pvn3d_ref/config.py (a test keeps them
+// equal): `full` (the official sizes), `tiny` (the same structure with a 48 x 64 image, 512 points
+// and narrow layers) that every test and golden file uses, and `compact` (120 x 160, 1024 points,
+// narrow layers: the shipped trained model, models/compact.pvn3d). A model file stores its
+// configuration in its metadata (to_json / from_json), so any other sizes load as well.
 #pragma once
 
 #include <array>
@@ -78,6 +80,10 @@ struct NetworkConfig {
 
   static NetworkConfig full(int num_classes = 22);
   static NetworkConfig tiny(int num_classes = 4);
+  static NetworkConfig compact(int num_classes = 6);
+  // `full`, `tiny` or `compact`; num_classes 0 keeps the configuration's default. Throws
+  // std::invalid_argument listing the known names.
+  static NetworkConfig named(const std::string& name, int num_classes = 0);
 
   int rgb_feature_channels() const { return psp.embedding; }
   int point_feature_channels() const { return pointnet.out_channels(); }

@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libopencv-dev libstb-dev libgtest-dev nlohmann-json3-dev
   # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
   python3 python3-numpy python3-torch libopenblas0-pthread python3-torchvision
+  # tools/train.py: the loss and validation curves as a PNG
+  python3-matplotlib
 )
 
 missing=()

@@ -114,6 +114,12 @@ if(PVN3D_BUILD_BENCH)
   set_tests_properties(bench.gemm_smoke_tiled PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "GFLOP/s"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
+  # pvn3d-bench end to end (issue 8): tiny configuration, 3 frames, the JSON report written.
+  add_test(NAME bench.network_smoke
+           COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --frames 3 --warmup 1 --json ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke.json && grep -q '\"fps_median\"' ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke.json && echo json-ok")
+  set_tests_properties(bench.network_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}|nan|inf ms")
   # The pre- and post-processing benchmarks on small inputs (they check their results first).
   add_test(NAME bench.pose_mean_shift_smoke COMMAND pvn3d-bench-pose mean_shift --n 300 --groups 3 --reps 1)
   add_test(NAME bench.pose_post_smoke COMMAND pvn3d-bench-pose post --n 1500 --objects 2 --classes 4 --reps 1 --densest)

@@ -28,7 +28,7 @@ import torch  # noqa: E402
 
 from pvn3d_ref import augment, batched, bop_data, checkpoint, losses, model_file  # noqa: E402
 from pvn3d_ref import config as cfg  # noqa: E402
-from pvn3d_ref import evaluate, objects as objects_mod, plot, train_data, voting  # noqa: E402
+from pvn3d_ref import evaluate, input_scaling, objects as objects_mod, plot, train_data  # noqa: E402
 from pvn3d_ref.model import PVN3D  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -55,6 +55,8 @@ def parse_args(argv):
     p.add_argument("--val-every", type=int, default=0,
                    help="iterations between validations (default: 10 per run)")
     p.add_argument("--log-every", type=int, default=20)
+    p.add_argument("--no-input-scaling", dest="input_scaling", action="store_false",
+                   help="train on the raw input scales (pvn3d_ref/input_scaling.py)")
     p.add_argument("--normals", choices=["full_cloud", "sampled"], default="full_cloud")
     p.add_argument("--pvn3d", default=os.path.join(ROOT, "build", "pvn3d"),
                    help="the pvn3d CLI (for object-info)")
@@ -87,28 +89,16 @@ def cache(args, name, root, c, spec, objects, seed, max_frames, logf):
     return data
 
 
-def validate(model, data, dataset, objects, vote, batch=8):
-    """(ADD-S AUC, ADD(S) AUC, per-class rows) over the validation cache, reference voting."""
-    frames = {(f.scene_id, f.im_id): f for f in dataset.frames}
-    scorer = evaluate.Scorer(dataset)
-    model.eval()
-    with torch.no_grad():
-        for s in range(0, len(data["labels"]), batch):
-            rows = np.arange(s, min(s + batch, len(data["labels"])))
-            b = train_data.batch(data, rows)
-            seg, kp, ctr = batched.forward(model, b["rgb"], b["cloud"], b["choose"], b)
-            for j, r in enumerate(rows):
-                poses = voting.frame_poses(b["cloud"][j, :3], seg[j], kp[j], ctr[j], objects,
-                                           vote, seeds="densest")
-                frame = frames[tuple(int(x) for x in data["frame"][r])]
-                scorer.add_frame(frame, [(c, rr, t, 1.0) for c, rr, t in poses])
-    model.train()
-    s = scorer.summary()
+def validate(model, data, dataset, objects, vote):
+    """(ADD-S AUC, ADD(S) AUC, summary) over the validation cache, reference voting."""
+    s = evaluate.evaluate_model(model, data, dataset, objects, vote).summary()
     return s["all"]["adds_auc"], s["all"]["add_s_auc"], s
 
 
-def save_checkpoint(path, model, opt, epoch, it, best):
-    state = {"epoch": epoch, "it": it, "best_prec": best, "model_state": model.state_dict(),
+def save_checkpoint(path, model, scaling, opt, epoch, it, best):
+    """The official checkpoint layout; the weights folded for raw inputs (input_scaling.py)."""
+    state = {"epoch": epoch, "it": it, "best_prec": best,
+             "model_state": input_scaling.folded_state_dict(model, scaling),
              "optimizer_state": opt.state_dict()}
     torch.save(state, path + ".tmp")
     os.replace(path + ".tmp", path)
@@ -143,6 +133,7 @@ def main(argv=None):
         f"{len(val['labels'])} validation frames", logf)
 
     model = PVN3D(c)
+    scaling = input_scaling.install(model, c) if args.input_scaling else {}
     model.train()
     opt = torch.optim.Adam(model.parameters(), lr=args.lr_max, weight_decay=0)
     n_frames = len(train["labels"])
@@ -196,11 +187,11 @@ def main(argv=None):
             log(f"validation at it {it}: ADD-S AUC {auc:.2f}, ADD(S) AUC {auc_s:.2f} ({per}) "
                 f"in {time.time() - tv:.0f} s", logf)
             epoch = int(it // per_epoch)
-            save_checkpoint(os.path.join(ckpt_dir, "pvn3d.pth.tar"), model, opt, epoch, it, auc)
+            state = (model, scaling, opt, epoch, it, auc)
+            save_checkpoint(os.path.join(ckpt_dir, "pvn3d.pth.tar"), *state)
             if auc > best:
                 best, best_it = auc, it
-                save_checkpoint(os.path.join(ckpt_dir, "pvn3d_best.pth.tar"), model, opt, epoch,
-                                it, auc)
+                save_checkpoint(os.path.join(ckpt_dir, "pvn3d_best.pth.tar"), *state)
             with open(os.path.join(args.out, "history.json"), "w", encoding="utf-8") as f:
                 json.dump(history, f)
             plot.training_curves(history, os.path.join(args.out, "curves.png"),

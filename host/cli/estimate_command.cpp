@@ -9,6 +9,7 @@
 
 #include "host/cli/args.h"
 #include "host/cli/commands.h"
+#include "host/cli/icp_models.h"
 #include "host/cli/overlay.h"
 #include "host/io/camera_json.h"
 #include "host/io/image_io.h"
@@ -34,23 +35,6 @@ MeanShiftMode parse_mean_shift(const std::string& s) {
   if (s == "official") return MeanShiftMode::kOfficial;
   if (s == "densest") return MeanShiftMode::kDensest;
   throw std::runtime_error("estimate: --mean-shift must be auto, official or densest");
-}
-
-// obj_000001.ply .. in mm (BOP), class c <- obj_{c}.ply, sampled to at most 2000 points in metres.
-std::vector<std::vector<std::array<float, 3>>> load_icp_models(const std::string& dir,
-                                                               int classes) {
-  std::vector<std::vector<std::array<float, 3>>> points(static_cast<size_t>(classes));
-  for (int c = 1; c < classes; ++c) {
-    char name[32];
-    std::snprintf(name, sizeof name, "/obj_%06d.ply", c);
-    const Mesh mesh = read_mesh(dir + name);
-    const size_t step = std::max<size_t>(1, mesh.positions.size() / 2000);
-    for (size_t i = 0; i < mesh.positions.size(); i += step) {
-      const auto& p = mesh.positions[i];
-      points[c].push_back({p.x() * 1e-3f, p.y() * 1e-3f, p.z() * 1e-3f});
-    }
-  }
-  return points;
 }
 
 nlohmann::json pose_json(const ObjectPose& o) {
@@ -113,16 +97,7 @@ int estimate_command(int argc, char** argv) {
   options.mean_shift = parse_mean_shift(a.get("--mean-shift", "auto"));
   if (const auto dir = a.get("--icp-models")) {
     options.icp = true;
-    // The class count is the model's; read it through a first estimator-free pass is not
-    // possible, so size by the directory and let the estimator check it.
-    int classes = 1;
-    while (true) {
-      char name[32];
-      std::snprintf(name, sizeof name, "/obj_%06d.ply", classes);
-      if (!std::ifstream(*dir + name)) break;
-      ++classes;
-    }
-    options.icp_model_points = load_icp_models(*dir, classes);
+    options.icp_model_points = load_icp_models(*dir);
   }
   PoseEstimator estimator(*a.get("--model"), options);
 

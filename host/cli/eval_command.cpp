@@ -7,6 +7,7 @@
 
 #include "host/cli/args.h"
 #include "host/cli/commands.h"
+#include "host/cli/icp_models.h"
 #include "host/cli/progress.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
@@ -24,6 +25,7 @@ const char* const kEvalUsage =
     "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
     "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n"
     "      --multi-instance (--model: every centre cluster an instance)  --device D\n"
+    "      --icp (--model: refine every pose by ICP against the dataset's models)\n"
     "      the model's class c is the dataset's object id c\n";
 
 namespace {
@@ -70,6 +72,7 @@ int eval_command(int argc, char** argv) {
                 {"--min-visib", true},
                 {"--max-frames", true},
                 {"--multi-instance", false},
+                {"--icp", false},
                 {"--device", true}});
   if (!a.positional().empty())
     throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
@@ -91,6 +94,12 @@ int eval_command(int argc, char** argv) {
   const std::string dir = *a.get("--dataset");
   const std::string split = a.get("--split", "test");
   const bop::Dataset dataset = bop::Dataset::open(dir, split, a.get("--models", ""));
+  if (a.has("--icp")) {
+    if (p.kind != "model") throw std::runtime_error("eval: --icp needs --model");
+    if (dataset.models_dir().empty())
+      throw std::runtime_error("eval: --icp: " + dir + " has no models");
+    p.icp_model_points = load_icp_models(dataset.models_dir());
+  }
   auto predictor = make_predictor(p, dataset);
 
   EvalOptions o;
@@ -121,10 +130,15 @@ int eval_command(int argc, char** argv) {
       evaluate(dataset, *predictor, o, [&](size_t done, size_t) { bar.update(done); });
   bar.finish();
 
+  constexpr double kConfusionReach = 0.25;  // x diameter (host/eval/confusion.h)
+  const auto confusions = count_confusions(dataset, report.predictions, kConfusionReach);
   write_bop_csv(info.csv_path, report);
-  write_json_file(out, report_json(report, o, info));
-  std::cout << report_table(report, o, info) << "eval: wrote " << out << " and " << info.csv_path
-            << "\n";
+  nlohmann::json j = report_json(report, o, info);
+  j["confusions"] = confusions_json(confusions);
+  j["confusion_reach_diameters"] = kConfusionReach;
+  write_json_file(out, j);
+  std::cout << report_table(report, o, info) << confusions_table(confusions, info, kConfusionReach)
+            << "eval: wrote " << out << " and " << info.csv_path << "\n";
   return 0;
 }
 

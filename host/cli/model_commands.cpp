@@ -23,7 +23,8 @@ const char* const kInfoUsage =
     "  info MODEL\n      print a model file's configuration, classes, keypoints and parameter "
     "count\n";
 const char* const kMakeRandomModelUsage =
-    "  make-random-model --out M.pvn3d [--config tiny|full (tiny)] [--classes N] [--seed S (1)]\n"
+    "  make-random-model --out M.pvn3d [--config tiny|full|compact (tiny)] [--classes N] [--seed S "
+    "(1)]\n"
     "      [--size WxH (the configuration's image size)]\n"
     "      write a model file with random weights and made-up cube objects (tests, pipelines)\n";
 
@@ -72,12 +73,9 @@ int make_random_model_command(int argc, char** argv) {
   if (!out_path) throw std::runtime_error("make-random-model: --out is required");
   const std::string out = *out_path;
   const std::string config = a.get("--config", "tiny");
-  if (config != "tiny" && config != "full")
-    throw std::runtime_error("make-random-model: --config must be tiny or full");
   const int classes = static_cast<int>(a.integer("--classes", 0, 0, 1000));
   const uint32_t seed = static_cast<uint32_t>(a.integer("--seed", 1, 0, UINT32_MAX));
-  NetworkConfig c = config == "tiny" ? NetworkConfig::tiny() : NetworkConfig::full();
-  if (classes > 0) c.num_classes = classes;
+  NetworkConfig c = NetworkConfig::named(config, classes);
   if (const auto size = a.get("--size")) {
     int w = 0, h = 0;
     char x = 0;

@@ -17,7 +17,9 @@ constexpr float kUnitsPerMetre = 10000.0f;
 class ModelPredictor final : public PosePredictor {
  public:
   explicit ModelPredictor(const PredictorOptions& o)
-      : estimator_(o.model_path, options(o)), name_("pvn3d:" + o.model_path) {}
+      : estimator_(o.context ? PoseEstimator(o.model_path, options(o), o.context)
+                             : PoseEstimator(o.model_path, options(o))),
+        name_("pvn3d:" + o.model_path) {}
 
   std::string name() const override { return name_; }
   bool needs_images() const override { return true; }
@@ -53,6 +55,8 @@ class ModelPredictor final : public PosePredictor {
     EstimatorOptions e;
     e.multi_instance = o.multi_instance;
     e.device = o.device;
+    e.icp = !o.icp_model_points.empty();
+    e.icp_model_points = o.icp_model_points;
     return e;
   }
 

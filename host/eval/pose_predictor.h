@@ -4,6 +4,7 @@
 // 100).
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -16,6 +17,8 @@
 #include "host/io/image_io.h"
 
 namespace pvn3d {
+
+class Context;
 
 struct FrameInput {
   int scene_id = 0, im_id = 0;
@@ -58,6 +61,11 @@ struct PredictorOptions {
   std::string model_path;  // for "model"
   bool multi_instance = false;
   std::string device;  // for "model": the Vulkan device selector
+  // For "model": run on this device instead of opening one (tests share theirs); `device` is
+  // then ignored.
+  std::shared_ptr<Context> context;
+  // For "model": ICP models per class (index 0 empty); non-empty enables ICP refinement.
+  std::vector<std::vector<std::array<float, 3>>> icp_model_points;
 };
 
 // Throws std::runtime_error for an unknown kind; "model" loads the model and opens the device

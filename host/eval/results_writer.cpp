@@ -111,4 +111,39 @@ void write_bop_csv(const std::string& path, const EvalReport& report) {
   if (!out.flush()) throw std::runtime_error(path + ": write failed");
 }
 
+nlohmann::json confusions_json(const std::vector<Confusion>& confusions) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : confusions)
+    out.push_back({{"gt_obj_id", c.gt_obj_id},
+                   {"predicted_obj_id", c.predicted_obj_id},
+                   {"instances", c.instances},
+                   {"confused", c.confused},
+                   {"rate_percent", c.rate()}});
+  return out;
+}
+
+std::string confusions_table(const std::vector<Confusion>& confusions, const ReportInfo& info,
+                             double fraction) {
+  auto label = [&](int id) {
+    const auto it = info.names.find(id);
+    return std::to_string(id) + (it == info.names.end() ? "" : " " + it->second);
+  };
+  char head[160];
+  std::snprintf(head, sizeof head,
+                "confusions (a pose of another class within %g x diameter of an instance's "
+                "centre):",
+                fraction);
+  std::string out = head;
+  if (confusions.empty()) return out + " none\n";
+  out += "\n";
+  for (const auto& c : confusions) {
+    char line[200];
+    std::snprintf(line, sizeof line, "  %s -> %s: %zu of %zu instances (%.1f%%)\n",
+                  label(c.gt_obj_id).c_str(), label(c.predicted_obj_id).c_str(), c.confused,
+                  c.instances, c.rate());
+    out += line;
+  }
+  return out;
+}
+
 }  // namespace pvn3d

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/eval/confusion.h"
 #include "host/eval/evaluator.h"
 
 namespace pvn3d {
@@ -23,5 +24,10 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
 std::string report_table(const EvalReport& report, const EvalOptions& options,
                          const ReportInfo& info);
 void write_bop_csv(const std::string& path, const EvalReport& report);
+// [{gt_obj_id, predicted_obj_id, instances, confused, rate_percent}] and its text lines ("none"
+// when the list is empty).
+nlohmann::json confusions_json(const std::vector<Confusion>& confusions);
+std::string confusions_table(const std::vector<Confusion>& confusions, const ReportInfo& info,
+                             double fraction);
 
 }  // namespace pvn3d

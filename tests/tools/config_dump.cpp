@@ -1,6 +1,6 @@
 // Prints the C++ network configurations and their official weight lists as JSON, so the Python
-// tools' tests (tools/tests/test_config.py) check that tools/pvn3d_ref defines the same `full` and
-// `tiny` configurations and produces the same state_dict keys and shapes as host/.
+// tools' tests (tools/tests/test_config.py) check that tools/pvn3d_ref defines the same `full`,
+// `tiny` and `compact` configurations and produces the same state_dict keys and shapes as host/.
 // `--parse` reads one configuration (JSON) from stdin and prints NetworkConfig::from_json() of it
 // back through to_json(): the Python configurations must load in C++ unchanged.
 #include <cstring>
@@ -37,10 +37,9 @@ int main(int argc, char** argv) {
   }
   nlohmann::json out;
   const std::pair<const char*, NetworkConfig> configs[] = {
-      {"full", NetworkConfig::full()},
-      {"full_2", NetworkConfig::full(2)},
-      {"tiny", NetworkConfig::tiny()},
-      {"tiny_2", NetworkConfig::tiny(2)},
+      {"full", NetworkConfig::full()},       {"full_2", NetworkConfig::full(2)},
+      {"tiny", NetworkConfig::tiny()},       {"tiny_2", NetworkConfig::tiny(2)},
+      {"compact", NetworkConfig::compact()},
   };
   for (const auto& [name, c] : configs) {
     out["configs"][name] = c.to_json();

@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 
+#include "host/eval/confusion.h"
 #include "host/eval/results_writer.h"
 #include "host/io/json_fields.h"
 #include "host/mesh/mesh.h"
@@ -218,6 +220,52 @@ TEST(Evaluator, SymmetricClassesUseAddS) {
   EXPECT_NEAR(plain.instances[0].adds, 0.025, 1e-12);
   EXPECT_NEAR(plain.instances[0].add_s, add0, 1e-12);
   EXPECT_NEAR(sym.instances[0].add_s, 0.025, 1e-12);
+}
+
+// A look-alike mistaken: every instance of the smallest object id predicted as the next id at its
+// true pose counts as confused; the same wrong class 1 m away does not.
+TEST(Evaluator, ConfusionsCountAnotherClassAtAnInstancesPlace) {
+  test::TempDir dir;
+  test::make_mini_dataset(dir.path().string());
+  const auto d = bop::Dataset::open(dir.path().string(), "test");
+  ASSERT_GE(d.objects().size(), 2u);
+  const int a = d.objects().begin()->first, b = std::next(d.objects().begin())->first;
+  size_t a_instances = 0;
+  for (const auto& s : d.scenes())
+    for (const auto& f : s.frames)
+      for (const auto& g : f.gt)
+        a_instances += g.obj_id == a;
+  ASSERT_GT(a_instances, 0u);
+  for (const double offset : {0.0, 1.0}) {
+    FnPredictor swapped(d, [&](const bop::Frame& f) {
+      std::vector<PosePrediction> out;
+      for (const auto& g : f.gt) {
+        out.push_back(gt_pose(g));
+        if (g.obj_id == a) {
+          out.back().obj_id = b;
+          out.back().t.z() += offset;
+        }
+      }
+      return out;
+    });
+    const EvalReport r = evaluate(d, swapped, {});
+    const auto c = count_confusions(d, r.predictions);
+    if (offset > 0) {
+      EXPECT_TRUE(c.empty());
+      continue;
+    }
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_EQ(c[0].gt_obj_id, a);
+    EXPECT_EQ(c[0].predicted_obj_id, b);
+    EXPECT_EQ(c[0].instances, a_instances);
+    EXPECT_EQ(c[0].confused, a_instances);
+    EXPECT_EQ(c[0].rate(), 100.0);
+    const std::string table = confusions_table(c, {}, 0.25);
+    EXPECT_NE(table.find(std::to_string(a) + " -> " + std::to_string(b)), std::string::npos)
+        << table;
+    EXPECT_EQ(confusions_json(c)[0]["confused"], a_instances);
+  }
+  EXPECT_NE(confusions_table({}, {}, 0.25).find("none"), std::string::npos);
 }
 
 }  // namespace

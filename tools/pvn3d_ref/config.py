@@ -70,7 +70,7 @@ def tiny(num_classes=4):
 
 
 def compact(num_classes=6):
-    """The trained default model: the full structure at 120 x 160 with 1536 points and narrow
+    """The trained default model: the full structure at 120 x 160 with 1024 points and narrow
     layers, small enough to train in about an hour on 2 CPU cores (tools/train.py).
 
     Radii suit `pvn3d synth` scenes (objects of 0.1-0.25 m seen from 0.5-1.2 m): SA1 samples a

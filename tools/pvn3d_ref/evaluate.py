@@ -7,7 +7,10 @@ Rows: every class with ground truth, ALL (instances pooled) and MEAN (of the cla
 
 import math
 
-from . import metrics
+import numpy as np
+import torch
+
+from . import batched, metrics, train_data, voting
 
 
 class Scorer:
@@ -64,3 +67,27 @@ class Scorer:
                 for k in ("add_auc", "adds_auc", "add_s_auc", "adds_below_2cm")}
         mean["instances"] = len(self.instances)
         return {"classes": classes, "all": row(self.instances), "mean": mean}
+
+
+def evaluate_model(model, data, dataset, objects, vote, batch=8, progress=None):
+    """Scorer over the frames of a train_data cache `data` of `dataset`: the reference network
+    (eval mode, no gradients), then its own single-instance voting (densest-seed mean-shift, the
+    device's schedule on CPUs). Leaves the model in the mode it found it in."""
+    frames = {(f.scene_id, f.im_id): f for f in dataset.frames}
+    scorer = Scorer(dataset)
+    was_training = model.training
+    model.eval()
+    with torch.no_grad():
+        for s in range(0, len(data["labels"]), batch):
+            rows = np.arange(s, min(s + batch, len(data["labels"])))
+            b = train_data.batch(data, rows)
+            seg, kp, ctr = batched.forward(model, b["rgb"], b["cloud"], b["choose"], b)
+            for j, r in enumerate(rows):
+                poses = voting.frame_poses(b["cloud"][j, :3], seg[j], kp[j], ctr[j], objects,
+                                           vote, seeds="densest")
+                frame = frames[tuple(int(x) for x in data["frame"][r])]
+                scorer.add_frame(frame, [(c, rr, t, 1.0) for c, rr, t in poses])
+            if progress:
+                progress(rows[-1] + 1, len(data["labels"]))
+    model.train(was_training)
+    return scorer

@@ -5,7 +5,6 @@ The official code sums the offset terms over the batch (its batch was fixed at 2
 averaged over the batch so that the weights mean the same at any batch size.
 """
 
-import torch
 import torch.nn.functional as F
 
 SEG_WEIGHT, KP_WEIGHT, CTR_WEIGHT = 2.0, 1.0, 1.0

@@ -11,7 +11,8 @@ from pvn3d_ref.model import PVN3D, is_unused_key
 from tests import cpp_dump
 
 PY_CONFIGS = {"full": lambda: cfg.full(), "full_2": lambda: cfg.full(2),
-              "tiny": lambda: cfg.tiny(), "tiny_2": lambda: cfg.tiny(2)}
+              "tiny": lambda: cfg.tiny(), "tiny_2": lambda: cfg.tiny(2),
+              "compact": lambda: cfg.compact()}
 
 
 def as_float32_radii(c):
