@@ -15,12 +15,17 @@ namespace pvn3d::kernels {
 
 namespace {
 constexpr uint32_t kLocal = 64;
-// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all: the
-// group runs the loops of its slowest lane plus every lane's heap sifts. A window of radius r
-// costs about (2r + 1)^2 iterations: 33000 at r = 90 leaves room for the sifts (radius 110 was
-// measured to overrun it). In the sampled cloud, a search that falls back to brute force after a
-// window of radius 64 (about 17000) scans at most 30000 points. GPUs have no such limit.
-constexpr int kCpuMaxRadius = 90;
+// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all, silently:
+// the group runs the loops of its slowest lane plus every lane's heap sifts, and when one lane's
+// window grows large the search of every other lane in its group is cut short too, with wrong
+// normals and no error. A window of radius r costs about (2r + 1)^2 iterations. Radius 90 (33000)
+// looked safe on smooth test scenes, but on real 160 x 120 frames lanes that jumped to radius ~87
+// broke about 5 % of the normals (tests/conformance/knn_normals_test.cpp, real frame). At 40
+// (6600) the sifts of a whole group fit with room; a search that needs more is reported as not
+// proven exact (FrameInfo::approximate_normals). In the sampled cloud, a search that falls back
+// to brute force after a window of radius 64 (about 17000) scans at most 30000 points. GPUs have
+// no such limit.
+constexpr int kCpuMaxRadius = 40;
 constexpr int kCpuMaxRadiusSampled = 64;
 constexpr int64_t kMaxSampled = 30000;
 }  // namespace

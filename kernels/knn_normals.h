@@ -16,7 +16,7 @@
 //         otherwise), camera [8] f32.
 // Outputs: 0 normals [3, Q] f32 (zeros for a query pixel without depth)
 //          1 stats [4] i32: full-cloud searches that hit the radius limit before they were proven
-//            exact (0 unless a point has too few neighbours within ~90 pixels on lavapipe), the
+//            exact (0 unless a point has too few neighbours within ~40 pixels on lavapipe), the
 //            largest window radius any search needed.
 //          2 candidates [Q, 4] f32, scratch (the sampled cloud as texels)
 #pragma once

@@ -167,6 +167,10 @@ endif()
 add_executable(pvn3d_config_dump tools/config_dump.cpp)
 target_link_libraries(pvn3d_config_dump PRIVATE pvn3d)
 pvn3d_warnings(pvn3d_config_dump)
+# The device's point-sampling permutation, for tools/eval_reference.py.
+add_executable(pvn3d_sample_order tools/sample_order.cpp)
+target_link_libraries(pvn3d_sample_order PRIVATE pvn3d_kernels)
+pvn3d_warnings(pvn3d_sample_order)
 add_test(NAME tools.python
          COMMAND ${CMAKE_COMMAND} -E env PVN3D_CONFIG_DUMP=$<TARGET_FILE:pvn3d_config_dump>
                  /usr/bin/python3 -m unittest discover -s tools/tests -t tools

@@ -5,8 +5,10 @@
   /usr/bin/python3 tools/eval_reference.py --model models/compact.pvn3d \
       --dataset build/train-data/heldout [--json out.json]
 
-Inputs are preprocessed by pvn3d_ref/preprocess.py (the C++ rules; the point subset is drawn
-from another generator than the device's, the same distribution), the reference network runs in
+Inputs are preprocessed by pvn3d_ref/preprocess.py (the C++ rules). The point subset is the
+device's: build/tests/pvn3d_sample_order (built with the tests) writes the permutation the C++
+preprocessing draws from with EstimatorOptions' default seed; without it (or with --own-sample)
+the subset comes from numpy, the same distribution but other pixels. The reference network runs in
 float32 and pvn3d_ref/voting.py fits one pose per predicted class (single-instance mode). Scores:
 ADD-S, ADD and ADD(S) VOCap AUC per class and pooled (pvn3d_ref/evaluate.py, the rules of
 host/eval/evaluator.cpp). The model's class c is the dataset's object id c.
@@ -15,12 +17,15 @@ host/eval/evaluator.cpp). The model's class c is the dataset's object id c.
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from pvn3d_ref import bop_data, evaluate, model_file, train_data  # noqa: E402
@@ -47,6 +52,10 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1, help="point sampling seed")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--json", help="write the summary here")
+    p.add_argument("--sample-order-tool",
+                   default=os.path.join(ROOT, "build", "tests", "pvn3d_sample_order"))
+    p.add_argument("--own-sample", action="store_true",
+                   help="draw the point sample from numpy instead of the device's permutation")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
     t0 = time.time()
@@ -54,10 +63,20 @@ def main(argv=None):
     dataset = bop_data.Dataset(args.dataset, args.split)
     objects = meta["objects"]
     with tempfile.TemporaryDirectory() as tmp:
+        order = None
+        if not args.own_sample:
+            if not os.path.exists(args.sample_order_tool):
+                raise SystemExit(f"{args.sample_order_tool}: not built (scripts/build.sh builds "
+                                 "it); or pass --own-sample")
+            path = os.path.join(tmp, "order.bin")
+            subprocess.run([args.sample_order_tool, str(c["height"] * c["width"]), "0", path],
+                           check=True)
+            order = np.fromfile(path, dtype="<i4").astype(np.int64)
         data = train_data.build_cache(args.dataset, args.split, c, meta["input"], objects,
                                       args.seed, os.path.join(tmp, "frames.npz"),
                                       workers=args.threads, max_frames=args.max_frames,
-                                      log=lambda m: print(m, file=sys.stderr, flush=True))
+                                      log=lambda m: print(m, file=sys.stderr, flush=True),
+                                      order=order)
     scorer = evaluate.evaluate_model(model, data, dataset, objects, meta["voting"])
     s = scorer.summary()
     names = meta["classes"]

@@ -1,5 +1,6 @@
 #include "host/eval/results_writer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -37,8 +38,19 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
     classes.push_back(j);
   }
   size_t matched = 0;
-  for (const auto& r : report.instances)
+  nlohmann::json instances = nlohmann::json::array();
+  auto metres = [](double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(); };
+  for (const auto& r : report.instances) {
     matched += r.matched;
+    instances.push_back({{"scene_id", r.scene_id},
+                         {"im_id", r.im_id},
+                         {"gt_index", r.gt_index},
+                         {"obj_id", r.obj_id},
+                         {"matched", r.matched},
+                         {"add", metres(r.add)},
+                         {"adds", metres(r.adds)},
+                         {"add_s", metres(r.add_s)}});
+  }
   return {
       {"dataset", info.dataset},
       {"split", info.split},
@@ -59,6 +71,8 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
       {"all", metrics_json(report.all)},
       {"mean", metrics_json(report.mean)},
       {"bop_csv", info.csv_path},
+      // Per ground-truth instance, metres; null where no prediction matched.
+      {"instances_detail", instances},
   };
 }
 

@@ -54,7 +54,7 @@ struct FrameInfo {
   bool usable = false;
   std::string reason;  // why not, when not
   // Full-cloud normals whose neighbour search hit the device's window limit before it was proven
-  // exact (lavapipe only: a radius of 90 pixels); they are the PCA of the 50 nearest in that
+  // exact (lavapipe only: a radius of 40 pixels); they are the PCA of the 50 nearest in that
   // window. 0 on GPUs.
   int approximate_normals = 0;
 };

@@ -9,7 +9,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
+#include "host/io/camera_json.h"
+#include "host/io/image_io.h"
 #include "kernels/image_ops.h"
 #include "kernels/knn_normals.h"
 #include "kernels/sample_points.h"
@@ -127,6 +130,25 @@ TEST_F(DeviceTest, KnnNormalsDegenerateClouds) {
   put(13, 0.1f, 0.3f, 0.9f);
   check(ctx(), "knn_normals_four_points", c, all_pixels(20), {});
   check(ctx(), "knn_normals_one_point_repeated", c, std::vector<int32_t>(60, 3), {.sampled = true});
+}
+
+// A real 160 x 120 synthetic frame (tests/data/knn_regression: `pvn3d synth --seed 3 --width 160
+// --height 120`, frame 0) at the 1024 pixels the Preprocessor samples. Regression: on lavapipe a
+// SIMD group shares one budget of 65535 loop iterations, and a lane whose window grew to radius ~90
+// used it up, silently cutting its neighbours' searches short (wrong normals at about 5 % of the
+// points of such frames).
+TEST_F(DeviceTest, KnnNormalsOnARealFrameMatchBruteForce) {
+  const auto dir =
+      std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "knn_regression";
+  const Image16 depth = read_png16((dir / "depth.png").string());
+  const CameraFile cam = read_camera_json((dir / "camera.json").string());
+  const auto camera = camera_tensor({cam.fx, cam.fy, cam.cx, cam.cy}, *cam.units_per_metre);
+  std::vector<float> raw(depth.data.begin(), depth.data.end());
+  const int64_t h = depth.height, w = depth.width;
+  const Cloud c{h, w, backproject_reference(depth_to_metres_reference(raw, camera), h, w, camera),
+                camera};
+  const auto s = sample_points_reference(c.xyz, random_sample_order(h * w, 0), 1024, 0);
+  check(ctx(), "knn_normals_full_real_frame_at1024", c, s.choose, {});
 }
 
 }  // namespace

@@ -47,10 +47,16 @@ def backproject(z, K):
     return np.stack([x, y, np.where(valid, z, np.float32(0))]).astype(np.float32)
 
 
-def sample(valid, n, rng):
-    """`choose`: n flat pixel indices from the ascending valid pixel indices (spec 1.5)."""
+def sample(valid, n, rng, order=None):
+    """`choose`: n flat pixel indices from the ascending valid pixel indices (spec 1.5).
+
+    With `order` (kernels::random_sample_order's permutation of the image's pixels, as the C++
+    preprocessing uses), the kept ranks are the first n entries of `order` below M: the device's
+    very sample; otherwise a uniform n-subset drawn from `rng`."""
     m = len(valid)
     if m > n:
+        if order is not None:
+            return valid[np.sort(order[order < m][:n])]
         return valid[np.sort(rng.choice(m, n, replace=False))]
     return valid[np.arange(n) % m]
 
@@ -144,7 +150,7 @@ def knn_normals(points, queries, neighbours, k=KNN, shape=None, K=None):
     return n.T.astype(np.float32)
 
 
-def preprocess(rgb_hwc, depth_raw, K, units_per_metre, input_spec, num_points, rng):
+def preprocess(rgb_hwc, depth_raw, K, units_per_metre, input_spec, num_points, rng, order=None):
     """One frame -> dict(rgb [3, H, W] f32, cloud [9, N] f32, choose [N] i64, points [3, HW],
     valid_points M, usable); rgb_hwc is H x W x 3 uint8 in R, G, B order."""
     z = depth_to_metres(depth_raw, units_per_metre)
@@ -160,7 +166,7 @@ def preprocess(rgb_hwc, depth_raw, K, units_per_metre, input_spec, num_points, r
     if len(valid) == 0:
         out["usable"] = False
         return out
-    choose = sample(valid, num_points, rng)
+    choose = sample(valid, num_points, rng, order)
     if input_spec["normals"] == "sampled":
         normals = knn_normals(points, choose, choose)
     else:

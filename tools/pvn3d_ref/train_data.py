@@ -50,13 +50,13 @@ def frame_targets(frame, cloud, choose, objects, num_keypoints):
 
 def _one(args):
     """Worker: the cache entry of frame i, or None when it has too few valid points."""
-    i, c, input_spec, objects, seed = args
+    i, c, input_spec, objects, seed, order = args
     torch.set_num_threads(1)
     frame = _FRAMES[i]
     rng = np.random.default_rng([seed, i])
     units = 1000.0 / frame.depth_scale
     p = preprocess.preprocess(frame.rgb(), frame.depth_raw(), frame.K, units, input_spec,
-                              c["num_points"], rng)
+                              c["num_points"], rng, order)
     if not p["usable"]:
         return None
     labels, kp_t, ctr_t = frame_targets(frame, p["cloud"], p["choose"], objects,
@@ -69,13 +69,16 @@ def _one(args):
 
 
 def build_cache(root, split, c, input_spec, objects, seed, path, workers=2, max_frames=0,
-                log=print):
-    """Computes every frame's entry and saves them stacked in `path` (.npz). Returns the dict."""
+                log=print, order=None):
+    """Computes every frame's entry and saves them stacked in `path` (.npz). Returns the dict.
+
+    `order`: sample every frame with this pixel permutation (preprocess.sample) instead of a
+    per-frame random subset."""
     ds = bop_data.Dataset(root, split)
     frames = ds.frames[:max_frames] if max_frames else ds.frames
     global _FRAMES
     _FRAMES = frames  # the forked workers inherit the frame list
-    jobs = [(i, c, input_spec, objects, seed) for i in range(len(frames))]
+    jobs = [(i, c, input_spec, objects, seed, order) for i in range(len(frames))]
     entries, t0 = [], time.time()
     ctx = multiprocessing.get_context("fork")
     with ctx.Pool(workers) as pool:
