@@ -85,6 +85,19 @@ if(PVN3D_BUILD_CLI)
                        ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "\nALL +[1-9]"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  # The shipped model on the shipped scene with ICP, as scripts/example.sh runs it without:
+  # every object matched (5 instances), the confusion report printed.
+  add_test(NAME cli.eval_shipped_model_icp
+           COMMAND pvn3d_cli eval --dataset ${PROJECT_SOURCE_DIR}/models/sample_scene
+                   --model ${PROJECT_SOURCE_DIR}/models/compact.pvn3d --icp
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/shipped_icp.json)
+  set_tests_properties(cli.eval_shipped_model_icp PROPERTIES LABELS unit
+                       ENVIRONMENT "${validation_env}"
+                       PASS_REGULAR_EXPRESSION "\nALL +5 .*confusions .*: none"
+                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  add_test(NAME cli.eval_icp_needs_model COMMAND pvn3d_cli eval --dataset ${mini} --predictor gt --icp)
+  set_tests_properties(cli.eval_icp_needs_model PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
+                       PASS_REGULAR_EXPRESSION "--icp needs --model")
   # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
   add_test(NAME cli.object_info COMMAND pvn3d_cli object-info ${mini}/models/obj_000001.ply)
   set_tests_properties(cli.object_info PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
