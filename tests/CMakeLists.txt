@@ -41,6 +41,15 @@ set_tests_properties(slow.network_full_vs_pytorch PROPERTIES LABELS slow TIMEOUT
 
 # The tools, run as a user runs them, with validation on; a validation message fails the test.
 set(validation_env "PVN3D_VALIDATION=1")
+if(PVN3D_SANITIZE MATCHES "address")
+  # The CLI and bench processes that run the whole pipeline on lavapipe end with LeakSanitizer
+  # reports that are all "indirect" and all allocated inside libLLVM (lavapipe's JIT) or in an
+  # "<unknown module>": the driver, dlclosed by the loader at vkDestroyInstance, takes the roots
+  # of LLVM's global state with it, and no suppression can name an unloaded module. The same
+  # code runs leak-checked in the gtest binaries (estimator, shipped model, 1000-frame soak),
+  # so these process-level tests keep ASan and UBSan but not the leak check.
+  list(APPEND validation_env "ASAN_OPTIONS=detect_leaks=0")
+endif()
 set(validation_fail "validation (error|warning)")
 if(PVN3D_BUILD_CLI)
   add_test(NAME cli.selfcheck COMMAND pvn3d_cli selfcheck)
