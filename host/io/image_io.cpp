@@ -76,9 +76,12 @@ void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& na
     const size_t length = (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3];
     const size_t end = i + 2 + length;
     if (m == 0xC4) {
-      for (size_t p = i + 4; p + 17 <= b.size() && p < end;) {
+      // A table cut off by the end of the file counts too: stb reads the missing bytes as 0
+      // and still builds it (found by fuzz_image: tests/data/regression/
+      // jpeg_huffman_truncated.jpg).
+      for (size_t p = i + 4; p < b.size() && p < end;) {
         size_t codes = 0;
-        for (size_t k = 1; k <= 16; ++k)
+        for (size_t k = 1; k <= 16 && p + k < b.size(); ++k)
           codes += b[p + k];
         if (codes > 256)
           throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +

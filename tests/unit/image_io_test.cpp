@@ -139,9 +139,10 @@ namespace {
 // fuzz_image: a JPEG whose Huffman table claims more than 256 codes made stb_image write past its
 // table arrays (UBSan: index 257 out of bounds in stbi__build_huffman). It is refused before stb
 // sees it. Under scripts/test-sanitizers.sh a regression is also caught as memory corruption.
-TEST(ImageIo, JpegWithAnOversizedHuffmanTableIsRefused) {
-  const std::string path =
-      test::test_data_dir("regression").string() + "/jpeg_huffman_overflow.jpg";
+class JpegHuffmanRegression : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(JpegHuffmanRegression, OversizedHuffmanTableIsRefused) {
+  const std::string path = test::test_data_dir("regression").string() + "/" + GetParam();
   std::ifstream in(path, std::ios::binary);
   ASSERT_TRUE(in) << path;
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
@@ -155,6 +156,13 @@ TEST(ImageIo, JpegWithAnOversizedHuffmanTableIsRefused) {
   }
   EXPECT_THROW(decode_png16(bytes, "bad.jpg"), std::runtime_error);
 }
+
+// jpeg_huffman_overflow.jpg: a complete table with more than 256 codes; jpeg_huffman_truncated.jpg:
+// a table cut off by the end of the file whose counts present already exceed 256 (both found by
+// fuzz_image).
+INSTANTIATE_TEST_SUITE_P(Files, JpegHuffmanRegression,
+                         ::testing::Values("jpeg_huffman_overflow.jpg",
+                                           "jpeg_huffman_truncated.jpg"));
 
 }  // namespace
 }  // namespace pvn3d
