@@ -104,6 +104,18 @@ if(PVN3D_BUILD_CLI)
                        ENVIRONMENT "${validation_env}"
                        PASS_REGULAR_EXPRESSION "\nALL +5 .*confusions .*: none"
                        FAIL_REGULAR_EXPRESSION "${validation_fail}")
+  # A JPEG colour image (baseline and progressive, PIL-encoded from the sample scene): the
+  # Huffman-table guard of host/io/image_io.cpp must let real JPEGs through.
+  foreach(kind IN ITEMS "" "_progressive")
+    add_test(NAME cli.estimate_jpeg_rgb${kind}
+             COMMAND pvn3d_cli estimate --model ${PROJECT_SOURCE_DIR}/models/compact.pvn3d
+                     --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/jpeg/sample_scene_rgb${kind}.jpg
+                     --depth ${PROJECT_SOURCE_DIR}/models/sample_scene/test/000000/depth/000000.png
+                     --camera ${PROJECT_SOURCE_DIR}/models/sample_scene/camera.json
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/jpeg${kind}_poses.json)
+    set_tests_properties(cli.estimate_jpeg_rgb${kind} PROPERTIES LABELS unit
+                         PASS_REGULAR_EXPRESSION "box .*can .*mug .*clamp .*clamp_xl")
+  endforeach()
   add_test(NAME cli.eval_icp_needs_model COMMAND pvn3d_cli eval --dataset ${mini} --predictor gt --icp)
   set_tests_properties(cli.eval_icp_needs_model PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
                        PASS_REGULAR_EXPRESSION "--icp needs --model")

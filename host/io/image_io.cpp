@@ -53,44 +53,33 @@ void check_size(const std::string& path, int w, int h) {
 
 // stb_image's JPEG reader (Debian's libstb 0.0~git20230129) builds each Huffman table without
 // checking that its 16 code counts sum to at most 256, and then writes past the table's arrays
-// (found by fuzz_image: tests/unit/image_io_test.cpp). Walk the markers the way stb does and
-// refuse such a table before stb sees it.
+// (found by fuzz_image: tests/unit/image_io_test.cpp). Refuse such a table before stb sees it.
+// Walking the markers the way stb does proved fragile (stb skips fill bytes before SOI and reads
+// a truncated table's missing bytes as 0; fuzz_image found both), so every FF C4 (DHT) byte pair
+// of a file that starts like a JPEG is checked: entropy-coded data never contains one (FF is
+// always followed by 00 or a restart marker there), so only an odd byte pair inside some other
+// segment's payload could be refused needlessly.
 void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& name) {
-  if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return;  // not a JPEG
-  size_t i = 2;
-  while (i + 1 < b.size()) {
-    if (b[i] != 0xFF) {  // entropy-coded data between markers
-      ++i;
-      continue;
-    }
-    const uint8_t m = b[i + 1];
-    if (m == 0xFF) {  // fill byte
-      ++i;
-      continue;
-    }
-    if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD7)) {  // stuffing, TEM, RSTn: no length
-      i += 2;
-      continue;
-    }
-    if (m == 0xD9 || i + 3 >= b.size()) return;  // EOI, or truncated (stb refuses that itself)
-    const size_t length = (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3];
+  size_t start = 0;
+  while (start < b.size() && b[start] == 0xFF)
+    ++start;
+  if (start == 0 || start >= b.size() || b[start] != 0xD8) return;  // not a JPEG
+  for (size_t i = start; i + 1 < b.size(); ++i) {
+    if (b[i] != 0xFF || b[i + 1] != 0xC4) continue;
+    const size_t length =
+        i + 3 < b.size() ? (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3] : size_t{0};
     const size_t end = i + 2 + length;
-    if (m == 0xC4) {
-      // A table cut off by the end of the file counts too: stb reads the missing bytes as 0
-      // and still builds it (found by fuzz_image: tests/data/regression/
-      // jpeg_huffman_truncated.jpg).
-      for (size_t p = i + 4; p < b.size() && p < end;) {
-        size_t codes = 0;
-        for (size_t k = 1; k <= 16 && p + k < b.size(); ++k)
-          codes += b[p + k];
-        if (codes > 256)
-          throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
-                                   std::to_string(codes) + " codes (at most 256)");
-        p += 17 + codes;
-      }
+    // Tables one after another inside the segment; bytes past the end of the file count as 0,
+    // as stb reads them.
+    for (size_t p = i + 4; p < b.size() && p < end;) {
+      size_t codes = 0;
+      for (size_t k = 1; k <= 16 && p + k < b.size(); ++k)
+        codes += b[p + k];
+      if (codes > 256)
+        throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
+                                 std::to_string(codes) + " codes (at most 256)");
+      p += 17 + codes;
     }
-    if (length < 2) return;
-    i = end;
   }
 }
 

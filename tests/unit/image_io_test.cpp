@@ -158,11 +158,13 @@ TEST_P(JpegHuffmanRegression, OversizedHuffmanTableIsRefused) {
 }
 
 // jpeg_huffman_overflow.jpg: a complete table with more than 256 codes; jpeg_huffman_truncated.jpg:
-// a table cut off by the end of the file whose counts present already exceed 256 (both found by
-// fuzz_image).
+// a table cut off by the end of the file whose counts present already exceed 256;
+// jpeg_huffman_fill_bytes.jpg: fill bytes before the SOI marker, which stb skips (all three found
+// by fuzz_image).
 INSTANTIATE_TEST_SUITE_P(Files, JpegHuffmanRegression,
                          ::testing::Values("jpeg_huffman_overflow.jpg",
-                                           "jpeg_huffman_truncated.jpg"));
+                                           "jpeg_huffman_truncated.jpg",
+                                           "jpeg_huffman_fill_bytes.jpg"));
 
 }  // namespace
 }  // namespace pvn3d
