@@ -83,11 +83,31 @@ void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& na
   }
 }
 
+// stb_image copies each IDAT chunk into its buffer with memcpy before it has allocated one, so a
+// PNG whose first IDAT chunk is empty passes a null pointer to memcpy: undefined behaviour (found
+// by fuzz_image under UBSan: tests/data/regression/png_empty_idat.png). No encoder writes an empty
+// IDAT; refuse one before stb sees it.
+void check_png_chunks(std::span<const uint8_t> b, const std::string& name) {
+  static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (b.size() < 8 || !std::equal(kSignature, kSignature + 8, b.begin())) return;
+  for (size_t i = 8; i + 8 <= b.size();) {
+    const size_t length = (static_cast<size_t>(b[i]) << 24) |
+                          (static_cast<size_t>(b[i + 1]) << 16) |
+                          (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3];
+    const bool idat = b[i + 4] == 'I' && b[i + 5] == 'D' && b[i + 6] == 'A' && b[i + 7] == 'T';
+    if (idat && length == 0)
+      throw std::runtime_error(name + ": malformed PNG: an empty IDAT chunk");
+    if (b[i + 4] == 'I' && b[i + 5] == 'E' && b[i + 6] == 'N' && b[i + 7] == 'D') return;
+    i += 12 + length;
+  }
+}
+
 // The header's size, checked before anything is decoded: a few bytes of PNG can claim a
 // 30000 x 30000 image, and decoding it first would allocate gigabytes.
 void check_header(std::span<const uint8_t> bytes, const std::string& name) {
   int w = 0, h = 0, c = 0;
   check_jpeg_huffman_tables(bytes, name);
+  check_png_chunks(bytes, name);
   if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c))
     throw std::runtime_error(name + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
   check_size(name, w, h);

@@ -166,5 +166,27 @@ INSTANTIATE_TEST_SUITE_P(Files, JpegHuffmanRegression,
                                            "jpeg_huffman_truncated.jpg",
                                            "jpeg_huffman_fill_bytes.jpg"));
 
+// fuzz_image: a PNG whose first IDAT chunk is empty made stb_image memcpy into a null buffer
+// (UBSan: null pointer passed as argument). It is refused before stb sees it.
+TEST(ImageIo, PngWithAnEmptyIdatChunkIsRefused) {
+  const std::string path = test::test_data_dir("regression").string() + "/png_empty_idat.png";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  for (int which = 0; which < 2; ++which) {
+    try {
+      if (which == 0)
+        decode_image8(bytes, 3, "bad.png");
+      else
+        decode_png16(bytes, "bad.png");
+      FAIL() << "the malformed PNG was decoded";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.png: malformed PNG: an empty IDAT chunk"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pvn3d
