@@ -63,22 +63,40 @@ void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& na
   size_t start = 0;
   while (start < b.size() && b[start] == 0xFF)
     ++start;
-  if (start == 0 || start >= b.size() || b[start] != 0xD8) return;  // not a JPEG
+  if (start == 0 || start >= b.size() || b[start] != 0xD8) return;           // not a JPEG
+  auto at = [&](size_t k) -> unsigned { return k < b.size() ? b[k] : 0u; };  // stb reads 0 past
+  bool defined[2][4] = {};  // [DC = 0 / AC = 1][table id] defined by a DHT so far
   for (size_t i = start; i + 1 < b.size(); ++i) {
-    if (b[i] != 0xFF || b[i + 1] != 0xC4) continue;
-    const size_t length =
-        i + 3 < b.size() ? (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3] : size_t{0};
-    const size_t end = i + 2 + length;
-    // Tables one after another inside the segment; bytes past the end of the file count as 0,
-    // as stb reads them.
-    for (size_t p = i + 4; p < b.size() && p < end;) {
-      size_t codes = 0;
-      for (size_t k = 1; k <= 16 && p + k < b.size(); ++k)
-        codes += b[p + k];
-      if (codes > 256)
-        throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
-                                 std::to_string(codes) + " codes (at most 256)");
-      p += 17 + codes;
+    if (b[i] != 0xFF) continue;
+    const size_t length = (static_cast<size_t>(at(i + 2)) << 8) | at(i + 3);
+    if (b[i + 1] == 0xC4) {
+      // Tables one after another inside the segment.
+      for (size_t p = i + 4; p < b.size() && p < i + 2 + length;) {
+        size_t codes = 0;
+        for (size_t k = 1; k <= 16; ++k)
+          codes += at(p + k);
+        if (codes > 256)
+          throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
+                                   std::to_string(codes) + " codes (at most 256)");
+        if ((at(p) >> 4) < 2 && (at(p) & 15) < 4) defined[at(p) >> 4][at(p) & 15] = true;
+        p += 17 + codes;
+      }
+    } else if (b[i + 1] == 0xDA) {
+      // A scan decoding with a table no DHT defined reads stb's zeroed table past its end
+      // (found by fuzz_image: tests/data/regression/jpeg_undefined_huffman_table.jpg). A scan
+      // uses its DC table when it starts at coefficient 0 (and is not a DC refinement), its AC
+      // table when it reaches past coefficient 0.
+      const size_t n = at(i + 4);
+      const size_t after = i + 5 + 2 * n;
+      const unsigned ss = at(after), se = at(after + 1), ah = at(after + 2) >> 4;
+      for (size_t c = 0; c < n; ++c) {
+        const unsigned sel = at(i + 6 + 2 * c), dc = sel >> 4, ac = sel & 15;
+        const bool needs_dc = ss == 0 && ah == 0, needs_ac = se > 0;
+        if ((needs_dc && (dc > 3 || !defined[0][dc])) || (needs_ac && (ac > 3 || !defined[1][ac])))
+          throw std::runtime_error(name +
+                                   ": malformed JPEG: a scan uses a Huffman table that "
+                                   "no DHT segment defines");
+      }
     }
   }
 }

@@ -188,5 +188,23 @@ TEST(ImageIo, PngWithAnEmptyIdatChunkIsRefused) {
   }
 }
 
+// fuzz_image: a baseline scan selecting an AC Huffman table no DHT defined made stb_image read
+// past its zeroed table (UBSan: index 18 out of bounds in stbi__jpeg_huff_decode).
+TEST(ImageIo, JpegScanWithAnUndefinedHuffmanTableIsRefused) {
+  const std::string path =
+      test::test_data_dir("regression").string() + "/jpeg_undefined_huffman_table.jpg";
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path;
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  try {
+    decode_image8(bytes, 3, "bad.jpg");
+    FAIL() << "the malformed JPEG was decoded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.jpg: malformed JPEG: a scan uses a Huffman table"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace pvn3d
