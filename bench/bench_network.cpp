@@ -55,10 +55,6 @@ struct Setup {
   }
 };
 
-NetworkConfig named_config(const std::string& name, int classes) {
-  return NetworkConfig::named(name, classes);
-}
-
 // A random model of `config` in a temporary file (PoseEstimator loads from a path).
 void write_random_model(Setup& s, NetworkConfig config) {
   config.validate();
@@ -284,7 +280,7 @@ int main(int argc, char** argv) {
       fixed->model_path = *a.get("--model");
       fixed->label = fixed->model_path;
     } else {
-      NetworkConfig c = named_config(*a.get("--config"), classes);
+      NetworkConfig c = NetworkConfig::named(*a.get("--config"), classes);
       if (const auto size = a.get("--size")) std::tie(c.height, c.width) = parse_size(*size);
       const std::string sweep = a.get("--sweep", "");
       if (sweep.empty()) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 #include "tests/support/golden.h"
@@ -136,24 +137,34 @@ TEST(ImageIo, HugeImagesAreRefusedBeforeDecoding) {
 namespace pvn3d {
 namespace {
 
+// The bytes of tests/data/regression/NAME (inputs fuzz_image found).
+std::vector<uint8_t> regression_bytes(const std::string& name) {
+  const std::string path = test::test_data_dir("regression").string() + "/" + name;
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in) << path;
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// `decode` must throw a runtime_error whose message contains `message`.
+void expect_refused(const std::function<void()>& decode, const std::string& message) {
+  try {
+    decode();
+    FAIL() << "the malformed image was decoded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+  }
+}
+
 // fuzz_image: a JPEG whose Huffman table claims more than 256 codes made stb_image write past its
 // table arrays (UBSan: index 257 out of bounds in stbi__build_huffman). It is refused before stb
 // sees it. Under scripts/test-sanitizers.sh a regression is also caught as memory corruption.
 class JpegHuffmanRegression : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(JpegHuffmanRegression, OversizedHuffmanTableIsRefused) {
-  const std::string path = test::test_data_dir("regression").string() + "/" + GetParam();
-  std::ifstream in(path, std::ios::binary);
-  ASSERT_TRUE(in) << path;
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  try {
-    decode_image8(bytes, 3, "bad.jpg");
-    FAIL() << "the malformed JPEG was decoded";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.jpg: malformed JPEG: a Huffman table with"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::vector<uint8_t> bytes = regression_bytes(GetParam());
+  ASSERT_FALSE(bytes.empty());
+  expect_refused([&] { decode_image8(bytes, 3, "bad.jpg"); },
+                 "bad.jpg: malformed JPEG: a Huffman table with");
   EXPECT_THROW(decode_png16(bytes, "bad.jpg"), std::runtime_error);
 }
 
@@ -169,41 +180,20 @@ INSTANTIATE_TEST_SUITE_P(Files, JpegHuffmanRegression,
 // fuzz_image: a PNG whose first IDAT chunk is empty made stb_image memcpy into a null buffer
 // (UBSan: null pointer passed as argument). It is refused before stb sees it.
 TEST(ImageIo, PngWithAnEmptyIdatChunkIsRefused) {
-  const std::string path = test::test_data_dir("regression").string() + "/png_empty_idat.png";
-  std::ifstream in(path, std::ios::binary);
-  ASSERT_TRUE(in) << path;
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  for (int which = 0; which < 2; ++which) {
-    try {
-      if (which == 0)
-        decode_image8(bytes, 3, "bad.png");
-      else
-        decode_png16(bytes, "bad.png");
-      FAIL() << "the malformed PNG was decoded";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("bad.png: malformed PNG: an empty IDAT chunk"),
-                std::string::npos)
-          << e.what();
-    }
-  }
+  const std::vector<uint8_t> bytes = regression_bytes("png_empty_idat.png");
+  ASSERT_FALSE(bytes.empty());
+  const std::string message = "bad.png: malformed PNG: an empty IDAT chunk";
+  expect_refused([&] { decode_image8(bytes, 3, "bad.png"); }, message);
+  expect_refused([&] { decode_png16(bytes, "bad.png"); }, message);
 }
 
 // fuzz_image: a baseline scan selecting an AC Huffman table no DHT defined made stb_image read
 // past its zeroed table (UBSan: index 18 out of bounds in stbi__jpeg_huff_decode).
 TEST(ImageIo, JpegScanWithAnUndefinedHuffmanTableIsRefused) {
-  const std::string path =
-      test::test_data_dir("regression").string() + "/jpeg_undefined_huffman_table.jpg";
-  std::ifstream in(path, std::ios::binary);
-  ASSERT_TRUE(in) << path;
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  try {
-    decode_image8(bytes, 3, "bad.jpg");
-    FAIL() << "the malformed JPEG was decoded";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.jpg: malformed JPEG: a scan uses a Huffman table"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::vector<uint8_t> bytes = regression_bytes("jpeg_undefined_huffman_table.jpg");
+  ASSERT_FALSE(bytes.empty());
+  expect_refused([&] { decode_image8(bytes, 3, "bad.jpg"); },
+                 "bad.jpg: malformed JPEG: a scan uses a Huffman table");
 }
 
 }  // namespace

@@ -136,14 +136,14 @@ def knn_normals(points, queries, neighbours, k=KNN, shape=None, K=None):
         return out
     p = torch.from_numpy(points)
     idx = np.zeros((len(queries), k), dtype=np.int64)
-    todo = np.flatnonzero(valid_q)
+    pending = np.flatnonzero(valid_q)
     if shape is not None:
         fx, fy, _, _ = intrinsics(K)
-        win, exact = _window_knn(points, queries[todo], shape, k, float(fx), float(fy))
-        idx[todo[exact]] = win[exact]
-        todo = todo[~exact]
-    if len(todo):
-        idx[todo] = _brute_knn(p, queries[todo], neighbours, k)
+        win, exact = _window_knn(points, queries[pending], shape, k, float(fx), float(fy))
+        idx[pending[exact]] = win[exact]
+        pending = pending[~exact]
+    if len(pending):
+        idx[pending] = _brute_knn(p, queries[pending], neighbours, k)
     nb = points[:, idx].astype(np.float64).transpose(1, 2, 0)  # [Q, k, 3]
     n = _pca_normals(nb, points[:, queries].astype(np.float64).T)
     n[~valid_q] = 0

@@ -21,6 +21,7 @@ import torch
 from . import batched, bop_data, preprocess
 
 _FRAMES = []
+_ORDER = None  # build_cache's `order`, inherited by the forked workers like the frames
 
 # Arrays of one frame, stacked over frames in the cache (name -> dtype on disk).
 FRAME_ARRAYS = {"rgb": np.uint8, "cloud": np.float32, "choose": np.int32, "labels": np.uint8,
@@ -50,13 +51,13 @@ def frame_targets(frame, cloud, choose, objects, num_keypoints):
 
 def _one(args):
     """Worker: the cache entry of frame i, or None when it has too few valid points."""
-    i, c, input_spec, objects, seed, order = args
+    i, c, input_spec, objects, seed = args
     torch.set_num_threads(1)
     frame = _FRAMES[i]
     rng = np.random.default_rng([seed, i])
     units = 1000.0 / frame.depth_scale
     p = preprocess.preprocess(frame.rgb(), frame.depth_raw(), frame.K, units, input_spec,
-                              c["num_points"], rng, order)
+                              c["num_points"], rng, _ORDER)
     if not p["usable"]:
         return None
     labels, kp_t, ctr_t = frame_targets(frame, p["cloud"], p["choose"], objects,
@@ -76,9 +77,9 @@ def build_cache(root, split, c, input_spec, objects, seed, path, workers=2, max_
     per-frame random subset."""
     ds = bop_data.Dataset(root, split)
     frames = ds.frames[:max_frames] if max_frames else ds.frames
-    global _FRAMES
-    _FRAMES = frames  # the forked workers inherit the frame list
-    jobs = [(i, c, input_spec, objects, seed, order) for i in range(len(frames))]
+    global _FRAMES, _ORDER
+    _FRAMES, _ORDER = frames, order  # the forked workers inherit both
+    jobs = [(i, c, input_spec, objects, seed) for i in range(len(frames))]
     entries, t0 = [], time.time()
     ctx = multiprocessing.get_context("fork")
     with ctx.Pool(workers) as pool:
