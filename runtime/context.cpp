@@ -4,6 +4,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "runtime/driver_pinning.h"
 #include "runtime/error.h"
 #include "runtime/pipeline.h"
 
@@ -82,16 +83,20 @@ ContextOptions ContextOptions::from_environment() {
   ContextOptions o;
   o.validation = env("PVN3D_VALIDATION") == "1";
   o.device = env("PVN3D_DEVICE");
+  const std::string keep = env("PVN3D_KEEP_DRIVERS_LOADED");
+  o.keep_drivers_loaded = keep.empty() ? leak_checked_build() : keep == "1";
   return o;
 }
 
 std::vector<DeviceInfo> list_devices() {
   load_loader();
+  const DriverPinner pinner;
   VkInstance instance = make_instance({}, {}, nullptr);
   std::vector<DeviceInfo> infos;
   try {
     load_instance_functions(instance);
     auto devices = physical_devices(instance);
+    if (ContextOptions::from_environment().keep_drivers_loaded) pinner.pin_new();
     for (uint32_t i = 0; i < devices.size(); ++i)
       infos.push_back(query_device_info(devices[i], i));
   } catch (...) {
@@ -105,9 +110,12 @@ std::vector<DeviceInfo> list_devices() {
 Context::Context(const ContextOptions& options) {
   load_loader();
   print_validation_ = options.print_validation;
+  const DriverPinner pinner;
   try {
     create_instance(options);
     create_device(options);
+    // After device creation: by then the loader has opened every driver and layer it will.
+    if (options.keep_drivers_loaded) pinner.pin_new();
     pipelines_ = std::make_unique<PipelineCache>(*this);
   } catch (...) {
     pipelines_.reset();

@@ -32,8 +32,14 @@ struct ContextOptions {
   // Device memory pvn3d may allocate on this context, in bytes; 0: the device-local heaps' size.
   // A plan that would need more is refused before it allocates anything.
   uint64_t device_memory_limit = 0;
+  // Keep the drivers and layers this context's instance loaded mapped until the process exits
+  // (runtime/driver_pinning.h), so that a leak checker can attribute what they still hold.
+  // Default: on in AddressSanitizer/LeakSanitizer builds, or with PVN3D_KEEP_DRIVERS_LOADED=1
+  // (for valgrind); the loader's own behaviour otherwise.
+  bool keep_drivers_loaded = false;
 
-  // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE).
+  // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE,
+  // PVN3D_KEEP_DRIVERS_LOADED).
   static ContextOptions from_environment();
 };
 

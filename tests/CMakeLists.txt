@@ -39,133 +39,160 @@ set_tests_properties(tools.checkpoint_to_device PROPERTIES LABELS unit TIMEOUT 6
                      FAIL_REGULAR_EXPRESSION "FAILED|validation (error|warning)")
 set_tests_properties(slow.network_full_vs_pytorch PROPERTIES LABELS slow TIMEOUT 1800)
 
-# The tools, run as a user runs them, with validation on; a validation message fails the test.
-set(validation_env "PVN3D_VALIDATION=1")
-if(PVN3D_SANITIZE MATCHES "address")
-  # The CLI and bench processes that run the whole pipeline on lavapipe end with LeakSanitizer
-  # reports that are all "indirect" and all allocated inside libLLVM (lavapipe's JIT) or in an
-  # "<unknown module>": the driver, dlclosed by the loader at vkDestroyInstance, takes the roots
-  # of LLVM's global state with it, and no suppression can name an unloaded module. The same
-  # code runs leak-checked in the gtest binaries (estimator, shipped model, 1000-frame soak),
-  # so these process-level tests keep ASan and UBSan but not the leak check.
-  list(APPEND validation_env "ASAN_OPTIONS=detect_leaks=0")
-endif()
-set(validation_fail "validation (error|warning)")
-if(PVN3D_BUILD_CLI)
-  add_test(NAME cli.selfcheck COMMAND pvn3d_cli selfcheck)
-  set_tests_properties(cli.selfcheck PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "selfcheck PASSED"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
-  add_test(NAME cli.devices COMMAND pvn3d_cli devices)
-  set_tests_properties(cli.devices PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "\\* [0-9]+: .*storage range"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
-  # No driver at all: the message names the package that fixes it.
-  add_test(NAME cli.devices_without_driver COMMAND pvn3d_cli devices)
-  set_tests_properties(cli.devices_without_driver PROPERTIES LABELS unit
-                       ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json;VK_DRIVER_FILES=/nonexistent/icd.json"
-                       PASS_REGULAR_EXPRESSION "mesa-vulkan-drivers")
-  add_test(NAME cli.unknown_device COMMAND pvn3d_cli selfcheck)
-  set_tests_properties(cli.unknown_device PROPERTIES LABELS unit
-                       ENVIRONMENT "PVN3D_DEVICE=no-such-gpu"
-                       PASS_REGULAR_EXPRESSION "PVN3D_DEVICE='no-such-gpu' matches no Vulkan device")
+# --- process tests: the tools run as a user runs them ---------------------------------------------
+# pvn3d_process_test(<name> EXIT <0|nonzero|N> EXPECT <regex> [ENV <k=v>...] [NO_VALIDATION]
+#                    [SETUP <fixture>] [REQUIRES <fixture>] [TIMEOUT <s>] COMMAND <command...>)
+# One row per test. Every test runs in label unit with the validation layer on (NO_VALIDATION for
+# the tests about a missing layer or driver), must print EXPECT and exit as EXIT says
+# (tests/support/run_process_test.sh), and fails on any validation message or sanitizer report.
+set(process_test_runner "${CMAKE_CURRENT_SOURCE_DIR}/support/run_process_test.sh")
+set(process_test_fail
+    "validation (error|warning)|LeakSanitizer|AddressSanitizer|runtime error:|run_process_test: unexpected exit status")
+function(pvn3d_process_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "NO_VALIDATION" "EXIT;EXPECT;SETUP;REQUIRES;TIMEOUT"
+                        "ENV;COMMAND")
+  if(NOT DEFINED T_EXIT OR NOT DEFINED T_EXPECT OR NOT T_COMMAND)
+    message(FATAL_ERROR "pvn3d_process_test(${name}): EXIT, EXPECT and COMMAND are required")
+  endif()
+  add_test(NAME ${name} COMMAND ${process_test_runner} ${T_EXIT} ${T_COMMAND})
+  set(env ${T_ENV})
+  if(NOT T_NO_VALIDATION)
+    list(PREPEND env "PVN3D_VALIDATION=1")
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "${T_EXPECT}"
+                       FAIL_REGULAR_EXPRESSION "${process_test_fail}")
+  if(env)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}")
+  endif()
+  if(T_SETUP)
+    set_tests_properties(${name} PROPERTIES FIXTURES_SETUP ${T_SETUP})
+  endif()
+  if(T_REQUIRES)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED ${T_REQUIRES})
+  endif()
+  if(T_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endif()
+endfunction()
 
-  # The evaluation commands as a user runs them, on a small generated BOP dataset: the ground
-  # truth fed back as predictions must score 100 in every column.
-  set(mini "${CMAKE_CURRENT_BINARY_DIR}/cli_mini_dataset")
-  add_test(NAME cli.synth_mini COMMAND pvn3d_cli synth --out ${mini} --frames 4
-           --frames-per-scene 2 --width 128 --height 96 --seed 3 --threads 2 --overwrite)
-  set_tests_properties(cli.synth_mini PROPERTIES LABELS unit FIXTURES_SETUP mini_dataset
-                       PASS_REGULAR_EXPRESSION "wrote 4 frames in 2 scene")
-  add_test(NAME cli.eval_gt COMMAND pvn3d_cli eval --dataset ${mini} --predictor gt
-           --out ${mini}/results.json)
-  set_tests_properties(cli.eval_gt PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
-                       PASS_REGULAR_EXPRESSION "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n")
-  add_test(NAME cli.eval_model_missing COMMAND pvn3d_cli eval --dataset ${mini}
-           --model missing.pvn3d)
-  set_tests_properties(cli.eval_model_missing PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED mini_dataset
-                       PASS_REGULAR_EXPRESSION "missing.pvn3d: cannot open")
-  # The estimator behind `eval --model`, with a tiny random-weight model at the dataset's size:
-  # the scores mean nothing, the evaluation of real predictions runs end to end.
-  add_test(NAME cli.eval_random_model
-           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --classes 6 --size 128x96 --out ${mini}/random.pvn3d && $<TARGET_FILE:pvn3d_cli> eval --dataset ${mini} --model ${mini}/random.pvn3d --out ${mini}/random_results.json")
-  set_tests_properties(cli.eval_random_model PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
-                       ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "\nALL +[1-9]"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
+set(data "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(out "${CMAKE_CURRENT_BINARY_DIR}")
+# One string, for the `sh -c` command lines.
+set(tiny_frame "--rgb ${data}/frame_tiny/rgb.png --depth ${data}/frame_tiny/depth.png --camera ${data}/frame_tiny/camera.json")
+set(shipped_model "${PROJECT_SOURCE_DIR}/models/compact.pvn3d")
+set(sample_scene "${PROJECT_SOURCE_DIR}/models/sample_scene")
+set(mini "${out}/cli_mini_dataset")
+
+if(PVN3D_BUILD_CLI)
+  set(cli $<TARGET_FILE:pvn3d_cli>)
+  # Devices and the self-check; no loader, no driver, no layer, an unknown device: the message
+  # names what fixes it.
+  pvn3d_process_test(cli.selfcheck EXIT 0 EXPECT "selfcheck PASSED" COMMAND ${cli} selfcheck)
+  pvn3d_process_test(cli.devices EXIT 0 EXPECT "\\* [0-9]+: .*storage range"
+                     COMMAND ${cli} devices)
+  pvn3d_process_test(cli.devices_without_driver EXIT nonzero EXPECT "mesa-vulkan-drivers"
+                     NO_VALIDATION
+                     ENV "VK_ICD_FILENAMES=/nonexistent/icd.json" "VK_DRIVER_FILES=/nonexistent/icd.json"
+                     COMMAND ${cli} devices)
+  pvn3d_process_test(cli.devices_without_loader EXIT nonzero NO_VALIDATION
+                     EXPECT "no Vulkan loader: could not open /nonexistent/libvulkan.so.1.*libvulkan1 and mesa-vulkan-drivers"
+                     ENV "PVN3D_VULKAN_LOADER=/nonexistent/libvulkan.so.1"
+                     COMMAND ${cli} devices)
+  pvn3d_process_test(cli.unknown_device EXIT nonzero
+                     EXPECT "PVN3D_DEVICE='no-such-gpu' matches no Vulkan device"
+                     ENV "PVN3D_DEVICE=no-such-gpu" COMMAND ${cli} selfcheck)
+  pvn3d_process_test(cli.validation_layer_missing EXIT nonzero NO_VALIDATION
+                     EXPECT "VK_LAYER_KHRONOS_validation is not installed: install vulkan-validationlayers"
+                     ENV "PVN3D_VALIDATION=1" "VK_LAYER_PATH=/nonexistent" COMMAND ${cli} selfcheck)
+
+  # Model files written and read back.
+  pvn3d_process_test(cli.model_info EXIT 0 EXPECT "config +tiny: image 48 x 64, 512 points"
+                     COMMAND sh -c "${cli} make-random-model --config tiny --out ${out}/cli_tiny.pvn3d && ${cli} info ${out}/cli_tiny.pvn3d")
+  pvn3d_process_test(cli.info_missing_file EXIT nonzero
+                     EXPECT "/nonexistent/model.pvn3d: cannot open"
+                     COMMAND ${cli} info /nonexistent/model.pvn3d)
+
+  # `pvn3d estimate` end to end on the committed frame with a tiny random-weight model.
+  pvn3d_process_test(cli.estimate_tiny_frame EXIT 0
+                     EXPECT "frame +2831 valid depth points.*wrote .*cli_poses.json.*wrote .*cli_overlay.png"
+                     COMMAND sh -c "${cli} make-random-model --config tiny --classes 6 --out ${out}/cli_estimate.pvn3d && ${cli} estimate --model ${out}/cli_estimate.pvn3d ${tiny_frame} --out ${out}/cli_poses.json --overlay ${out}/cli_overlay.png")
+  # A JPEG colour image (baseline and progressive, PIL-encoded from the sample scene) with the
+  # shipped model: the Huffman-table guard of host/io/image_io.cpp must let real JPEGs through,
+  # and every object of the scene is found.
+  foreach(kind IN ITEMS "" "_progressive")
+    pvn3d_process_test(cli.estimate_jpeg_rgb${kind} EXIT 0
+                       EXPECT "box .*can .*mug .*clamp .*clamp_xl"
+                       COMMAND ${cli} estimate --model ${shipped_model}
+                               --rgb ${data}/jpeg/sample_scene_rgb${kind}.jpg
+                               --depth ${sample_scene}/test/000000/depth/000000.png
+                               --camera ${sample_scene}/camera.json
+                               --out ${out}/jpeg${kind}_poses.json)
+  endforeach()
+  # Bad inputs of estimate, each refused by name before any work.
+  pvn3d_process_test(cli.estimate_8bit_depth EXIT nonzero EXPECT "rgb.png.*16-bit"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb ${data}/frame_tiny/rgb.png
+                             --depth ${data}/frame_tiny/rgb.png --camera ${data}/frame_tiny/camera.json)
+  pvn3d_process_test(cli.estimate_missing_file EXIT nonzero EXPECT "/nonexistent/rgb.png"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb /nonexistent/rgb.png
+                             --depth /nonexistent/depth.png --camera /nonexistent/camera.json)
+  pvn3d_process_test(cli.estimate_camera_size_mismatch EXIT nonzero
+                     EXPECT "camera file is for 128 x 96 images, the RGB image is 64 x 48"
+                     COMMAND sh -c "printf '{\"fx\": 100, \"fy\": 100, \"cx\": 64, \"cy\": 48, \"depth_scale\": 0.1, \"width\": 128, \"height\": 96}' > ${out}/camera_128x96.json && ${cli} estimate --model /nonexistent.pvn3d --rgb ${data}/frame_tiny/rgb.png --depth ${data}/frame_tiny/depth.png --camera ${out}/camera_128x96.json")
+
+  # Evaluation on a small generated BOP dataset: the ground truth fed back as predictions must
+  # score 100 in every column; a tiny random-weight model at the dataset's size runs the
+  # evaluation of real predictions end to end (its scores mean nothing).
+  pvn3d_process_test(cli.synth_mini EXIT 0 SETUP mini_dataset EXPECT "wrote 4 frames in 2 scene"
+                     COMMAND ${cli} synth --out ${mini} --frames 4 --frames-per-scene 2 --width 128
+                             --height 96 --seed 3 --threads 2 --overwrite)
+  pvn3d_process_test(cli.eval_gt EXIT 0 REQUIRES mini_dataset
+                     EXPECT "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/results.json)
+  pvn3d_process_test(cli.eval_model_missing EXIT nonzero REQUIRES mini_dataset
+                     EXPECT "missing.pvn3d: cannot open"
+                     COMMAND ${cli} eval --dataset ${mini} --model missing.pvn3d)
+  pvn3d_process_test(cli.eval_random_model EXIT 0 REQUIRES mini_dataset EXPECT "\nALL +[1-9]"
+                     COMMAND sh -c "${cli} make-random-model --classes 6 --size 128x96 --out ${mini}/random.pvn3d && ${cli} eval --dataset ${mini} --model ${mini}/random.pvn3d --out ${mini}/random_results.json")
+  pvn3d_process_test(cli.eval_icp_needs_model EXIT nonzero REQUIRES mini_dataset
+                     EXPECT "--icp needs --model"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --icp)
   # The shipped model on the shipped scene with ICP, as scripts/example.sh runs it without:
   # every object matched (5 instances), the confusion report printed.
-  add_test(NAME cli.eval_shipped_model_icp
-           COMMAND pvn3d_cli eval --dataset ${PROJECT_SOURCE_DIR}/models/sample_scene
-                   --model ${PROJECT_SOURCE_DIR}/models/compact.pvn3d --icp
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/shipped_icp.json)
-  set_tests_properties(cli.eval_shipped_model_icp PROPERTIES LABELS unit
-                       ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "\nALL +5 .*confusions .*: none"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
-  # A JPEG colour image (baseline and progressive, PIL-encoded from the sample scene): the
-  # Huffman-table guard of host/io/image_io.cpp must let real JPEGs through.
-  foreach(kind IN ITEMS "" "_progressive")
-    add_test(NAME cli.estimate_jpeg_rgb${kind}
-             COMMAND pvn3d_cli estimate --model ${PROJECT_SOURCE_DIR}/models/compact.pvn3d
-                     --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/jpeg/sample_scene_rgb${kind}.jpg
-                     --depth ${PROJECT_SOURCE_DIR}/models/sample_scene/test/000000/depth/000000.png
-                     --camera ${PROJECT_SOURCE_DIR}/models/sample_scene/camera.json
-                     --out ${CMAKE_CURRENT_BINARY_DIR}/jpeg${kind}_poses.json)
-    set_tests_properties(cli.estimate_jpeg_rgb${kind} PROPERTIES LABELS unit
-                         PASS_REGULAR_EXPRESSION "box .*can .*mug .*clamp .*clamp_xl")
-  endforeach()
-  add_test(NAME cli.eval_icp_needs_model COMMAND pvn3d_cli eval --dataset ${mini} --predictor gt --icp)
-  set_tests_properties(cli.eval_icp_needs_model PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
-                       PASS_REGULAR_EXPRESSION "--icp needs --model")
+  pvn3d_process_test(cli.eval_shipped_model_icp EXIT 0 EXPECT "\nALL +5 .*confusions .*: none"
+                     COMMAND ${cli} eval --dataset ${sample_scene} --model ${shipped_model} --icp
+                             --out ${out}/shipped_icp.json)
   # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
-  add_test(NAME cli.object_info COMMAND pvn3d_cli object-info ${mini}/models/obj_000001.ply)
-  set_tests_properties(cli.object_info PROPERTIES LABELS unit FIXTURES_REQUIRED mini_dataset
-                       PASS_REGULAR_EXPRESSION "\"radius\": 0\\.09(5|49999)")
-  add_test(NAME cli.synth_unknown_option COMMAND pvn3d_cli synth --out ${mini}/x --framez 3)
-  set_tests_properties(cli.synth_unknown_option PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "synth: unknown option '--framez'")
+  pvn3d_process_test(cli.object_info EXIT 0 REQUIRES mini_dataset
+                     EXPECT "\"radius\": 0\\.09(5|49999)"
+                     COMMAND ${cli} object-info ${mini}/models/obj_000001.ply)
+  pvn3d_process_test(cli.synth_unknown_option EXIT nonzero
+                     EXPECT "synth: unknown option '--framez'"
+                     COMMAND ${cli} synth --out ${mini}/x --framez 3)
 endif()
+
 if(PVN3D_BUILD_BENCH)
-  add_test(NAME bench.gemm_smoke COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1)
-  set_tests_properties(bench.gemm_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "GFLOP/s"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
-  add_test(NAME bench.conv2d_smoke COMMAND pvn3d-bench-ops conv2d --cin 5 --cout 9 --h 11 --w 13 --reps 1)
-  set_tests_properties(bench.conv2d_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "GFLOP/s"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
-  add_test(NAME bench.conv2d_smoke_direct COMMAND pvn3d-bench-ops conv2d --cin 5 --cout 9 --h 11 --w 13 --k 7 --stride 2 --pad 3 --algorithm direct --reps 1)
-  set_tests_properties(bench.conv2d_smoke_direct PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "GFLOP/s"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
-  add_test(NAME bench.rgb_smoke COMMAND pvn3d-bench-rgb --config tiny --reps 1)
-  set_tests_properties(bench.rgb_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "effective GFLOP/s"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|NaN")
-  add_test(NAME bench.gemm_smoke_tiled COMMAND pvn3d-bench-ops gemm --m 17 --k 33 --n 101 --reps 1 --variant tiled)
-  set_tests_properties(bench.gemm_smoke_tiled PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "GFLOP/s"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|wrong")
-  # pvn3d-bench end to end (issue 8): tiny configuration, 3 frames, the JSON report written.
-  add_test(NAME bench.network_smoke
-           COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --frames 3 --warmup 1 --json ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke.json && grep -q '\"fps_median\"' ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke.json && echo json-ok")
-  set_tests_properties(bench.network_smoke PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}|nan|inf ms")
-  # The pre- and post-processing benchmarks on small inputs (they check their results first).
-  add_test(NAME bench.pose_mean_shift_smoke COMMAND pvn3d-bench-pose mean_shift --n 300 --groups 3 --reps 1)
-  add_test(NAME bench.pose_post_smoke COMMAND pvn3d-bench-pose post --n 1500 --objects 2 --classes 4 --reps 1 --densest)
-  add_test(NAME bench.pose_pre_smoke COMMAND pvn3d-bench-pose pre --height 48 --width 64 --n 512 --reps 1)
-  set_tests_properties(bench.pose_mean_shift_smoke bench.pose_post_smoke bench.pose_pre_smoke
-                       PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "check "
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
-endif()
-if(PVN3D_BUILD_BENCH)
-  # pvn3d-bench-points, every mode on small shapes: results checked against the CPU references.
-  set(points_smoke
+  # Every bench tool on small shapes; each checks its results against the CPU references first.
+  set(ops $<TARGET_FILE:pvn3d-bench-ops>)
+  set(bench_wrong "wrong|differ|non-finite|NaN")
+  set(bench_rows
+      "gemm\;${ops} gemm --m 17 --k 33 --n 101 --reps 1\;GFLOP/s"
+      "gemm_tiled\;${ops} gemm --m 17 --k 33 --n 101 --reps 1 --variant tiled\;GFLOP/s"
+      "conv2d\;${ops} conv2d --cin 5 --cout 9 --h 11 --w 13 --reps 1\;GFLOP/s"
+      "conv2d_direct\;${ops} conv2d --cin 5 --cout 9 --h 11 --w 13 --k 7 --stride 2 --pad 3 --algorithm direct --reps 1\;GFLOP/s"
+      "rgb\;$<TARGET_FILE:pvn3d-bench-rgb> --config tiny --reps 1\;effective GFLOP/s"
+      "pose_mean_shift\;$<TARGET_FILE:pvn3d-bench-pose> mean_shift --n 300 --groups 3 --reps 1\;check "
+      "pose_post\;$<TARGET_FILE:pvn3d-bench-pose> post --n 1500 --objects 2 --classes 4 --reps 1 --densest\;check "
+      "pose_pre\;$<TARGET_FILE:pvn3d-bench-pose> pre --height 48 --width 64 --n 512 --reps 1\;check ")
+  foreach(row IN LISTS bench_rows)
+    list(GET row 0 name)
+    list(GET row 1 command)
+    list(GET row 2 expect)
+    separate_arguments(command)
+    pvn3d_process_test(bench.${name}_smoke EXIT 0 EXPECT "${expect}" COMMAND ${command})
+    set_property(TEST bench.${name}_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "${bench_wrong}")
+  endforeach()
+  set(points $<TARGET_FILE:pvn3d-bench-points>)
+  set(points_rows
       "fps_loop\;fps --n 1000 --npoint 100 --reps 1"
       "fps_step\;fps --n 1000 --npoint 50 --variant step --reps 1"
       "ball_query\;ball_query --n 1000 --npoint 100 --reps 1"
@@ -174,26 +201,18 @@ if(PVN3D_BUILD_BENCH)
       "heads\;heads --n 256 --config tiny --reps 1"
       "heads_broadcast\;heads --n 256 --config tiny --global broadcast --reps 1"
       "branch\;branch --n 512 --config tiny --reps 1")
-  foreach(entry IN LISTS points_smoke)
-    list(GET entry 0 mode)
-    list(GET entry 1 args)
+  foreach(row IN LISTS points_rows)
+    list(GET row 0 name)
+    list(GET row 1 args)
     separate_arguments(args)
-    add_test(NAME bench.points_${mode}_smoke COMMAND pvn3d-bench-points ${args})
-    set_tests_properties(bench.points_${mode}_smoke PROPERTIES LABELS unit
-                         ENVIRONMENT "${validation_env}" PASS_REGULAR_EXPRESSION "check "
-                         FAIL_REGULAR_EXPRESSION "${validation_fail}|differ|wrong|non-finite")
+    pvn3d_process_test(bench.points_${name}_smoke EXIT 0 EXPECT "check " COMMAND ${points} ${args})
+    set_property(TEST bench.points_${name}_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "${bench_wrong}")
   endforeach()
-endif()
-
-if(PVN3D_BUILD_CLI)
-  # A random tiny model written and read back by the CLI.
-  add_test(NAME cli.model_info
-           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --config tiny --out ${CMAKE_CURRENT_BINARY_DIR}/cli_tiny.pvn3d && $<TARGET_FILE:pvn3d_cli> info ${CMAKE_CURRENT_BINARY_DIR}/cli_tiny.pvn3d")
-  set_tests_properties(cli.model_info PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "config +tiny: image 48 x 64, 512 points")
-  add_test(NAME cli.info_missing_file COMMAND pvn3d_cli info /nonexistent/model.pvn3d)
-  set_tests_properties(cli.info_missing_file PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "/nonexistent/model.pvn3d: cannot open")
+  # pvn3d-bench end to end: tiny configuration, 3 frames, the JSON report written.
+  pvn3d_process_test(bench.network_smoke EXIT 0
+                     EXPECT "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
+                     COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --frames 3 --warmup 1 --json ${out}/bench_smoke.json && grep -q '\"fps_median\"' ${out}/bench_smoke.json && echo json-ok")
+  set_property(TEST bench.network_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "nan|inf ms")
 endif()
 
 # The Python tools (tools/tests: reference model, point ops, converter, golden files) with Debian's
@@ -211,44 +230,18 @@ add_test(NAME tools.python
          WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools.python PROPERTIES LABELS unit TIMEOUT 600)
 
-if(PVN3D_BUILD_CLI)
-  # `pvn3d estimate` end to end on the committed frame with a tiny random-weight model.
-  add_test(NAME cli.estimate_tiny_frame
-           COMMAND sh -c "$<TARGET_FILE:pvn3d_cli> make-random-model --config tiny --classes 6 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_estimate.pvn3d && $<TARGET_FILE:pvn3d_cli> estimate --model ${CMAKE_CURRENT_BINARY_DIR}/cli_estimate.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/camera.json --out ${CMAKE_CURRENT_BINARY_DIR}/cli_poses.json --overlay ${CMAKE_CURRENT_BINARY_DIR}/cli_overlay.png")
-  set_tests_properties(cli.estimate_tiny_frame PROPERTIES LABELS unit ENVIRONMENT "${validation_env}"
-                       PASS_REGULAR_EXPRESSION "frame +2831 valid depth points.*wrote .*cli_poses.json.*wrote .*cli_overlay.png"
-                       FAIL_REGULAR_EXPRESSION "${validation_fail}")
-  # The depth image must be 16-bit: an 8-bit PNG (here the RGB image) is refused by name.
-  add_test(NAME cli.estimate_8bit_depth
-           COMMAND pvn3d_cli estimate --model /nonexistent.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png
-                   --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/camera.json)
-  set_tests_properties(cli.estimate_8bit_depth PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "rgb.png.*16-bit")
-  add_test(NAME cli.estimate_missing_file
-           COMMAND pvn3d_cli estimate --model /nonexistent.pvn3d --rgb /nonexistent/rgb.png
-                   --depth /nonexistent/depth.png --camera /nonexistent/camera.json)
-  set_tests_properties(cli.estimate_missing_file PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "/nonexistent/rgb.png")
-endif()
-
-if(PVN3D_BUILD_CLI)
-  # No Vulkan loader at all (PVN3D_VULKAN_LOADER points at a file that does not exist): the message
-  # names the packages that fix it.
-  add_test(NAME cli.devices_without_loader COMMAND pvn3d_cli devices)
-  set_tests_properties(cli.devices_without_loader PROPERTIES LABELS unit
-                       ENVIRONMENT "PVN3D_VULKAN_LOADER=/nonexistent/libvulkan.so.1"
-                       PASS_REGULAR_EXPRESSION "no Vulkan loader: could not open /nonexistent/libvulkan.so.1.*libvulkan1 and mesa-vulkan-drivers")
-endif()
-
-if(PVN3D_BUILD_CLI)
-  # A camera file made for another image size is refused, naming both sizes.
-  add_test(NAME cli.estimate_camera_size_mismatch
-           COMMAND sh -c "printf '{\"fx\": 100, \"fy\": 100, \"cx\": 64, \"cy\": 48, \"depth_scale\": 0.1, \"width\": 128, \"height\": 96}' > ${CMAKE_CURRENT_BINARY_DIR}/camera_128x96.json && $<TARGET_FILE:pvn3d_cli> estimate --model /nonexistent.pvn3d --rgb ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/rgb.png --depth ${CMAKE_CURRENT_SOURCE_DIR}/data/frame_tiny/depth.png --camera ${CMAKE_CURRENT_BINARY_DIR}/camera_128x96.json")
-  set_tests_properties(cli.estimate_camera_size_mismatch PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "camera file is for 128 x 96 images, the RGB image is 64 x 48")
-  # Validation asked for but the layer missing (VK_LAYER_PATH hides it): the package is named.
-  add_test(NAME cli.validation_layer_missing COMMAND pvn3d_cli selfcheck)
-  set_tests_properties(cli.validation_layer_missing PROPERTIES LABELS unit
-                       ENVIRONMENT "PVN3D_VALIDATION=1;VK_LAYER_PATH=/nonexistent"
-                       PASS_REGULAR_EXPRESSION "VK_LAYER_KHRONOS_validation is not installed: install vulkan-validationlayers")
+# The sanitizer stage's own check (scripts/test-sanitizers.sh): a leak of ours in a binary that
+# uses the device must still be reported by LeakSanitizer and fail, now that the drivers stay
+# mapped (runtime/driver_pinning.h); the same binary without the leak must pass clean.
+if(PVN3D_SANITIZE MATCHES "address")
+  add_executable(pvn3d_leak_probe support/leak_probe.cpp)
+  target_link_libraries(pvn3d_leak_probe PRIVATE pvn3d_test_support)
+  pvn3d_warnings(pvn3d_leak_probe)
+  pvn3d_process_test(sanitizer.clean_device_run_passes EXIT 0 EXPECT "leak_probe: ran .* on "
+                     COMMAND $<TARGET_FILE:pvn3d_leak_probe>)
+  add_test(NAME sanitizer.own_leak_is_reported COMMAND $<TARGET_FILE:pvn3d_leak_probe> --leak)
+  set_tests_properties(sanitizer.own_leak_is_reported PROPERTIES LABELS unit
+                       ENVIRONMENT "PVN3D_VALIDATION=1"
+                       PASS_REGULAR_EXPRESSION "Direct leak of 4096 byte.*leak_on_purpose"
+                       FAIL_REGULAR_EXPRESSION "validation (error|warning)")
 endif()

@@ -1,7 +1,5 @@
 #include "tests/support/device_test.h"
 
-#include <dlfcn.h>
-
 #include <memory>
 
 #include "runtime/plan.h"
@@ -22,11 +20,9 @@ Context& make(bool push) {
     options.validation = true;
     options.sync_validation = true;
     options.push_descriptors = push;
+    // Sanitizer builds keep the drivers and the layer mapped (options.keep_drivers_loaded), so
+    // that LeakSanitizer can attribute their leaks to them (tests/lsan.supp).
     slot = std::make_shared<Context>(options);
-    // Keep the validation layer mapped until exit: the loader unloads it with the last instance,
-    // and LeakSanitizer could then no longer attribute the layer's own leaks to it (see
-    // tests/lsan.supp). RTLD_NOLOAD only pins the copy the loader already opened.
-    dlopen("libVkLayer_khronos_validation.so", RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
   }
   return *slot;
 }
