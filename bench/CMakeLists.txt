@@ -11,7 +11,7 @@ pvn3d_warnings(pvn3d-bench-points)
 add_executable(pvn3d-bench-pose bench_pose.cpp)
 target_link_libraries(pvn3d-bench-pose PRIVATE pvn3d)
 pvn3d_warnings(pvn3d-bench-pose)
-# The whole estimator frame by frame (issue 8); reuses the CLI's argument parser.
+# The whole estimator frame by frame; reuses the CLI's argument parser.
 add_executable(pvn3d-bench bench_network.cpp synthetic_frame.cpp ${PROJECT_SOURCE_DIR}/host/cli/args.cpp)
 target_link_libraries(pvn3d-bench PRIVATE pvn3d)
 pvn3d_warnings(pvn3d-bench)

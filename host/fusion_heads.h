@@ -1,4 +1,4 @@
-// DenseFusion and the three heads of PVN3D (pvn3d-spec.md 2.3, 2.4), from a NetworkConfig and
+// DenseFusion and the three heads of PVN3D (docs/pvn3d-notes.md 4.4, 4.5), from a NetworkConfig and
 // weights by their official keys.
 //
 // DenseFusion(rgb_emb [C_rgb, N], point_emb [C_pt, N]):

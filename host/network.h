@@ -1,6 +1,6 @@
 // The whole PVN3D network as one graph: the RGB branch evaluated at the N sampled pixels, the
-// point branch, DenseFusion and the three heads (pvn3d-spec.md section 2), from a NetworkConfig
-// and weights by their official keys.
+// point branch, DenseFusion and the three heads (docs/pvn3d-notes.md section 4), from a
+// NetworkConfig and weights by their official keys.
 //
 //   rgb    [3, H, W] f32, colours 0..255 in the model's channel order, not normalised
 //   cloud  [3 + input_features, N] f32: x, y, z (m), colours 0..255, nx, ny, nz

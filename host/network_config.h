@@ -1,6 +1,6 @@
 // The sizes of one PVN3D network. The architecture is fixed (ResNet34-PSPNet RGB branch,
-// PointNet++ MSG point branch, DenseFusion, three heads; ../shared/reference/pvn3d-spec.md
-// section 2); a configuration says how wide and how big each part is.
+// PointNet++ MSG point branch, DenseFusion, three heads; docs/pvn3d-notes.md section 4); a
+// configuration says how wide and how big each part is.
 //
 // Three configurations are defined here and in tools/pvn3d_ref/config.py (a test keeps them
 // equal): `full` (the official sizes), `tiny` (the same structure with a 48 x 64 image, 512 points
@@ -21,7 +21,7 @@ struct ResNetConfig {
   int stem = 64;                                    // conv1 7x7 s2 output channels
   std::array<int, 4> widths = {64, 128, 256, 512};  // layer1..layer4 (BasicBlocks)
   std::array<int, 4> blocks = {3, 4, 6, 3};
-  // layer1 stride 1, layer2 stride 2, layer3/4 stride 1 and NOT dilated (spec section 0.3):
+  // layer1 stride 1, layer2 stride 2, layer3/4 stride 1 and NOT dilated (docs/pvn3d-notes.md 2):
   // output stride 8 always.
 };
 
@@ -48,7 +48,7 @@ struct PointNetConfig {
   int input_features = 6;            // rgb (0-255) and normals; xyz travels separately
   std::vector<SaConfig> sa;          // SA1..SA4
   std::vector<std::vector<int>> fp;  // FP_modules[0..3] MLP widths; run FP[3] first, FP[0] last
-  // Input width of FP_modules[i]: interpolated features + skip features (spec section 2.2).
+  // Input width of FP_modules[i]: interpolated features + skip features (docs/pvn3d-notes.md 4.2).
   int fp_in_channels(size_t i) const;
   int out_channels() const;  // FP_modules[0]'s last width: the per-point feature
 };

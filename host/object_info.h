@@ -1,6 +1,6 @@
 // What the model file needs to know about one object (docs/model-format.md, `objects` entry),
-// computed from its mesh as PVN3D's gen_obj_info.py does (../shared/reference/pvn3d-spec.md
-// section 4.4), except that the farthest-point sampling starts deterministically:
+// computed from its mesh as PVN3D's gen_obj_info.py does (docs/pvn3d-notes.md section 6.5),
+// except that the farthest-point sampling starts deterministically:
 //   keypoints  8 farthest points over the mesh vertices; the first is the vertex farthest from
 //              the bbox centre, each next one maximises the distance to those picked (ties: the
 //              lowest vertex index), so the same mesh always gives the same keypoints

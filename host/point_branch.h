@@ -1,5 +1,5 @@
 // The point branch of PVN3D: PointNet++ MSG (Pointnet2MSG with input_channels = 6, use_xyz) as a
-// graph, from a NetworkConfig and weights by their official keys (pvn3d-spec.md 2.2):
+// graph, from a NetworkConfig and weights by their official keys (docs/pvn3d-notes.md 4.2):
 //   SA1..SA4: FPS -> one ball query for all radii -> per scale: group [relative xyz, features],
 //             shared MLP (1x1 conv + folded BN + ReLU every layer), max over nsample -> scales
 //             concatenated;

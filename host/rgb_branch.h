@@ -1,6 +1,6 @@
 // The RGB branch of PVN3D (ResNet34 -> PSP -> three upsampling blocks -> `final`) as graph nodes,
 // built from a NetworkConfig and read from a WeightStore by the official state_dict keys
-// (../shared/reference/pvn3d-spec.md section 2.1). BatchNorms are folded into the convolutions
+// (docs/pvn3d-notes.md section 4.1). BatchNorms are folded into the convolutions
 // before them; dropout is the identity; final_seg and the classifier are never built.
 //
 //   image [3, H, W], unnormalised 0..255 colours

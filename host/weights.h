@@ -1,4 +1,4 @@
-// Network weights by their official PyTorch state_dict keys (spec section 3.3), e.g.
+// Network weights by their official PyTorch state_dict keys (docs/pvn3d-notes.md 5.3), e.g.
 // "cnn.model.feats.layer3.0.conv1.weight" [256, 128, 3, 3]. The graph builders read weights from
 // a WeightStore by these names, so a converted checkpoint, a model file and random test weights
 // all feed the same code.

@@ -1,5 +1,5 @@
 // assign_instances: the instance of every foreground point, from its centre vote (point - centre
-// offset). With `refine` (PVN3D's YCB mask refinement, spec 4.2 step 3) the nearest instance of
+// offset). With `refine` (YCB mask refinement, docs/pvn3d-notes.md 6.2) the nearest instance of
 // any class takes the point when the vote lies within 0.8 x that class's radius, which may change
 // its class; otherwise the point goes to the nearest instance of its own argmax class.
 //

@@ -1,5 +1,5 @@
-// fill_depth: YCB depth completion, ip_basic's fill_in_multiscale as PVN3D runs it
-// (bs_utils.fill_missing: max_depth 3 m, no extrapolation, bilateral blur; spec 1.2), on the
+// fill_depth: YCB depth completion (docs/pvn3d-notes.md 3.2), ip_basic's fill_in_multiscale as
+// PVN3D runs it (bs_utils.fill_missing: max_depth 3 m, no extrapolation, bilateral blur), on the
 // device: invert, multi-scale cross dilations by depth band, 5x5 closing, 5x5 median, the top
 // mask, a 9x9 hole fill, six 5x5 fills, a 5x5 median, a bilateral filter, invert back. Input and
 // output are [H, W] metres (PVN3D converts to metres and back around it; this keeps metres).

@@ -1,5 +1,5 @@
 // knn_normals: per-point normals as PCL's NormalEstimation with setKSearch(50) computes them for
-// PVN3D (spec 1.4): PCA of the K nearest neighbours (the point included), the two-pass
+// PVN3D (docs/pvn3d-notes.md 3.4): PCA of the K nearest neighbours (the point included), two-pass
 // covariance, the eigenvector of the smallest eigenvalue, flipped toward the camera (n . p <= 0);
 // 0 where there are fewer than 3 neighbours or they all coincide (PCL's NaN, PVN3D's 0).
 //

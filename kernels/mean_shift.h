@@ -1,4 +1,4 @@
-// mean_shift: PVN3D's Gaussian mean-shift (MeanShiftTorch, spec 4.1) on many independent
+// mean_shift: PVN3D's mean-shift (MeanShiftTorch, docs/pvn3d-notes.md 6.1) on many independent
 // problems at once. The votes are B batches of N slots ([B, N, 4] xyzw, gather_votes); the
 // groups of group_by_label split every batch into problems: problem (b, g) is the votes in slots
 // [offsets[g], offsets[g+1]) of batch b. For the centre votes B = 1 and a group is a class (or

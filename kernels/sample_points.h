@@ -1,4 +1,4 @@
-// sample_points: PVN3D's choice of N points (spec 1.5) on the device. The M valid pixels (z > 0
+// sample_points: PVN3D's choice of N points (docs/pvn3d-notes.md 3.5). The M valid pixels (z > 0
 // in the point image) are ranked in raster order. M > N: a uniform random N-subset, kept in
 // raster order; the randomness is an input, `order`, a permutation of 0..P-1 that the host draws
 // (the first N entries below M name the subset; PVN3D shuffles a 0/1 mask with numpy, which this

@@ -1,5 +1,5 @@
 // Assigns every foreground point to an instance by its centre vote (point - centre offset).
-// With REFINE (PVN3D's YCB mask refinement, spec 4.2 step 3): the nearest instance of any class
+// With REFINE (YCB mask refinement, docs/pvn3d-notes.md 6.2): the nearest instance of any class
 // takes the point when the vote lies within 0.8 x that class's radius, which may change the
 // point's class; otherwise, and always without REFINE, the point goes to the nearest instance of
 // its own class. -1: background, or a class without instances.

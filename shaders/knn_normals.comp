@@ -1,4 +1,4 @@
-// Normals as PCL's NormalEstimation computes them for PVN3D (spec 1.4): PCA of the K = 50 nearest
+// Normals as PVN3D gets them from PCL (docs/pvn3d-notes.md 3.4): PCA of the K = 50 nearest
 // neighbours (the point itself included), two-pass covariance, the eigenvector of the smallest
 // eigenvalue, oriented toward the camera at the origin (n . p <= 0); 0 where the point has fewer
 // than 3 neighbours or they all coincide (PCL's NaN, which PVN3D turns into 0).

@@ -1,5 +1,5 @@
 // An H x W x 3 u8 image (the bytes as uploaded, four to a word, little-endian) to the C x H x W
-// f32 tensor the network reads, 0-255, unnormalised (spec section 0.1), with the channels in the
+// f32 tensor the network reads, 0-255, unnormalised (docs/pvn3d-notes.md 2), channels in the
 // model's order (SWAP: the file's RGB becomes BGR, PVN3D LineMOD).
 #version 450
 #extension GL_GOOGLE_include_directive : require

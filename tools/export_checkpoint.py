@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Exports a pvn3d-vk model file to the official PVN3D layout: a .pth.tar checkpoint
-({"epoch", "it", "best_prec", "model_state", "optimizer_state"}, spec section 3.1) whose
+({"epoch", "it", "best_prec", "model_state", "optimizer_state"}, docs/pvn3d-notes.md 5.1) whose
 model_state the official code loads, plus the object files the converter reads
 (classes.txt, radius.txt, {class}/farthest.txt and {class}/corners.txt).
 

@@ -4,8 +4,8 @@
   /usr/bin/python3 tools/train.py --train data/train --val data/val --config compact \
       --out train_log/compact --model-out models/compact.pvn3d
 
-The recipe of the paper where it fits a CPU (spec section 6): focal loss (gamma 2) on the
-segmentation weighted 2.0, L1 losses on the keypoint and centre offsets of foreground points,
+The recipe of the paper where it fits a CPU (docs/pvn3d-notes.md section 8): focal loss (gamma 2)
+on the segmentation weighted 2.0, L1 losses on the keypoint and centre offsets of foreground points,
 Adam with a triangular cyclical learning rate (1e-5 .. 1e-3, three cycles over the run),
 photometric augmentation. The inputs are preprocessed once into caches under --out (see
 pvn3d_ref/train_data.py). Every --val-every iterations the validation frames are run through the

@@ -36,7 +36,7 @@ std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
     for (const auto& [id, o] : d.objects())
       if (o.has_symmetry()) ids.insert(id);
   } else if (spec == "ycbv") {
-    ids = {13, 16, 19, 20, 21};  // PVN3D ycb_sym_cls_ids (spec section 5.4), not BOP's list
+    ids = {13, 16, 19, 20, 21};  // PVN3D ycb_sym_cls_ids (docs/pvn3d-notes.md 7.4), not BOP's
   } else if (spec == "lm") {
     ids = {10, 11};
   } else if (spec != "none") {

@@ -1,5 +1,5 @@
 // The AUC that PVN3D, DenseFusion and PoseCNN report on YCB-Video: `cal_auc` + `VOCap` of the
-// YCB-Video toolbox as PVN3D ports it (../shared/reference/pvn3d-spec.md section 5.2), reproduced
+// YCB-Video toolbox as PVN3D ports it (docs/pvn3d-notes.md section 7.2), reproduced
 // step by step, quirks included, because the published numbers mean this rule:
 //   1. distances > max_distance (0.1 m) become infinite; sort ascending; acc_k = k / n, computed
 //      in float32 as numpy does (cumsum of float32 ones, divided by n);

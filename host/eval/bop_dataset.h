@@ -1,4 +1,5 @@
-// A reader for datasets in the BOP format (../shared/reference/bop-peers-data.md section 1):
+// A reader for datasets in the BOP format (docs/bop-notes.md; the BOP toolkit's
+// docs/bop_datasets_format.md):
 //
 //   DIR/models[_eval]/models_info.json, obj_000001.ply ...
 //   DIR/camera.json                      (optional: width, height, ...)

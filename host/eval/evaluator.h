@@ -1,5 +1,5 @@
 // Runs a PosePredictor over a BOP dataset and computes PVN3D's YCB-Video metrics
-// (../shared/reference/pvn3d-spec.md section 5): per instance ADD, ADD-S and ADD(S) in metres;
+// (docs/pvn3d-notes.md section 7): per instance ADD, ADD-S and ADD(S) in metres;
 // per class and pooled ("ALL", every instance of every class, as PoseCNN) the VOCap AUC over
 // [0, 0.1] m of each, ADD-S < 2 cm, and LineMOD's accuracy at 0.1 x diameter; plus the mean of
 // the per-class numbers (PVN3D's "average of all objects").

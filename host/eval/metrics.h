@@ -1,4 +1,4 @@
-// Pose distances of PVN3D's evaluation (../shared/reference/pvn3d-spec.md section 5.1), in the
+// Pose distances of PVN3D's evaluation (docs/pvn3d-notes.md section 7.1), in the
 // units of the model points (metres in the evaluator):
 //   ADD   = mean_i |(R p_i + t) - (R^ p_i + t^)|
 //   ADD-S = mean_i min_j |(R p_i + t) - (R^ p_j + t^)|   (i over the ground-truth-posed points,

@@ -1,5 +1,5 @@
 // Writing an EvalReport: the per-class tables as JSON and as a text table, and the predictions
-// as a BOP19 results CSV (../shared/reference/bop-peers-data.md section 1.3:
+// as a BOP19 results CSV (docs/bop-notes.md section 5:
 // scene_id,im_id,obj_id,score,R,t,time with R row-major, t in millimetres, time in seconds per
 // image, the same on every row of an image).
 #pragma once

@@ -1,4 +1,4 @@
-// Image files without OpenCV (the library side must not need it; DESIGN.md): PNG and JPEG are
+// Image files without OpenCV (the library must not need it, only the CLI links it): PNG, JPEG are
 // read with stb_image; 8-bit PNGs are written with stb_image_write. stb_image_write cannot write
 // 16-bit PNGs, which BOP depth images are, so write_png16 builds the PNG itself (IHDR bit depth
 // 16, greyscale) around stb's zlib compressor; any PNG reader, stb_image included, reads it back.

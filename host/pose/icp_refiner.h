@@ -1,5 +1,5 @@
 // IcpRefiner: optional point-to-point ICP of each instance's pose against the instance's
-// observed points (spec 4.5 names PVN3D's +ICP results). The model side is a point set per class
+// observed points (PVN3D's +ICP, docs/pvn3d-notes.md 6.7). The model side is a point set per class
 // in the object frame, supplied by the caller (for example sampled from the object's PLY/BOP
 // mesh): the K keypoints are far too few. Per iteration the device matches every observed point
 // to its nearest model point under the current pose and reduces the fit's sums

@@ -1,4 +1,4 @@
-// PostProcessor: PVN3D's post-processing (spec section 4) as nodes on the frame's graph, plus the
+// PostProcessor: PVN3D's post-processing (docs/pvn3d-notes.md 6) as graph nodes, plus the
 // host-side fit. From the heads (segmentation logits [classes, N], keypoint offsets [3K, N] with
 // channel k*3 + c, centre offsets [3, N]) and the sampled points xyz [3, N]:
 //
@@ -37,8 +37,9 @@
 namespace pvn3d::pose {
 
 struct PostProcessOptions {
-  // Beyond the official code (one instance per class, PVN3D issue 104): every centre cluster with
-  // at least min_votes converged seeds becomes its own instance, up to max_instances_per_class.
+  // Beyond the official code (one instance per class, github.com/ethnhe/PVN3D/issues/104): every
+  // centre cluster with at least min_votes converged seeds becomes an instance, up to
+  // max_instances_per_class.
   bool multi_instance = false;
   int max_instances_per_class = 4;
   int min_votes = 30;

@@ -1,4 +1,4 @@
-// Preprocessor: PVN3D's input preprocessing (spec section 1) as nodes on the frame's graph.
+// Preprocessor: PVN3D's input preprocessing (docs/pvn3d-notes.md section 3) as graph nodes.
 //
 //   rgb  H x W x 3 u8 --unpack_rgb--> [3, H, W] f32 0-255 in the model's channel order (the CNN
 //                                      input, and the points' colours)

@@ -1,4 +1,4 @@
-// Writes synthetic data in the BOP layout (../shared/reference/bop-peers-data.md section 1), in
+// Writes synthetic data in the BOP layout (docs/bop-notes.md), in
 // BOP's units: models and translations in millimetres, depth as 16-bit PNG in units of
 // `depth_scale` mm (0.1 mm, as YCB-V in BOP), masks as 8-bit PNG (0 / 255).
 #pragma once

@@ -16,8 +16,8 @@ struct PinholeCamera {
   }
 };
 
-// YCB-Video's K1 (spec section 1.1) for 640 x 480, scaled to another image size so the field of
-// view stays the same.
+// YCB-Video's K1 (docs/pvn3d-notes.md 3.1) for 640 x 480, scaled to another image size so the
+// field of view stays the same.
 inline PinholeCamera ycb_k1_camera(int width, int height) {
   PinholeCamera c;
   const double sx = width / 640.0, sy = height / 480.0;

@@ -1,5 +1,5 @@
 // Shared by the fill_* shaders (kernels/fill_depth.h: ip_basic's fill_in_multiscale as PVN3D runs
-// it for YCB, spec 1.2). Images are H x W f32 in "inverted" depth (max_depth - metres) between
+// it for YCB). Images are H x W f32 in "inverted" depth (max_depth - metres) between
 // the first and the last pass; a value counts as valid above 0.01 and as empty below it, as in
 // ip_basic.
 #ifndef PVN3D_FILL_DEPTH_GLSL

@@ -134,7 +134,7 @@ TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
 
 TEST_F(Estimator, MorePointsThanValidPixelsAreWrapPadded) {
   // 4096 points from a 64 x 48 frame with 2831 valid pixels: every valid pixel is taken once and
-  // the sample is wrap-padded to N (spec 1.5), as the official code does for small clouds.
+  // the sample is wrap-padded to N as the official code does (docs/pvn3d-notes.md 3.5).
   const Frame f = Frame::load();
   EstimatorOptions o;
   o.num_points = 4096;

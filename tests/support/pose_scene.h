@@ -1,5 +1,5 @@
-// Synthetic head outputs from known poses, for the voting and fitting tests (spec section 10's
-// "feed the ground truth offsets and labels"): points sampled on boxes posed in front of the
+// Synthetic head outputs from known poses, for the voting and fitting tests (docs/pvn3d-notes.md
+// 6.8): points sampled on boxes posed in front of the
 // camera, one-hot segmentation logits, keypoint offsets = point - keypoint (camera frame) and
 // centre offsets = point - centre, optionally with Gaussian noise, outlier votes and mislabelled
 // points; background points on a plane behind the objects.

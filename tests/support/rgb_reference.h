@@ -24,7 +24,7 @@ RgbReference rgb_branch_reference(const NetworkConfig& config, const WeightStore
 
 // `weights` with every BatchNorm's running statistics of the RGB branch replaced by the batch
 // statistics of its input when the branch runs on `image`, then perturbed (mean +- 0.2 sigma,
-// variance x 0.7..1.3), as DESIGN.md prescribes for test weights: drawn statistics compound over
+// variance x 0.7..1.3), as docs/developing.md "Test weights" says: drawn statistics compound over
 // the ~40 layers into activations in the hundreds, where a dropped term hides; calibrated ones
 // keep every layer's output near unit scale.
 WeightStore calibrate_rgb_batchnorm(const NetworkConfig& config, const WeightStore& weights,

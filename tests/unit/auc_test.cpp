@@ -1,4 +1,4 @@
-// The VOCap AUC against values computed by hand from the rule in pvn3d-spec.md section 5.2.
+// The VOCap AUC against values computed by hand from the rule in docs/pvn3d-notes.md section 7.2.
 #include "host/eval/auc.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// ICP refinement (issue item 3): a perturbed pose gets closer to the truth; instances without
+// ICP refinement: a perturbed pose gets closer to the truth; instances without
 // model points stay as they were; bad input is refused.
 #include <gtest/gtest.h>
 

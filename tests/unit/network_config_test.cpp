@@ -33,7 +33,7 @@ TEST(NetworkConfig, FullMatchesTheOfficialSizes) {
   EXPECT_EQ(c.pointnet.fp_in_channels(2), 768);
   EXPECT_EQ(c.pointnet.fp_in_channels(1), 608);
   EXPECT_EQ(c.pointnet.fp_in_channels(0), 262);
-  // The parameter counts of spec section 2.6, computed there from the official layer shapes.
+  // The parameter counts of docs/pvn3d-notes.md 4.6, computed there from the official layer shapes.
   const auto specs = expected_weights(c);
   EXPECT_EQ(count_params(specs, false), 39185800);
   EXPECT_EQ(count_params(specs, true), 38599924);

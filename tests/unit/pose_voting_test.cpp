@@ -1,5 +1,5 @@
-// Voting and fitting end to end on the device (issue 6(a), 6(c)): head outputs computed from
-// known poses go through PostProcessor; the recovered poses are compared with the truth.
+// Voting and fitting end to end on the device, single- and multi-instance: head outputs computed
+// from known poses go through PostProcessor; the recovered poses are compared with the truth.
 #include <gtest/gtest.h>
 
 #include "host/pose/post_processor.h"
@@ -147,7 +147,7 @@ TEST_F(DeviceTest, PoseVotingMaskRefinementFixesMislabels) {
   EXPECT_GT(moved, 0);
 }
 
-// Issue 6(c): two copies of one object 0.3 m apart.
+// Multi-instance mode: two copies of one object 0.3 m apart.
 TEST_F(DeviceTest, PoseVotingSeparatesTwoInstances) {
   const std::vector<PlacedObject> objs = {{3, make_pose(0.2, 1, 0.1, 40, {-0.15, 0.0, 0.85}), 350},
                                           {3, make_pose(1, 0.3, -0.5, -60, {0.15, 0.0, 0.85}), 300},

@@ -1,4 +1,4 @@
-// Preprocessor end to end on the device (issue 6(b)): the 9 x N cloud, choose, the image tensor
+// Preprocessor end to end on the device: the 9 x N cloud, choose, the image tensor
 // and the frame info against the chain of CPU references, for both normal modes and both
 // channel orders; bad frames and unusable ones.
 #include <gtest/gtest.h>

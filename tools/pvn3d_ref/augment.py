@@ -1,4 +1,4 @@
-"""Photometric augmentation of a training batch (spec section 6.4, the parts that fit a CPU).
+"""Photometric augmentation of a training batch (docs/pvn3d-notes.md 8.3, the parts that fit a CPU).
 
 PVN3D augments only photometrically: ColorJitter(0.2, 0.2, 0.2, 0.05) on every image and, on
 synthetic images, noise and blur. Geometry is never touched, so the cached points, labels, targets

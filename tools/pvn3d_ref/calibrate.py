@@ -1,4 +1,4 @@
-"""Calibrated random weights for golden files (DESIGN.md, Testing).
+"""Calibrated random weights for golden files (docs/developing.md, "Test weights").
 
 BatchNorm statistics drawn independently of the data compound over ~30 layers into activations of
 1e2-1e3 and a segmentation argmax that collapses to one class, which hides errors. Instead: one

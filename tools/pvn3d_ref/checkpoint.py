@@ -1,4 +1,6 @@
-"""Official PVN3D checkpoints (`*.pth.tar`, spec section 3.1) and object files -> model file parts.
+"""Official PVN3D checkpoints (`*.pth.tar`) and object files -> model file parts.
+
+The checkpoint layout is described in docs/pvn3d-notes.md section 5.1.
 
 A checkpoint is `torch.save` of {"epoch", "it", "best_prec", "model_state", "optimizer_state"}.
 It is loaded with torch.load(weights_only=True), so a file cannot run code while we read it (with

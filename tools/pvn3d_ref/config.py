@@ -21,7 +21,7 @@ def _sa(npoint, *scales):
 
 
 def full(num_classes=22):
-    """The official sizes (spec section 2): 480 x 640, 12288 points, 8 keypoints."""
+    """The official sizes (docs/pvn3d-notes.md section 4): 480 x 640, 12288 points, 8 keypoints."""
     c = {
         "name": "full", "height": 480, "width": 640, "num_points": 12288,
         "num_classes": num_classes, "num_keypoints": 8,

@@ -1,4 +1,4 @@
-"""DenseFusion and the three heads (spec sections 2.3 and 2.4)."""
+"""DenseFusion and the three heads (docs/pvn3d-notes.md sections 4.4 and 4.5)."""
 
 import torch
 import torch.nn as nn

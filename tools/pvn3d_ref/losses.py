@@ -1,4 +1,4 @@
-"""PVN3D's training losses (spec section 6.1; P:lib/loss.py).
+"""PVN3D's training losses (docs/pvn3d-notes.md 8.1; official pvn3d/lib/loss.py).
 
 total = 2.0 x focal(seg) + 1.0 x L1(keypoint offsets) + 1.0 x L1(centre offset).
 The official code sums the offset terms over the batch (its batch was fixed at 24); here they are

@@ -1,5 +1,6 @@
-"""Pose metrics of host/eval (spec section 5): ADD, ADD-S and the VOCap AUC, exactly as the C++
-evaluator computes them, so a reference evaluation can be compared with `pvn3d eval`."""
+"""Pose metrics of host/eval (docs/pvn3d-notes.md section 7): ADD, ADD-S and the VOCap AUC,
+exactly as the C++ evaluator computes them, so a reference evaluation can be compared with
+`pvn3d eval`."""
 
 import math
 
@@ -24,8 +25,9 @@ def adds(points, r_gt, t_gt, r, t, chunk=2048):
 
 
 def vocap_auc(distances, max_distance=0.1):
-    """The YCB-Video toolbox's VOCap area over [0, 0.1] m x 100 (host/eval/auc.cpp, spec 5.2):
-    distances > max_distance are infinite; accuracy k / n in float32; right-endpoint steps."""
+    """The YCB-Video toolbox's VOCap area over [0, 0.1] m x 100 (host/eval/auc.cpp,
+    docs/pvn3d-notes.md 7.2): distances > max_distance are infinite; accuracy k / n in float32;
+    right-endpoint steps."""
     d = np.sort(np.array([x if x <= max_distance else math.inf for x in distances], dtype=float))
     n = len(d)
     m = int(np.isfinite(d).sum())

@@ -2,7 +2,7 @@
 
 `PVN3D(config)` has exactly the official module tree (cnn.model.*, pointnet2.*, rgbd_feat.*,
 SEG_layer, KpOF_layer, CtrOf_layer), so `load_state_dict(official_model_state, strict=True)`
-works and `state_dict()` yields the official keys (spec section 3.3).
+works and `state_dict()` yields the official keys (docs/pvn3d-notes.md 5.3).
 
 One frame, no batch dimension at the interface, the C++ layouts:
   rgb    [3, H, W] float, 0-255, not normalised, in the checkpoint's channel order
@@ -19,7 +19,8 @@ from .densefusion import DenseFusion, Head
 from .pointnet2 import Pointnet2MSG
 from .resnet_psp import ModifiedResnet
 
-# Keys the official model holds but never reads at inference (spec 2.1); a model file omits them.
+# Keys the official model holds but never reads at inference (docs/pvn3d-notes.md 4.1); a model
+# file omits them.
 UNUSED_PREFIXES = ("cnn.model.feats.fc.", "cnn.model.final_seg.", "cnn.model.classifier.")
 
 

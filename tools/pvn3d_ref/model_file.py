@@ -17,7 +17,7 @@ FORMAT_VERSION = "1"
 METADATA_KEYS = ("format", "format_version", "config", "classes", "objects", "input", "voting",
                  "source")
 
-# Per-dataset conventions of the official code (spec sections 0.2, 1.2, 1.4, 4.2, 4.3).
+# Per-dataset conventions of the official code (docs/pvn3d-notes.md 5.4).
 PRESETS = {
     "ycb": {"input": {"channel_order": "rgb", "fill_depth_holes": True, "normals": "full_cloud",
                       "min_points": 400},
@@ -100,7 +100,7 @@ def object_problems(c, classes, objects):
 
 def make_object(name, keypoints, corners, radius=None, diameter=None, symmetric=False):
     """An `objects` entry. radius and diameter default to the corner box's half diagonal and
-    diagonal (how gen_obj_info.py defines the radius; spec section 4.4)."""
+    diagonal (how gen_obj_info.py defines the radius; docs/pvn3d-notes.md 6.5)."""
     corners = _points(corners, 8, f"{name}: corners")
     diagonal = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0)))
     return {"name": name, "keypoints": np.asarray(keypoints, dtype=np.float64).tolist(),

@@ -1,4 +1,4 @@
-"""The point branch: PointNet++ MSG with 4 SA and 4 FP levels (spec section 2.2).
+"""The point branch: PointNet++ MSG with 4 SA and 4 FP levels (docs/pvn3d-notes.md 4.2).
 
 Names follow the official etw_pytorch_utils layers: a shared MLP is a Sequential of `layer{i}`,
 each holding `conv` (no bias) and `normlayer.bn`, hence keys such as

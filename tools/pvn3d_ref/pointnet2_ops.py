@@ -1,6 +1,6 @@
 """PointNet++ point operations in plain PyTorch, making the same choices as our shaders.
 
-The official PVN3D runs these as CUDA kernels (pvn3d/_ext-src/src/*.cu; spec section 2.2). Every
+The official PVN3D runs these as CUDA kernels (pvn3d/_ext-src/src/; docs/pvn3d-notes.md 4.3). Every
 decision here (which point FPS picks, which neighbours a ball holds, which 3 points interpolate) is
 computed in float32 with the kernels' arithmetic order, whatever dtype the network runs in, so a
 float64 run of the reference makes exactly the same choices as the float32 one and as the device.

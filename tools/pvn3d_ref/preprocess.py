@@ -1,4 +1,4 @@
-"""PVN3D's input preprocessing (spec section 1) with the rules of the C++ preprocessing.
+"""PVN3D's input preprocessing (docs/pvn3d-notes.md section 3) with the C++ preprocessing's rules.
 
 host/preprocess/preprocessor.cpp and the CPU references in kernels/ (image_ops, sample_points,
 knn_normals) define what the device computes; this module applies the same rules so a network
@@ -48,7 +48,7 @@ def backproject(z, K):
 
 
 def sample(valid, n, rng, order=None):
-    """`choose`: n flat pixel indices from the ascending valid pixel indices (spec 1.5).
+    """`choose`: n flat pixel indices out of the ascending valid ones (docs/pvn3d-notes.md 3.5).
 
     With `order` (kernels::random_sample_order's permutation of the image's pixels, as the C++
     preprocessing uses), the kept ranks are the first n entries of `order` below M: the device's

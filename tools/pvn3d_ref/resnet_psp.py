@@ -1,4 +1,4 @@
-"""The RGB branch: ResNet34 trunk + PSP pyramid + 3 upsampling blocks (spec section 2.1).
+"""The RGB branch: ResNet34 trunk + PSP pyramid + 3 upsampling blocks (docs/pvn3d-notes.md 4.1).
 
 Module names reproduce the official ones under `cnn.model.` (feats, psp.stages.{i}.1, bottleneck,
 up_{1,2,3}.conv.{1,2,3}, final.0) so official state_dicts load strictly. The modules the official
@@ -11,13 +11,15 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 # final_seg and the classifier are built with PSPNet's default of 22 classes whatever the dataset,
-# and the classifier's width is deep_features_size = 256 (spec section 2.1).
+# and the classifier's width is deep_features_size = 256 (docs/pvn3d-notes.md 4.1).
 PSP_DEFAULT_CLASSES = 22
 CLASSIFIER_WIDTH = 256
 
 
 class BasicBlock(nn.Module):
-    """Two 3x3 convs (no bias) + BN, residual, ReLU. Stride on conv1; never dilated (spec 0.3)."""
+    """Two 3x3 convs (no bias) + BN, residual, ReLU. Stride on conv1; never dilated.
+
+    docs/pvn3d-notes.md section 2 says why (the official code ignores its dilation argument)."""
 
     def __init__(self, inplanes, planes, stride):
         super().__init__()

@@ -2,7 +2,8 @@
 
 The frame is ray-cast (not sampled at random in space), so the inputs relate the way real ones do:
 every point is the back-projection of its `choose` pixel, its colour is that pixel's colour, its
-normal is its surface's normal facing the camera, and the points are in raster order (spec 1.5).
+normal is its surface's normal facing the camera, and the points are in raster order
+(docs/pvn3d-notes.md 3.5).
 The camera is fx = fy = 2 W, so the view is 0.25 m wide at 0.5 m whatever the image size: a
 cloud about 0.2-0.3 m across, which the tiny configuration's radii (0.02-0.2 m) are sized for.
 Textures are functions of the surface position, so every resolution sees the same scene.
@@ -88,8 +89,9 @@ def render(height, width):
 def frame(height, width, num_points, seed):
     """(rgb [3, H, W], cloud [9, N], choose [N], labels [N]) as float32 / int64 numpy arrays.
 
-    N points are drawn from the valid pixels as the official code does (spec 1.5): a random subset
-    kept in ascending pixel order when there are more, the indices wrapped when there are fewer.
+    N points are drawn from the valid pixels as the official code does (docs/pvn3d-notes.md 3.5):
+    a random subset kept in ascending pixel order when there are more, the indices wrapped when
+    there are fewer.
     """
     rng = np.random.RandomState(seed)
     points, normal, colour, label = render(height, width)

@@ -1,7 +1,8 @@
-"""PVN3D's post-processing (spec section 4): from the heads to one pose per predicted class.
+"""PVN3D's post-processing (docs/pvn3d-notes.md section 6): from the heads to one pose per class.
 
-The official rules (P:pvn3d_eval_utils.py cal_frame_poses with use_ctr and use_ctr_clus_flter;
-meanshift_pytorch.py), which host/pose/post_processor.h implements on the device:
+The official rules (pvn3d/lib/utils/pvn3d_eval_utils.py cal_frame_poses with use_ctr and
+use_ctr_clus_flter; meanshift_pytorch.py), which host/pose/post_processor.h implements on the
+device:
   labels = argmax of the logits; per class, Gaussian mean-shift (bandwidth 0.08 m) of the centre
   votes, every vote a seed, until the largest shift is below 1e-3 bandwidth or after 300
   iterations; the mode is the seed of the ORIGINAL vote with the most votes within the bandwidth.

@@ -1,6 +1,6 @@
-"""The converter on checkpoints the reference saves in the official layout (spec 3.1): a YCB head
-(22 classes) and a LineMOD head (2 classes), in the tiny configuration to keep them small, and
-broken ones that must be refused with every problem listed."""
+"""The converter on checkpoints the reference saves in the official layout (docs/pvn3d-notes.md
+5.1): a YCB head (22 classes) and a LineMOD head (2 classes), in the tiny configuration to keep
+them small, and broken ones that must be refused with every problem listed."""
 
 import io
 import os

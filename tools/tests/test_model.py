@@ -18,7 +18,7 @@ class RgbBranchTest(unittest.TestCase):
         torch.manual_seed(0)
         ours = ResNet(cfg.full()["resnet"]).eval()
         tv = torchvision.models.resnet34().eval()
-        for layer in (tv.layer3, tv.layer4):  # not dilated: stride 1, dilation 1 (spec 0.3)
+        for layer in (tv.layer3, tv.layer4):  # not dilated (docs/pvn3d-notes.md 2): stride 1
             layer[0].conv1.stride = (1, 1)
             layer[0].downsample[0].stride = (1, 1)
         tv.load_state_dict(ours.state_dict())  # same names, same shapes: strict
