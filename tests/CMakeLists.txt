@@ -230,6 +230,15 @@ add_test(NAME tools.python
          WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools.python PROPERTIES LABELS unit TIMEOUT 600)
 
+# The repository stands on its own: no tracked text file cites the private notes or an issue
+# number (tests/support/check_self_contained.sh lists the forms); the second row proves on a
+# scratch repository that the check catches each form and lets a GitHub issue URL through.
+set(self_contained "${CMAKE_CURRENT_SOURCE_DIR}/support/check_self_contained.sh")
+pvn3d_process_test(repo.self_contained EXIT 0 NO_VALIDATION EXPECT "check_self_contained: PASSED"
+                   COMMAND ${self_contained} ${PROJECT_SOURCE_DIR})
+pvn3d_process_test(repo.self_contained_catches_citations EXIT 0 NO_VALIDATION
+                   EXPECT "self-test PASSED" COMMAND ${self_contained} --self-test)
+
 # The sanitizer stage's own check (scripts/test-sanitizers.sh): a leak of ours in a binary that
 # uses the device must still be reported by LeakSanitizer and fail, now that the drivers stay
 # mapped (runtime/driver_pinning.h); the same binary without the leak must pass clean.
