@@ -12,6 +12,7 @@ extern const char* const kMakeRandomModelUsage;
 extern const char* const kEstimateUsage;
 extern const char* const kSynthUsage;
 extern const char* const kEvalUsage;
+extern const char* const kEvalMergeUsage;
 extern const char* const kObjectInfoUsage;
 
 int devices_command(int argc, char** argv);
@@ -21,6 +22,7 @@ int make_random_model_command(int argc, char** argv);
 int estimate_command(int argc, char** argv);
 int synth_command(int argc, char** argv);
 int eval_command(int argc, char** argv);
+int eval_merge_command(int argc, char** argv);
 int object_info_command(int argc, char** argv);
 
 }  // namespace pvn3d::cli

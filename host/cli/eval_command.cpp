@@ -7,8 +7,11 @@
 
 #include "host/cli/args.h"
 #include "host/cli/commands.h"
+#include "host/cli/eval_outputs.h"
 #include "host/cli/icp_models.h"
 #include "host/cli/progress.h"
+#include "host/eval/bop_names.h"
+#include "host/eval/eval_shard.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
 #include "host/io/json_fields.h"
@@ -18,15 +21,19 @@ namespace fs = std::filesystem;
 namespace pvn3d::cli {
 
 const char* const kEvalUsage =
-    "  eval --dataset DIR (--model M | --predictor gt) [options]   evaluate poses on a BOP "
-    "dataset\n"
+    "  eval --dataset DIR (--model M | --predictor gt | --predictions CSV) [options]   evaluate "
+    "poses on a BOP dataset\n"
     "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
     "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
     "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
     "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n"
     "      --multi-instance (--model: every centre cluster an instance)  --device D\n"
     "      --icp (--model: refine every pose by ICP against the dataset's models)\n"
-    "      the model's class c is the dataset's object id c\n";
+    "      the model's class c is the dataset's object id c\n"
+    "      --predictions CSV (score any method's BOP19 results file instead of running a model)\n"
+    "      --shard I/N (evaluate frames k with k % N == I, 0 <= I < N, and write the records to\n"
+    "        --out for pvn3d eval-merge)  --no-bop19 (skip VSD, MSSD, MSPD and AR)\n"
+    "      tables: PVN3D's ADD(S) AUCs and the BOP19 average recalls, per object and overall\n";
 
 namespace {
 
@@ -50,6 +57,7 @@ std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
   return ids;
 }
 
+// The dataset folder's own name (bop::results_csv_name turns it into the toolkit's).
 std::string dataset_name(const std::string& dir) {
   fs::path p = fs::path(dir).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
@@ -73,7 +81,11 @@ int eval_command(int argc, char** argv) {
                 {"--max-frames", true},
                 {"--multi-instance", false},
                 {"--icp", false},
-                {"--device", true}});
+                {"--device", true},
+                // BOP results files, shards, BOP19 metrics
+                {"--predictions", true},
+                {"--shard", true},
+                {"--no-bop19", false}});
   if (!a.positional().empty())
     throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
   if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
@@ -86,8 +98,15 @@ int eval_command(int argc, char** argv) {
     }
   } else if (a.has("--predictor")) {
     p.kind = *a.get("--predictor");
-  } else {
-    throw std::runtime_error("eval: --model M or --predictor gt is required");
+  } else if (!a.has("--predictions")) {
+    throw std::runtime_error("eval: --model M, --predictor gt or --predictions CSV is required");
+  }
+  if (a.has("--predictions")) {
+    if (a.has("--model") || a.has("--predictor")) {
+      throw std::runtime_error("eval: give one of --model, --predictor and --predictions");
+    }
+    p.kind = "csv";
+    p.csv_path = *a.get("--predictions");
   }
   p.multi_instance = a.has("--multi-instance");
   p.device = a.get("--device", "");
@@ -109,6 +128,12 @@ int eval_command(int argc, char** argv) {
     throw std::runtime_error("eval: --min-visib must be in [0, 1]");
   }
   o.max_frames = static_cast<size_t>(a.integer("--max-frames", 0, 0, 1LL << 40));
+  o.bop19 = !a.has("--no-bop19");
+  if (const auto shard = a.get("--shard")) {
+    const auto [index, count] = parse_shard(*shard);
+    o.shard_index = index;
+    o.shard_count = count;
+  }
 
   const std::string out = a.get("--out", "results.json");
   ReportInfo info;
@@ -117,11 +142,20 @@ int eval_command(int argc, char** argv) {
   info.predictor = predictor->name();
   info.names = dataset.object_names();
   info.csv_path = a.get(
-      "--csv",
-      (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv")).string());
+      "--csv", (fs::path(out).parent_path() / bop::results_csv_name(info.dataset, split)).string());
+  bool exact_split = true;
+  bop::toolkit_split_name(split, &exact_split);
+  if (!exact_split && !a.has("--csv") && !a.has("--shard")) {
+    std::cerr << "eval: warning: the BOP toolkit cannot name split folder '" << split
+              << "' in a results file name (METHOD_DATASET-SPLIT[-TYPE].csv); it will look for "
+              << bop::toolkit_split_name(split) << "\n";
+  }
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;
+  const size_t frames_total = total;
+  if (o.shard_count > 1)
+    total = total > o.shard_index ? (total - o.shard_index - 1) / o.shard_count + 1 : 0;
   std::cout << "eval: " << dir << " split " << split << ", " << total << " frames, "
             << dataset.objects().size() << " objects, predictor " << predictor->name()
             << std::endl;  // before the progress line on stderr
@@ -130,16 +164,33 @@ int eval_command(int argc, char** argv) {
       evaluate(dataset, *predictor, o, [&](size_t done, size_t) { bar.update(done); });
   bar.finish();
 
-  constexpr double kConfusionReach = 0.25;  // x diameter (host/eval/confusion.h)
-  const auto confusions = count_confusions(dataset, report.predictions, kConfusionReach);
+  if (a.has("--shard")) {
+    ShardContext c;
+    c.options = o;
+    c.info = info;
+    for (const auto& [id, obj] : dataset.objects())
+      c.diameters_mm[id] = obj.diameter_mm;
+    c.frames_total = frames_total;
+    write_json_file(out, shard_json(report, c));
+    std::cout << "eval: shard " << o.shard_index << "/" << o.shard_count << ": " << report.frames
+              << " of " << frames_total << " frames; wrote " << out
+              << " (merge the shards with pvn3d eval-merge)\n";
+    return 0;
+  }
+  write_eval_outputs(report, o, info, out);
+  return 0;
+}
+
+void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const ReportInfo& info,
+                        const std::string& out) {
   write_bop_csv(info.csv_path, report);
   nlohmann::json j = report_json(report, o, info);
-  j["confusions"] = confusions_json(confusions);
-  j["confusion_reach_diameters"] = kConfusionReach;
+  j["confusions"] = confusions_json(report.confusions);
+  j["confusion_reach_diameters"] = o.confusion_fraction;
   write_json_file(out, j);
-  std::cout << report_table(report, o, info) << confusions_table(confusions, info, kConfusionReach)
-            << "eval: wrote " << out << " and " << info.csv_path << "\n";
-  return 0;
+  std::cout << report_table(report, o, info)
+            << confusions_table(report.confusions, info, o.confusion_fraction) << "eval: wrote "
+            << out << " and " << info.csv_path << "\n";
 }
 
 }  // namespace pvn3d::cli

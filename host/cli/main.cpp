@@ -22,7 +22,8 @@ void print_usage(std::ostream& out) {
   using namespace pvn3d::cli;
   out << "usage: pvn3d <command> [options]\n\ncommands:\n"
       << kDevicesUsage << kSelfcheckUsage << kEstimateUsage << kInfoUsage << kMakeRandomModelUsage
-      << kSynthUsage << kEvalUsage << kObjectInfoUsage << "  help\n      this text\n"
+      << kSynthUsage << kEvalUsage << kEvalMergeUsage << kObjectInfoUsage
+      << "  help\n      this text\n"
       << kEnvironment;
 }
 
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
       {"make-random-model", make_random_model_command},
       {"synth", synth_command},
       {"eval", eval_command},
+      {"eval-merge", eval_merge_command},
       {"object-info", object_info_command},
   };
   if (argc < 2) {

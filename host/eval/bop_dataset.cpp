@@ -355,13 +355,18 @@ Image8 Dataset::load_rgb(const Frame& frame) const {
   return img;
 }
 
-Dataset::Depth Dataset::load_depth(const Frame& frame) const {
+Image16 Dataset::load_depth_raw(const Frame& frame) const {
   if (frame.depth_path.empty()) {
     throw std::runtime_error(frame.scene_dir + ": no depth/ image for image " +
                              std::to_string(frame.im_id));
   }
-  const Image16 raw = read_png16(frame.depth_path);
+  Image16 raw = read_png16(frame.depth_path);
   check_size(frame.depth_path, raw.width, raw.height);
+  return raw;
+}
+
+Dataset::Depth Dataset::load_depth(const Frame& frame) const {
+  const Image16 raw = load_depth_raw(frame);
   Depth d;
   d.width = raw.width;
   d.height = raw.height;

@@ -116,6 +116,8 @@ class Dataset {
     std::vector<float> metres;
   };
   Depth load_depth(const Frame& frame) const;
+  // The 16-bit values as stored (x frame.camera.depth_scale = mm).
+  Image16 load_depth_raw(const Frame& frame) const;
   Image8 load_mask_visib(const Frame& frame, size_t gt_index) const;  // 1 channel, 0 or 255
 
  private:

@@ -5,12 +5,16 @@
 // in pose terms, whatever the segmentation did.
 #pragma once
 
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "host/eval/bop_dataset.h"
-#include "host/eval/evaluator.h"
+#include "host/eval/pose_predictor.h"
 
 namespace pvn3d {
+
+struct FramePredictions;
 
 struct Confusion {
   int gt_obj_id = 0, predicted_obj_id = 0;
@@ -19,8 +23,20 @@ struct Confusion {
   double rate() const { return instances ? 100.0 * confused / instances : 0.0; }
 };
 
-// Every (A, B != A) pair with at least one confusion, ascending (A, B). Frames are those of
-// `predictions` (the report's); ground truth comes from the dataset.
+// The counts of some frames; tallies of disjoint frame sets add up (shards).
+struct ConfusionTally {
+  std::map<int, size_t> instances;                 // obj_id -> ground-truth instances
+  std::map<std::pair<int, int>, size_t> confused;  // (A, B) -> instances of A confused with B
+  void add(const ConfusionTally& other);
+  // Every (A, B != A) pair with at least one confusion, ascending (A, B).
+  std::vector<Confusion> list() const;
+};
+
+ConfusionTally frame_confusions(const bop::Frame& frame, const std::vector<PosePrediction>& poses,
+                                const std::map<int, bop::ObjectInfo>& objects,
+                                double fraction = 0.25);
+
+// Frames are those of `predictions`; ground truth comes from the dataset.
 std::vector<Confusion> count_confusions(const bop::Dataset& dataset,
                                         const std::vector<FramePredictions>& predictions,
                                         double fraction = 0.25);

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "host/eval/auc.h"
+#include "host/eval/vsd.h"
 #include "host/mesh/mesh.h"
 
 namespace pvn3d {
@@ -16,17 +19,6 @@ namespace pvn3d {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Model vertices in metres (BOP models are millimetres).
-std::unique_ptr<ModelPoints> load_model_points(const std::string& path) {
-  const Mesh mesh = read_mesh(path);
-  if (mesh.positions.empty()) throw std::runtime_error(path + ": model has no vertices");
-  std::vector<Eigen::Vector3d> pts;
-  pts.reserve(mesh.positions.size());
-  for (const auto& p : mesh.positions)
-    pts.push_back(p.cast<double>() / 1000.0);
-  return std::make_unique<ModelPoints>(std::move(pts));
-}
 
 struct Distances {
   double add, adds, add_s;
@@ -97,6 +89,146 @@ EvalReport summarize(std::vector<InstanceResult> instances,
   return report;
 }
 
+EvalReport summarize_frames(std::vector<FrameEvaluation> frames,
+                            const std::map<int, double>& diameters_mm, const EvalOptions& options,
+                            const std::string& bop19_missing) {
+  std::sort(frames.begin(), frames.end(),
+            [](const FrameEvaluation& a, const FrameEvaluation& b) { return a.index < b.index; });
+  std::map<int, double> diameters_m;
+  for (const auto& [id, d] : diameters_mm)
+    diameters_m[id] = d / 1000.0;
+  std::vector<InstanceResult> instances;
+  std::vector<FramePredictions> predictions;
+  std::vector<bop19::FrameRecord> records;
+  ConfusionTally confusions;
+  double seconds = 0;
+  for (const FrameEvaluation& f : frames) {
+    instances.insert(instances.end(), f.instances.begin(), f.instances.end());
+    predictions.push_back(f.predictions);
+    records.push_back(f.bop19);
+    confusions.add(f.confusions);
+    if (f.predictions.seconds > 0) seconds += f.predictions.seconds;
+  }
+  EvalReport report = summarize(std::move(instances), diameters_m, options);
+  report.predictions = std::move(predictions);
+  report.frames = frames.size();
+  report.predictor_seconds = seconds;
+  report.confusions = confusions.list();
+  report.bop19_missing = bop19_missing;
+  report.has_bop19 = bop19_missing.empty();
+  if (report.has_bop19) report.bop19 = bop19::score(records, diameters_mm);
+  report.frame_results = std::move(frames);
+  return report;
+}
+
+namespace {
+
+// A model as both metrics read it: vertices in metres for ADD / ADD-S, in millimetres for MSSD
+// and MSPD, and the mesh for VSD.
+struct EvalModel {
+  std::unique_ptr<ModelPoints> points_m;
+  std::vector<Eigen::Vector3d> points_mm;
+  std::unique_ptr<bop19::VsdRenderer> renderer;
+  std::vector<bop19::SymmetryTransform> symmetries;
+};
+
+// Why the BOP19 metrics cannot be computed for these frames, or "".
+std::string bop19_blocker(const bop::Dataset& dataset,
+                          const std::vector<const bop::Frame*>& frames) {
+  for (const auto& scene : dataset.scenes()) {
+    if (!scene.has_gt_info) return scene.dir + "/scene_gt_info.json is missing (visib_fract)";
+  }
+  for (const bop::Frame* f : frames) {
+    if (f->depth_path.empty()) {
+      return f->scene_dir + ": no depth/ image for image " + std::to_string(f->im_id) +
+             " (VSD needs it)";
+    }
+  }
+  return "";
+}
+
+// The BOP19 record of one frame (eval_calc_errors.py with n_top = -1, then the validity rule
+// of eval_calc_scores.py with visib_gt_min = -1).
+bop19::FrameRecord bop19_frame(const bop::Dataset& dataset, const bop::Frame& f,
+                               const std::map<int, int>& targets,
+                               const std::vector<PosePrediction>& poses,
+                               const std::function<EvalModel&(int)>& model) {
+  bop19::FrameRecord rec;
+  rec.scene_id = f.scene_id;
+  rec.im_id = f.im_id;
+  if (targets.empty()) return rec;
+  const Image16 raw = dataset.load_depth_raw(f);
+  rec.width = raw.width;
+  const bop19::DepthMm depth =
+      bop19::depth_mm_from_raw(raw.width, raw.height, raw.data, f.camera.depth_scale);
+  const Eigen::Matrix3d& K = f.camera.K;
+  const std::vector<double> taus = bop19::vsd_taus();
+
+  // The most visible instances first (a stable sort, as Python's sorted()).
+  std::vector<int> by_visibility(f.gt.size());
+  std::iota(by_visibility.begin(), by_visibility.end(), 0);
+  std::stable_sort(by_visibility.begin(), by_visibility.end(), [&](int a, int b) {
+    return f.gt_info[a].visib_fract > f.gt_info[b].visib_fract;
+  });
+  std::map<int, std::vector<float>> gt_depth;  // rendered once per instance
+  for (const auto& [obj, count] : targets) {
+    bop19::Target t;
+    t.obj_id = obj;
+    t.inst_count = count;
+    int to_add = count;
+    for (int g : by_visibility)
+      if (f.gt[g].obj_id == obj && to_add > 0) t.valid_gt.push_back(g), --to_add;
+    std::sort(t.valid_gt.begin(), t.valid_gt.end());
+    std::vector<std::pair<int, const PosePrediction*>> ests;  // (est_id, pose)
+    for (const PosePrediction& p : poses)
+      if (p.obj_id == obj) ests.emplace_back(static_cast<int>(ests.size()), &p);
+    std::stable_sort(ests.begin(), ests.end(), [](const auto& a, const auto& b) {
+      return a.second->score > b.second->score;
+    });
+    if (ests.size() > static_cast<size_t>(count)) ests.resize(static_cast<size_t>(count));
+    if (ests.empty()) {
+      rec.targets.push_back(std::move(t));
+      continue;
+    }
+    EvalModel& m = model(obj);
+    const double diameter = dataset.objects().at(obj).diameter_mm;
+    for (const auto& [est_id, p] : ests) {
+      bop19::Estimate e;
+      e.est_id = est_id;
+      e.score = p->score;
+      const bop19::PoseMm est{p->R, p->t * 1000.0};
+      std::vector<float> est_depth;
+      for (size_t g = 0; g < f.gt.size(); ++g) {
+        if (f.gt[g].obj_id != obj) continue;
+        const bop19::PoseMm gt{f.gt[g].R_m2c, f.gt[g].t_m2c_mm};
+        bop19::GtErrors ge;
+        ge.gt_index = static_cast<int>(g);
+        if (!bop19::sphere_projections_overlap(0.5 * diameter, est.t, gt.t)) {
+          ge.vsd.assign(taus.size(), 1.0);
+        } else {
+          if (est_depth.empty()) est_depth = m.renderer->render(est, K, depth.width, depth.height);
+          auto it = gt_depth.find(static_cast<int>(g));
+          if (it == gt_depth.end())
+            it = gt_depth
+                     .emplace(static_cast<int>(g),
+                              m.renderer->render(gt, K, depth.width, depth.height))
+                     .first;
+          ge.vsd = bop19::vsd(depth, est_depth, it->second, K, bop19::kVsdDeltaMm, taus, diameter);
+        }
+        ge.mssd = (est.t - gt.t).norm() < diameter ? bop19::mssd(est, gt, m.points_mm, m.symmetries)
+                                                   : std::numeric_limits<double>::infinity();
+        ge.mspd = bop19::mspd(est, gt, K, m.points_mm, m.symmetries);
+        e.errors.push_back(std::move(ge));
+      }
+      t.estimates.push_back(std::move(e));
+    }
+    rec.targets.push_back(std::move(t));
+  }
+  return rec;
+}
+
+}  // namespace
+
 EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
                     const EvalOptions& options,
                     const std::function<void(size_t, size_t)>& progress) {
@@ -105,9 +237,13 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
                              ": no models_info.json in the model folder: the metrics need the "
                              "object diameters and models");
   }
-  std::map<int, double> diameters_m;
+  if (options.shard_count < 1 || options.shard_index >= options.shard_count) {
+    throw std::invalid_argument("evaluate: shard " + std::to_string(options.shard_index) + " of " +
+                                std::to_string(options.shard_count) + " does not exist");
+  }
+  std::map<int, double> diameters_mm;
   for (const auto& [id, o] : dataset.objects())
-    diameters_m[id] = o.diameter_mm / 1000.0;
+    diameters_mm[id] = o.diameter_mm;
 
   std::vector<const bop::Frame*> frames;
   for (const auto& scene : dataset.scenes()) {
@@ -125,24 +261,46 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   if (options.max_frames > 0 && frames.size() > options.max_frames) {
     frames.resize(options.max_frames);
   }
+  std::vector<size_t> mine;  // indices into `frames` this shard evaluates
+  for (size_t k = options.shard_index; k < frames.size(); k += options.shard_count)
+    mine.push_back(k);
 
-  std::map<int, std::unique_ptr<ModelPoints>> models;
-  auto model = [&](int obj_id, const bop::Frame& f) -> const ModelPoints& {
+  std::string bop19_missing = options.bop19 ? bop19_blocker(dataset, frames) : "not requested";
+  bop19::TargetCounts target_file;
+  const std::string targets_path =
+      (std::filesystem::path(dataset.root()) / "test_targets_bop19.json").string();
+  const bool have_target_file = bop19_missing.empty() && std::filesystem::exists(targets_path);
+  if (have_target_file) target_file = bop19::read_test_targets(targets_path);
+
+  std::map<int, EvalModel> models;
+  auto model = [&](int obj_id) -> EvalModel& {
     auto it = models.find(obj_id);
-    if (it != models.end()) return *it->second;
+    if (it != models.end()) return it->second;
+    const std::string path = dataset.model_path(obj_id);
+    Mesh mesh = read_mesh(path);
+    if (mesh.positions.empty()) throw std::runtime_error(path + ": model has no vertices");
+    EvalModel m;
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : mesh.positions) {
+      m.points_mm.push_back(p.cast<double>());
+      pts.push_back(p.cast<double>() / 1000.0);
+    }
+    m.points_m = std::make_unique<ModelPoints>(std::move(pts));
+    m.symmetries = bop19::symmetry_transformations(dataset.objects().at(obj_id));
+    if (bop19_missing.empty()) m.renderer = std::make_unique<bop19::VsdRenderer>(std::move(mesh));
+    return models.emplace(obj_id, std::move(m)).first->second;
+  };
+  auto known = [&](int obj_id, const bop::Frame& f) {
     if (!dataset.objects().count(obj_id)) {
       throw std::runtime_error(f.scene_dir + "/scene_gt.json: image " + std::to_string(f.im_id) +
                                ": obj_id " + std::to_string(obj_id) +
                                " is not in models_info.json");
     }
-    return *(models[obj_id] = load_model_points(dataset.model_path(obj_id)));
   };
 
-  std::vector<InstanceResult> results;
-  std::vector<FramePredictions> predictions;
-  double predictor_seconds = 0;
-  for (size_t fi = 0; fi < frames.size(); ++fi) {
-    const bop::Frame& f = *frames[fi];
+  std::vector<FrameEvaluation> results;
+  for (size_t done = 0; done < mine.size(); ++done) {
+    const bop::Frame& f = *frames[mine[done]];
     FrameInput input;
     input.scene_id = f.scene_id;
     input.im_id = f.im_id;
@@ -162,8 +320,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
     }
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<PosePrediction> poses = predictor.predict(input);
-    const double seconds =
+    const double measured =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::optional<double> reported = predictor.frame_seconds(f.scene_id, f.im_id);
     for (const auto& p : poses) {
       if (!p.R.allFinite() || !p.t.allFinite() || !std::isfinite(p.score)) {
         throw std::runtime_error("predictor '" + predictor.name() +
@@ -173,6 +332,8 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       }
     }
 
+    FrameEvaluation fe;
+    fe.index = mine[done];
     // Ground truth to evaluate, grouped by object id.
     std::map<int, std::vector<size_t>> gt_by_obj;
     for (size_t g = 0; g < f.gt.size(); ++g) {
@@ -182,7 +343,8 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       gt_by_obj[f.gt[g].obj_id].push_back(g);
     }
     for (const auto& [obj, gts] : gt_by_obj) {
-      const ModelPoints& pts = model(obj, f);
+      known(obj, f);
+      const ModelPoints& pts = *model(obj).points_m;
       const bool sym = options.symmetric_obj_ids.count(obj) != 0;
       std::vector<const PosePrediction*> preds;
       for (const auto& p : poses)
@@ -219,18 +381,26 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
         out[best].adds = best_d.adds;
         out[best].add_s = best_d.add_s;
       }
-      results.insert(results.end(), out.begin(), out.end());
+      fe.instances.insert(fe.instances.end(), out.begin(), out.end());
     }
-    predictions.push_back({f.scene_id, f.im_id, seconds, std::move(poses)});
-    predictor_seconds += seconds;
-    if (progress) progress(fi + 1, frames.size());
+    if (bop19_missing.empty()) {
+      std::map<int, int> targets;
+      if (have_target_file) {
+        const auto it = target_file.find({f.scene_id, f.im_id});
+        if (it != target_file.end()) targets = it->second;
+      } else {
+        targets = bop19::targets_from_gt_info(f);
+      }
+      for (const auto& [obj, n] : targets)
+        known(obj, f);
+      fe.bop19 = bop19_frame(dataset, f, targets, poses, model);
+    }
+    fe.confusions = frame_confusions(f, poses, dataset.objects(), options.confusion_fraction);
+    fe.predictions = {f.scene_id, f.im_id, reported ? *reported : measured, std::move(poses)};
+    results.push_back(std::move(fe));
+    if (progress) progress(done + 1, mine.size());
   }
-
-  EvalReport report = summarize(std::move(results), diameters_m, options);
-  report.predictions = std::move(predictions);
-  report.predictor_seconds = predictor_seconds;
-  report.frames = frames.size();
-  return report;
+  return summarize_frames(std::move(results), diameters_mm, options, bop19_missing);
 }
 
 }  // namespace pvn3d

@@ -8,6 +8,13 @@
 // takes the still-unmatched ground-truth instance with the smallest ADD(S) (BOP's greedy rule;
 // PVN3D predicts one instance per class, where this is a plain assignment). A ground-truth
 // instance left without a prediction counts with distance +infinity: in n, below no threshold.
+//
+// Alongside, the BOP19 metrics (host/eval/bop19.h: VSD, MSSD, MSPD, AR) under the toolkit's own
+// rules, when the dataset has what they need (scene_gt_info.json and depth images).
+//
+// Everything is computed per frame into a FrameEvaluation and summarised afterwards, so the
+// frames can be split over independent processes (EvalOptions::shard_*) and their records merged
+// (host/eval/eval_shard.h) into exactly the report one process gives.
 #pragma once
 
 #include <functional>
@@ -16,19 +23,26 @@
 #include <string>
 #include <vector>
 
+#include "host/eval/bop19.h"
 #include "host/eval/bop_dataset.h"
+#include "host/eval/confusion.h"
 #include "host/eval/metrics.h"
 #include "host/eval/pose_predictor.h"
 
 namespace pvn3d {
 
 struct EvalOptions {
-  std::set<int> symmetric_obj_ids;  // ADD(S) is ADD-S for these
-  double auc_max_distance = 0.1;    // metres
-  double adds_threshold = 0.02;     // metres (ADD-S < 2 cm)
-  double diameter_fraction = 0.1;   // LineMOD's 0.1 d
-  double min_visib_fract = 0.0;     // skip ground truth less visible (needs scene_gt_info.json)
-  size_t max_frames = 0;            // 0: every frame
+  std::set<int> symmetric_obj_ids;   // ADD(S) is ADD-S for these
+  double auc_max_distance = 0.1;     // metres
+  double adds_threshold = 0.02;      // metres (ADD-S < 2 cm)
+  double diameter_fraction = 0.1;    // LineMOD's 0.1 d
+  double min_visib_fract = 0.0;      // skip ground truth less visible (needs scene_gt_info.json)
+  size_t max_frames = 0;             // 0: every frame
+  bool bop19 = true;                 // also the BOP19 metrics, where the dataset allows them
+  double confusion_fraction = 0.25;  // x diameter (host/eval/confusion.h)
+  // Evaluate only frames k (in dataset order, after max_frames) with k % shard_count ==
+  // shard_index.
+  size_t shard_index = 0, shard_count = 1;
 };
 
 struct InstanceResult {
@@ -39,8 +53,18 @@ struct InstanceResult {
 
 struct FramePredictions {
   int scene_id = 0, im_id = 0;
-  double seconds = 0;  // predictor wall time for the frame
+  // Predictor wall time for the frame, or the time a results file gives (negative: unknown).
+  double seconds = 0;
   std::vector<PosePrediction> poses;
+};
+
+// One frame's share of the evaluation.
+struct FrameEvaluation {
+  size_t index = 0;  // position in the dataset's frame order (after max_frames)
+  FramePredictions predictions;
+  std::vector<InstanceResult> instances;
+  bop19::FrameRecord bop19;  // no targets when the BOP19 metrics are not computed
+  ConfusionTally confusions;
 };
 
 struct ClassMetrics {
@@ -54,10 +78,15 @@ struct ClassMetrics {
 struct EvalReport {
   std::vector<ClassMetrics> classes;  // ascending obj_id, classes with instances only
   ClassMetrics all, mean;
-  std::vector<InstanceResult> instances;
-  std::vector<FramePredictions> predictions;
+  std::vector<InstanceResult> instances;      // every frame's, in frame order
+  std::vector<FramePredictions> predictions;  // in frame order
+  std::vector<FrameEvaluation> frame_results;
+  bool has_bop19 = false;
+  std::string bop19_missing;  // why not, when not
+  bop19::Scores bop19;
+  std::vector<Confusion> confusions;
   size_t frames = 0;
-  double predictor_seconds = 0;
+  double predictor_seconds = 0;  // the known (non-negative) frame times added up
 };
 
 // Per-class and pooled metrics from instance distances (exposed for tests).
@@ -65,6 +94,13 @@ ClassMetrics class_metrics(int obj_id, const std::vector<const InstanceResult*>&
                            const std::map<int, double>& diameters_m, const EvalOptions& options);
 EvalReport summarize(std::vector<InstanceResult> instances,
                      const std::map<int, double>& diameters_m, const EvalOptions& options);
+
+// The whole report from per-frame records (sorted by index here): what evaluate() returns, and
+// what merging shards gives. `diameters_mm` for every object with ground truth; `bop19_missing`
+// empty when the records hold the BOP19 metrics.
+EvalReport summarize_frames(std::vector<FrameEvaluation> frames,
+                            const std::map<int, double>& diameters_mm, const EvalOptions& options,
+                            const std::string& bop19_missing);
 
 // `progress(done, total)` is called after every frame.
 EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/eval/pose_confidence.h"
 #include "host/eval/pose_predictor.h"
 #include "pvn3d/pose_estimator.h"
 
@@ -44,7 +45,8 @@ class ModelPredictor final : public PosePredictor {
           p.R(i, j) = o.rotation[i][j];
         p.t(i) = o.translation[i];
       }
-      p.score = o.score;
+      p.score = pose_confidence(
+          {o.points, o.inliers, o.fit_rmse, keypoint_spread(o.keypoints, o.center)});
       out.push_back(p);
     }
     return out;

@@ -7,6 +7,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,9 +43,16 @@ class PosePredictor {
   // Whether predict() reads rgb and depth; the evaluator skips loading them otherwise.
   virtual bool needs_images() const = 0;
   virtual std::vector<PosePrediction> predict(const FrameInput& frame) = 0;
+  // The time the predictor took for a frame when it knows it better than the wall clock around
+  // predict() (a results file's time column; negative: unknown). nullopt: measure.
+  virtual std::optional<double> frame_seconds(int /*scene_id*/, int /*im_id*/) const {
+    return std::nullopt;
+  }
 };
 
-// The ground-truth poses of the dataset's frames, each with score 1.
+// The ground-truth poses of the dataset's frames, scored by their visib_fract (1 without
+// scene_gt_info.json), so the BOP19 rule of scoring only the best-scored estimates per object
+// keeps the most visible ones, which are the ones it scores against.
 class GtPredictor final : public PosePredictor {
  public:
   explicit GtPredictor(const bop::Dataset& dataset);
@@ -57,8 +65,9 @@ class GtPredictor final : public PosePredictor {
 };
 
 struct PredictorOptions {
-  std::string kind;        // "gt" or "model"
+  std::string kind;        // "gt", "model" or "csv"
   std::string model_path;  // for "model"
+  std::string csv_path;    // for "csv": a BOP19 results file
   bool multi_instance = false;
   std::string device;  // for "model": the Vulkan device selector
   // For "model": run on this device instead of opening one (tests share theirs); `device` is
@@ -72,6 +81,9 @@ struct PredictorOptions {
 // (PoseEstimator's errors). The model's class c is the dataset's object id c.
 std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
                                               const bop::Dataset& dataset);
+// The poses of a BOP19 results CSV (host/eval/csv_predictor.h).
+std::unique_ptr<PosePredictor> make_csv_predictor(const std::string& csv_path,
+                                                  const bop::Dataset& dataset);
 // The PVN3D estimator (PoseEstimator) behind the predictor interface.
 std::unique_ptr<PosePredictor> make_model_predictor(const PredictorOptions& options);
 

@@ -14,8 +14,11 @@ std::vector<PosePrediction> GtPredictor::predict(const FrameInput& frame) {
   std::vector<PosePrediction> out;
   auto it = frames_.find({frame.scene_id, frame.im_id});
   if (it == frames_.end()) return out;
-  for (const auto& g : it->second->gt)
-    out.push_back({g.obj_id, g.R_m2c, g.t_m2c_mm / 1000.0, 1.0});  // BOP mm -> metres
+  const bop::Frame& f = *it->second;
+  for (size_t g = 0; g < f.gt.size(); ++g) {
+    const double score = f.gt_info.size() == f.gt.size() ? f.gt_info[g].visib_fract : 1.0;
+    out.push_back({f.gt[g].obj_id, f.gt[g].R_m2c, f.gt[g].t_m2c_mm / 1000.0, score});  // mm -> m
+  }
   return out;
 }
 
@@ -23,7 +26,8 @@ std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
                                               const bop::Dataset& dataset) {
   if (options.kind == "gt") return std::make_unique<GtPredictor>(dataset);
   if (options.kind == "model") return make_model_predictor(options);
-  throw std::runtime_error("unknown predictor '" + options.kind + "' (expected gt or model)");
+  if (options.kind == "csv") return make_csv_predictor(options.csv_path, dataset);
+  throw std::runtime_error("unknown predictor '" + options.kind + "' (expected gt, model or csv)");
 }
 
 }  // namespace pvn3d

@@ -24,6 +24,56 @@ std::string row(const std::string& label, const ClassMetrics& m) {
   return buf;
 }
 
+nlohmann::json bop19_json(const EvalReport& report, const ReportInfo& info) {
+  if (!report.has_bop19) return {{"computed", false}, {"reason", report.bop19_missing}};
+  const bop19::Scores& b = report.bop19;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : b.objects) {
+    nlohmann::json j = {{"obj_id", o.obj_id}, {"targets", o.targets}, {"ar", o.ar},
+                        {"ar_vsd", o.ar_vsd}, {"ar_mssd", o.ar_mssd}, {"ar_mspd", o.ar_mspd}};
+    const auto it = info.names.find(o.obj_id);
+    if (it != info.names.end()) j["name"] = it->second;
+    objects.push_back(j);
+  }
+  // Every scored estimate's errors, as the toolkit's errors_*.json hold them (mm, px; null for
+  // the infinite MSSD of estimates whose centre is a diameter away).
+  nlohmann::json estimates = nlohmann::json::array();
+  auto number = [](double d) { return std::isfinite(d) ? nlohmann::json(d) : nlohmann::json(); };
+  for (const auto& f : report.frame_results) {
+    for (const auto& t : f.bop19.targets) {
+      for (const auto& e : t.estimates) {
+        nlohmann::json errors = nlohmann::json::array();
+        for (const auto& g : e.errors)
+          errors.push_back({{"gt_id", g.gt_index},
+                            {"vsd", g.vsd},
+                            {"mssd", number(g.mssd)},
+                            {"mspd", number(g.mspd)}});
+        estimates.push_back({{"scene_id", f.bop19.scene_id},
+                             {"im_id", f.bop19.im_id},
+                             {"obj_id", t.obj_id},
+                             {"est_id", e.est_id},
+                             {"score", e.score},
+                             {"errors", errors}});
+      }
+    }
+  }
+  return {{"computed", true},
+          {"rules",
+           "BOP toolkit eval_bop19_pose.py: VSD delta 15 mm, tau and theta 0.05..0.5; "
+           "MSSD 0.05..0.5 x diameter; MSPD 5..50 px x 640 / width; n_top -1"},
+          {"ar", b.ar},
+          {"ar_vsd", b.ar_vsd},
+          {"ar_mssd", b.ar_mssd},
+          {"ar_mspd", b.ar_mspd},
+          {"targets", b.targets},
+          {"images", b.images},
+          {"recall_vsd", b.recall_vsd},
+          {"recall_mssd", b.recall_mssd},
+          {"recall_mspd", b.recall_mspd},
+          {"objects", objects},
+          {"estimates", estimates}};
+}
+
 }  // namespace
 
 nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
@@ -71,6 +121,7 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
       {"all", metrics_json(report.all)},
       {"mean", metrics_json(report.mean)},
       {"bop_csv", info.csv_path},
+      {"bop19", bop19_json(report, info)},
       // Per ground-truth instance, metres; null where no prediction matched.
       {"instances_detail", instances},
   };
@@ -97,6 +148,30 @@ std::string report_table(const EvalReport& report, const EvalOptions& options,
   out += std::string("(AUC over 0-") + range +
          " m by the VOCap rule; <2cm: % ADD-S < 2 cm; .1d: % below 0.1 x diameter; * symmetric: "
          "ADD(S) uses ADD-S)\n";
+  out += bop19_table(report, info);
+  return out;
+}
+
+std::string bop19_table(const EvalReport& report, const ReportInfo& info) {
+  if (!report.has_bop19) return "BOP19: not computed (" + report.bop19_missing + ")\n";
+  const bop19::Scores& b = report.bop19;
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-24s %6s %8s %8s %8s %8s\n", "BOP19 object", "targets", "AR",
+                "AR_VSD", "AR_MSSD", "AR_MSPD");
+  out += line;
+  for (const auto& o : b.objects) {
+    std::string label = std::to_string(o.obj_id);
+    const auto it = info.names.find(o.obj_id);
+    if (it != info.names.end()) label += " " + it->second;
+    std::snprintf(line, sizeof line, "%-24s %6zu %8.4f %8.4f %8.4f %8.4f\n", label.c_str(),
+                  o.targets, o.ar, o.ar_vsd, o.ar_mssd, o.ar_mspd);
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "%-24s %6zu %8.4f %8.4f %8.4f %8.4f\n", "ALL", b.targets, b.ar,
+                b.ar_vsd, b.ar_mssd, b.ar_mspd);
+  out += line;
+  out += "(BOP19 average recall by the BOP toolkit's rules, 0..1; AR = mean of the three)\n";
   return out;
 }
 

@@ -23,6 +23,8 @@ nlohmann::json report_json(const EvalReport& report, const EvalOptions& options,
                            const ReportInfo& info);
 std::string report_table(const EvalReport& report, const EvalOptions& options,
                          const ReportInfo& info);
+// The BOP19 rows (per object and ALL) of report_table, or the reason they are missing.
+std::string bop19_table(const EvalReport& report, const ReportInfo& info);
 void write_bop_csv(const std::string& path, const EvalReport& report);
 // [{gt_obj_id, predicted_obj_id, instances, confused, rate_percent}] and its text lines ("none"
 // when the list is empty).

@@ -1,9 +1,11 @@
 #include "host/synth/bop_writer.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "host/eval/bop_dataset.h"
 #include "host/io/json_fields.h"
+#include "host/mesh/resample.h"
 
 namespace fs = std::filesystem;
 
@@ -25,17 +27,27 @@ nlohmann::json vec3(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-void write_models(const std::string& models_dir, const std::vector<SynthObject>& objects) {
-  fs::create_directories(models_dir);
+void write_models(const std::string& root, const std::vector<SynthObject>& objects) {
+  const fs::path models = fs::path(root) / "models", eval = fs::path(root) / "models_eval";
+  fs::create_directories(models);
+  fs::create_directories(eval);
   nlohmann::json info = nlohmann::json::object();
+  char spacing[32];
+  std::snprintf(spacing, sizeof spacing, "%g mm", kEvalSpacingMm);
   for (size_t i = 0; i < objects.size(); ++i) {
     const int obj_id = static_cast<int>(i) + 1;
+    const std::string file = "obj_" + bop::bop_id(obj_id) + ".ply";
     Mesh mm = objects[i].mesh;
     for (auto& p : mm.positions)
       p *= 1000.f;  // metres -> BOP millimetres
-    write_ply((fs::path(models_dir) / ("obj_" + bop::bop_id(obj_id) + ".ply")).string(), mm,
+    write_ply((models / file).string(), mm,
               {"pvn3d synth object '" + objects[i].name + "', millimetres",
                "source " + objects[i].source});
+    write_ply((eval / file).string(), resample_evenly(mm, static_cast<float>(kEvalSpacingMm)),
+              {"pvn3d synth object '" + objects[i].name + "', millimetres",
+               std::string("evenly resampled for evaluation, ") + spacing + " between vertices"});
+    // The statistics describe models/, as the toolkit's calc_model_info.py does; models_eval
+    // gets a copy (BOP's models_eval/models_info.json is the same file).
     const Bounds b = mesh_bounds(mm);
     nlohmann::json o = {{"diameter", mesh_diameter(mm)},
                         {"min_x", b.min.x()},
@@ -47,9 +59,21 @@ void write_models(const std::string& models_dir, const std::vector<SynthObject>&
     if (objects[i].symmetric_z) {
       o["symmetries_continuous"] = {{{"axis", {0, 0, 1}}, {"offset", {0, 0, 0}}}};
     }
+    if (!objects[i].symmetries_discrete.empty()) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const Eigen::Matrix4d& T : objects[i].symmetries_discrete) {
+        nlohmann::json m = nlohmann::json::array();
+        for (int r = 0; r < 4; ++r)
+          for (int c = 0; c < 4; ++c)
+            m.push_back(r < 3 && c == 3 ? T(r, c) * 1000.0 : T(r, c));  // translation in mm
+        list.push_back(m);
+      }
+      o["symmetries_discrete"] = list;
+    }
     info[std::to_string(obj_id)] = o;
   }
-  write_json_file((fs::path(models_dir) / "models_info.json").string(), info);
+  write_json_file((models / "models_info.json").string(), info);
+  write_json_file((eval / "models_info.json").string(), info);
 }
 
 void write_camera_json(const std::string& path, const PinholeCamera& c, double depth_scale) {

@@ -15,10 +15,13 @@
 
 namespace pvn3d::synth {
 
-// DIR/models/obj_000001.ply ... (binary PLY, mm, normals, vertex colours) and models_info.json
-// (diameter, min_*, size_*, symmetries_continuous for objects symmetric about z). Object i of the
+// ROOT/models/obj_000001.ply ... (binary PLY, mm, normals, vertex colours), ROOT/models_eval/
+// (the same evenly resampled, kEvalSpacingMm between vertices and none repeated: BOP's models for
+// computing errors) and models_info.json in both (diameter, min_*, size_*,
+// symmetries_continuous for objects symmetric about z, symmetries_discrete). Object i of the
 // list is obj_id i + 1.
-void write_models(const std::string& models_dir, const std::vector<SynthObject>& objects);
+constexpr double kEvalSpacingMm = 3.0;
+void write_models(const std::string& root, const std::vector<SynthObject>& objects);
 
 // DIR/camera.json: fx, fy, cx, cy, width, height, depth_scale.
 void write_camera_json(const std::string& path, const PinholeCamera& camera, double depth_scale);

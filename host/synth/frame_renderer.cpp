@@ -20,7 +20,11 @@ Mesh table_mesh(const Eigen::Vector3d& centre) {
   return m;
 }
 
-std::array<int, 4> mask_bbox(const std::vector<uint8_t>& mask, int w, int h) {
+// BOP's box of a mask (the toolkit's misc.calc_2d_bbox): [x_min, y_min, x_max - x_min,
+// y_max - y_min], so a one-pixel mask is [x, y, 0, 0]; [-1, -1, -1, -1] for an empty mask.
+// `offset_x`, `offset_y` shift the mask's pixel coordinates (the large canvas below).
+std::array<int, 4> mask_bbox(const std::vector<uint8_t>& mask, int w, int h, int offset_x = 0,
+                             int offset_y = 0) {
   int x0 = w, y0 = h, x1 = -1, y1 = -1;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
@@ -29,23 +33,7 @@ std::array<int, 4> mask_bbox(const std::vector<uint8_t>& mask, int w, int h) {
         y0 = std::min(y0, y), y1 = std::max(y1, y);
       }
   if (x1 < 0) return {-1, -1, -1, -1};
-  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
-}
-
-// The amodal box: projected vertices in front of the camera, which may leave the image.
-std::array<int, 4> projected_bbox(const PinholeCamera& cam, const Mesh& mesh,
-                                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-  for (const auto& p : mesh.positions) {
-    const Eigen::Vector3d c = R * p.cast<double>() + t;
-    if (c.z() < kNearPlane) continue;
-    const double u = cam.fx * c.x() / c.z() + cam.cx, v = cam.fy * c.y() / c.z() + cam.cy;
-    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-  }
-  if (u1 < u0) return {-1, -1, -1, -1};
-  const int x0 = static_cast<int>(std::lround(u0)), x1 = static_cast<int>(std::lround(u1));
-  const int y0 = static_cast<int>(std::lround(v0)), y1 = static_cast<int>(std::lround(v1));
-  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  return {x0 - offset_x, y0 - offset_y, x1 - x0, y1 - y0};
 }
 
 }  // namespace
@@ -116,7 +104,12 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
     f.depth.data[i] = raw >= 1 && raw <= 65535 ? static_cast<uint16_t>(raw) : 0;
   }
 
-  std::vector<uint8_t> full(N);
+  std::vector<uint8_t> full(N), large(9 * N);
+  PinholeCamera large_cam = cam;
+  large_cam.width = 3 * W;
+  large_cam.height = 3 * H;
+  large_cam.cx += W;
+  large_cam.cy += H;
   for (size_t k = 0; k < scene.objects.size(); ++k) {
     const Draw& d = draws[k + 1];
     InstanceGt gt;
@@ -126,16 +119,26 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
     Image8 visib(W, H, 1);
     for (size_t i = 0; i < N; ++i)
       if (g.id[i] == static_cast<int32_t>(k + 1)) visib.data[i] = 255, ++gt.px_count_visib;
-    std::fill(full.begin(), full.end(), 0);
-    gt.px_count_all = static_cast<long long>(
-        rasterize_coverage(cam, *d.mesh, d.R_m2c.cast<float>(), d.t_m2c.cast<float>(), full));
+    // The whole silhouette, also where it leaves the image, as the toolkit's calc_gt_info.py
+    // counts it: on a canvas three times the image in each direction with the image in the
+    // middle, so visib_fract of a truncated object is its visible share of all of it. mask/ is
+    // the canvas's middle.
+    std::fill(large.begin(), large.end(), 0);
+    gt.px_count_all = static_cast<long long>(rasterize_coverage(
+        large_cam, *d.mesh, d.R_m2c.cast<float>(), d.t_m2c.cast<float>(), large));
+    for (int y = 0; y < H; ++y)
+      std::copy_n(large.begin() + (static_cast<size_t>(y + H) * 3 * W + W), W,
+                  full.begin() + static_cast<size_t>(y) * W);
     for (size_t i = 0; i < N; ++i)
       gt.px_count_valid += full[i] && f.depth.data[i] != 0;
     gt.visib_fract = gt.px_count_all > 0 ? static_cast<double>(gt.px_count_visib) /
                                                static_cast<double>(gt.px_count_all)
                                          : 0.0;
-    gt.bbox_obj = projected_bbox(cam, *d.mesh, d.R_m2c, d.t_m2c);
+    // Both boxes as calc_gt_info.py makes them: the amodal one from the large canvas, and
+    // [-1, -1, -1, -1] for both when nothing of the object is visible.
     gt.bbox_visib = mask_bbox(visib.data, W, H);
+    gt.bbox_obj = gt.px_count_visib > 0 ? mask_bbox(large, 3 * W, 3 * H, W, H)
+                                        : std::array<int, 4>{-1, -1, -1, -1};
     if (options.full_masks) {
       Image8 m(W, H, 1);
       m.data = full;

@@ -1,14 +1,18 @@
 #include "host/synth/generator.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
+#include "host/eval/bop19.h"
 #include "host/eval/bop_dataset.h"
+#include "host/eval/bop_names.h"
 #include "host/io/json_fields.h"
 #include "host/synth/bop_writer.h"
 
@@ -42,22 +46,92 @@ void check_options(const SynthOptions& o) {
   }
 }
 
+std::string toolkit_name(const fs::path& root) {
+  fs::path p = root.lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return bop::toolkit_dataset_name(fs::absolute(p).filename().string());
+}
+
+// dataset_info.md, BOP's human-readable dataset notes: what the BOP toolkit needs to evaluate on
+// this dataset (docs/evaluation.md has the whole walk-through).
+void write_toolkit_notes(const std::string& path, const fs::path& root, const SynthOptions& o) {
+  const std::string name = toolkit_name(root);
+  const int scenes = (o.frames + o.frames_per_scene - 1) / o.frames_per_scene;
+  std::string ids, sym;
+  for (size_t i = 0; i < o.objects.size(); ++i) {
+    ids += (i ? ", " : "") + std::to_string(i + 1);
+    if (o.objects[i].symmetric_z || !o.objects[i].symmetries_discrete.empty())
+      sym += (sym.empty() ? "" : ", ") + std::to_string(i + 1);
+  }
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path + ": cannot create");
+  f << "# pvn3d synth dataset (seed " << o.seed << ", " << o.frames << " frames, split " << o.split
+    << ")\n\n"
+    << "BOP format; models/ in mm, models_eval/ the same evenly resampled (" << kEvalSpacingMm
+    << " mm between vertices, no repeated vertex), test_targets_bop19.json and\n"
+    << "test_targets_bop24.json for the test split. Objects: see dataset_info.json.\n\n"
+    << "## The BOP toolkit\n\n"
+    << "The toolkit knows this dataset as `" << name << "`: it must be reachable as\n"
+    << "`$BOP_PATH/" << name << "` and a results file named `METHOD_" << name << "-"
+    << bop::toolkit_split_name(o.split) << ".csv`. It needs the dataset declared in\n"
+    << "`bop_toolkit_lib/dataset_params.py` (its object ids, scenes and image size are tables\n"
+    << "there):\n\n```python\n"
+    << "# get_model_params(): add to the obj_ids and symmetric_obj_ids dicts\n"
+    << "\"" << name << "\": [" << ids << "],\n"
+    << "\"" << name << "\": [" << sym << "],\n"
+    << "# get_split_params(): a branch before the final else\n"
+    << "elif dataset_name == \"" << name << "\":\n"
+    << "    p[\"scene_ids\"] = list(range(" << scenes << "))\n"
+    << "    p[\"im_size\"] = (" << o.camera.width << ", " << o.camera.height << ")\n"
+    << "```\n\n"
+    << "and `scripts/eval_bop19_pose.py` its VSD tolerance in the `vsd_deltas` dict of its\n"
+    << "parameters: `\"" << name << "\": 15,`. `tools/bop_toolkit_compare.py` of pvn3d-vk makes\n"
+    << "both changes in a scratch copy of a toolkit checkout and runs the evaluation.\n";
+  if (!f.flush()) throw std::runtime_error(path + ": write failed");
+}
+
+bool writes_test_targets(const std::string& split) {
+  return split.rfind("train", 0) != 0;
+}
+
 }  // namespace
+
+std::vector<nlohmann::json> test_targets(const nlohmann::json& gt, const nlohmann::json& gt_info,
+                                         int scene_id, int im_id) {
+  // The toolkit's enumerate_test_targets.py: objects in the order of their first instance at
+  // least kMinTargetVisibFract visible, each with the count of such instances.
+  std::vector<std::pair<int, int>> counts;  // (obj_id, instances)
+  for (size_t g = 0; g < gt.size(); ++g) {
+    if (gt_info.at(g).at("visib_fract").get<double>() < bop19::kMinTargetVisibFract) continue;
+    const int obj = gt.at(g).at("obj_id").get<int>();
+    auto it =
+        std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == obj; });
+    if (it == counts.end())
+      counts.emplace_back(obj, 1);
+    else
+      ++it->second;
+  }
+  std::vector<nlohmann::json> out;
+  for (const auto& [obj, n] : counts)
+    out.push_back({{"im_id", im_id}, {"inst_count", n}, {"obj_id", obj}, {"scene_id", scene_id}});
+  return out;
+}
 
 SynthSummary generate_dataset(const SynthOptions& o,
                               const std::function<void(size_t, size_t)>& progress) {
   check_options(o);
   const auto t0 = std::chrono::steady_clock::now();
-  const fs::path root(o.out_dir), split = root / o.split, models = root / "models";
+  const fs::path root(o.out_dir), split = root / o.split;
   if (o.overwrite) {
     fs::remove_all(split);
-    fs::remove_all(models);
+    fs::remove_all(root / "models");
+    fs::remove_all(root / "models_eval");
   } else if (fs::exists(split) && !fs::is_empty(split)) {
     throw std::runtime_error(split.string() +
                              ": exists and is not empty (choose another --out, or --overwrite)");
   }
   fs::create_directories(split);
-  write_models(models.string(), o.objects);
+  write_models(root.string(), o.objects);
   const double depth_scale = o.render.depth_scale_mm;
   write_camera_json((root / "camera.json").string(), o.camera, depth_scale);
 
@@ -108,6 +182,18 @@ SynthSummary generate_dataset(const SynthOptions& o,
   if (error) std::rethrow_exception(error);
   if (progress) progress(static_cast<size_t>(o.frames), static_cast<size_t>(o.frames));
 
+  if (writes_test_targets(o.split)) {
+    nlohmann::json bop19 = nlohmann::json::array(), bop24 = nlohmann::json::array();
+    for (int i = 0; i < o.frames; ++i) {
+      const int scene_id = i / o.frames_per_scene, im_id = i % o.frames_per_scene;
+      for (const auto& t : test_targets(records[i].gt, records[i].gt_info, scene_id, im_id))
+        bop19.push_back(t);
+      bop24.push_back({{"im_id", im_id}, {"scene_id", scene_id}});
+    }
+    write_json_file((root / "test_targets_bop19.json").string(), bop19);
+    write_json_file((root / "test_targets_bop24.json").string(), bop24);
+  }
+
   SynthSummary summary;
   summary.frames = o.frames;
   summary.scenes = scenes;
@@ -135,6 +221,7 @@ SynthSummary generate_dataset(const SynthOptions& o,
                     {"source", o.objects[i].source},
                     {"symmetric", o.objects[i].symmetric_z}});
   }
+  write_toolkit_notes((root / "dataset_info.md").string(), root, o);
   write_json_file((root / "dataset_info.json").string(),
                   {{"generator", "pvn3d synth"},
                    {"seed", o.seed},
@@ -142,6 +229,8 @@ SynthSummary generate_dataset(const SynthOptions& o,
                    {"frames", o.frames},
                    {"frames_per_scene", o.frames_per_scene},
                    {"units", "BOP: models and translations in mm; depth PNG x depth_scale = mm"},
+                   {"bop_toolkit_name", toolkit_name(root)},
+                   {"models_eval_spacing_mm", kEvalSpacingMm},
                    {"objects", objs}});
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;

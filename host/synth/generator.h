@@ -3,6 +3,9 @@
 //
 //   OUT/camera.json, OUT/dataset_info.json (object names, seed, units)
 //   OUT/models/models_info.json, obj_000001.ply ...
+//   OUT/models_eval/ (the same models evenly resampled, for computing errors, as BOP's)
+//   OUT/test_targets_bop19.json, test_targets_bop24.json (for a split not named train*: BOP's
+//     localisation targets, instances at least 10 % visible, and detection targets, every image)
 //   OUT/SPLIT/000000/scene_camera.json, scene_gt.json, scene_gt_info.json,
 //                    rgb/, depth/, mask/, mask_visib/     (frames_per_scene images per scene)
 #pragma once
@@ -11,6 +14,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "host/synth/camera.h"
 #include "host/synth/frame_renderer.h"
@@ -38,6 +43,12 @@ struct SynthSummary {
   size_t instances = 0;
   double seconds = 0;
 };
+
+// The BOP19 targets of one image from its scene_gt.json and scene_gt_info.json entries:
+// [{im_id, inst_count, obj_id, scene_id}] for every object with an instance whose visib_fract is
+// at least bop19::kMinTargetVisibFract, 0.1 (the toolkit's enumerate_test_targets.py).
+std::vector<nlohmann::json> test_targets(const nlohmann::json& gt, const nlohmann::json& gt_info,
+                                         int scene_id, int im_id);
 
 // `progress(done, total)` is called from the calling thread while frames are made.
 SynthSummary generate_dataset(const SynthOptions& options,

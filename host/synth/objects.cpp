@@ -105,6 +105,13 @@ SynthObject make_procedural_object(const std::string& name) {
                  1.f,
                  2};
     o.symmetric_z = true;
+    // The 180-degree turn about x maps (x, y, z) to (x, -y, -z): the lathe's angles 2 pi j / 48
+    // onto themselves and the rings about z = 0 onto each other, and the ring stripes are
+    // centred on z = 0 (colour a on |z| < period / 4, then alternating), so texture and shape
+    // are unchanged. With the continuous symmetry about z it also gives the turn about y.
+    Eigen::Matrix4d flip = Eigen::Matrix4d::Identity();
+    flip(1, 1) = flip(2, 2) = -1;  // exactly, not cos(pi)
+    o.symmetries_discrete = {flip};
     o.rest_poses = {{Eigen::Matrix3d::Identity(), 0.5, false},
                     {rot_x(180), 0.1, false},
                     {rot_x(90), 0.4, true}};

@@ -25,6 +25,9 @@ struct SynthObject {
   Mesh mesh;           // metres, origin at the bbox centre, unit normals, vertex colours
   Texture texture;
   bool symmetric_z = false;  // shape and texture invariant under rotation about z
+  // Further rigid transforms (model frame, metres) that leave shape and texture unchanged, as
+  // BOP's models_info lists them in `symmetries_discrete` (the identity not included).
+  std::vector<Eigen::Matrix4d> symmetries_discrete;
   std::vector<RestPose> rest_poses;
 };
 

@@ -139,6 +139,13 @@ void rasterize(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matri
   });
 }
 
+void rasterize_depth(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matrix3f& R,
+                     const Eigen::Vector3f& t, std::vector<float>& depth) {
+  draw_mesh(camera, mesh, R, t, [&](size_t, size_t idx, float z, const Eigen::Vector3f&) {
+    if (z < depth[idx]) depth[idx] = z;
+  });
+}
+
 size_t rasterize_coverage(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matrix3f& R,
                           const Eigen::Vector3f& t, std::vector<uint8_t>& mask) {
   size_t marked = 0;

@@ -29,6 +29,12 @@ struct GBuffer {
 void rasterize(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matrix3f& R,
                const Eigen::Vector3f& t, int32_t id, GBuffer& g);
 
+// Writes the nearest camera z of the posed mesh into `depth` (width x height, row-major), where
+// it is nearer than what `depth` holds; clear it to +infinity first. Depth only: what a
+// renderer for pose errors (VSD) needs.
+void rasterize_depth(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matrix3f& R,
+                     const Eigen::Vector3f& t, std::vector<float>& depth);
+
 // Marks (sets to 255) every pixel that the posed mesh covers, ignoring occlusion: the full
 // silhouette of BOP's mask/. Returns the number of newly marked pixels.
 size_t rasterize_coverage(const PinholeCamera& camera, const Mesh& mesh, const Eigen::Matrix3f& R,
