@@ -161,6 +161,26 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_shipped_model_icp EXIT 0 EXPECT "\nALL +5 .*confusions .*: none"
                      COMMAND ${cli} eval --dataset ${sample_scene} --model ${shipped_model} --icp
                              --out ${out}/shipped_icp.json)
+  # BOP results files and shards: any method's CSV scored with the same tables (--predictions);
+  # the dataset split over 3 processes (--shard I/3) and merged gives one process's results.json
+  # and CSV byte for byte; bad inputs are named; the CSV score is a confidence, not the inlier
+  # ratio (every row 0 < score < 1 and no two alike on the shipped scene).
+  set(shards "${out}/cli_shards")
+  pvn3d_process_test(cli.eval_shards_merge_equal_one_process EXIT 0 REQUIRES mini_dataset
+                     EXPECT "merged equals one process"
+                     COMMAND sh -c "rm -rf ${shards} && mkdir -p ${shards}/one ${shards}/three && ${cli} eval --dataset ${mini} --predictor gt --out ${shards}/gt.json --csv ${shards}/gt.csv > /dev/null && cd ${shards}/one && ${cli} eval --dataset ${mini} --predictions ../gt.csv --out results.json > /dev/null && cd ${shards}/three && for i in 0 1 2; do ${cli} eval --dataset ${mini} --predictions ../gt.csv --shard $i/3 --out part$i.json > /dev/null || exit 1; done && ${cli} eval-merge part2.json part0.json part1.json --out results.json > /dev/null && cmp ../one/results.json results.json && cmp ../one/pvn3dvk_climinidataset-test.csv pvn3dvk_climinidataset-test.csv && echo 'merged equals one process'")
+  pvn3d_process_test(cli.eval_predictions_bad_line EXIT nonzero REQUIRES mini_dataset
+                     EXPECT "bad.csv line 2: R has 8 numbers, expected 9"
+                     COMMAND sh -c "printf 'scene_id,im_id,obj_id,score,R,t,time\\n0,0,1,0.5,1 0 0 0 1 0 0 0,0 0 800,1\\n' > ${out}/bad.csv && ${cli} eval --dataset ${mini} --predictions ${out}/bad.csv --out ${out}/bad.json")
+  pvn3d_process_test(cli.eval_shard_out_of_range EXIT nonzero REQUIRES mini_dataset
+                     EXPECT "--shard 3/3: need 0 <= I < N"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --shard 3/3)
+  pvn3d_process_test(cli.eval_merge_missing_shard EXIT nonzero REQUIRES mini_dataset
+                     EXPECT "shard\\(s\\) 1 of 2 missing"
+                     COMMAND sh -c "${cli} eval --dataset ${mini} --predictor gt --shard 0/2 --out ${out}/only_part0.json > /dev/null && ${cli} eval-merge ${out}/only_part0.json --out ${out}/merged_missing.json")
+  pvn3d_process_test(cli.eval_scores_are_confidences EXIT 0
+                     EXPECT "scores: 5 rows, 5 in \\(0, 1\\), 5 distinct"
+                     COMMAND sh -c "mkdir -p ${out}/confidence && ${cli} eval --dataset ${sample_scene} --model ${shipped_model} --out ${out}/confidence/results.json --csv ${out}/confidence/scores.csv > /dev/null && awk -F, 'NR > 1 { n++; if ($4 > 0 && $4 < 1) ok++; if (!($4 in seen)) d++; seen[$4] = 1 } END { printf \"scores: %d rows, %d in (0, 1), %d distinct\\n\", n, ok, d }' ${out}/confidence/scores.csv")
   # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
   pvn3d_process_test(cli.object_info EXIT 0 REQUIRES mini_dataset
                      EXPECT "\"radius\": 0\\.09(5|49999)"

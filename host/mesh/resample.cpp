@@ -172,10 +172,23 @@ void split_t_junctions(Mesh& m, float tolerance) {
   const float tol2 = tolerance * tolerance;
   for (int pass = 0;; ++pass) {
     if (pass > 32) throw std::runtime_error("resample: T-junction repair did not converge");
+    // Only an edge that one triangle alone uses can have a vertex of another face on it, and
+    // only a vertex of such an edge can be that vertex.
+    std::unordered_map<uint64_t, int> uses;
+    for (const auto& t : m.triangles)
+      for (int i = 0; i < 3; ++i)
+        ++uses[edge_key(t[i], t[(i + 1) % 3])];
     const float cell = tolerance * 1000;
     PointGrid grid(cell);
-    for (uint32_t v = 0; v < m.positions.size(); ++v)
-      grid.insert(m.positions[v], v);
+    std::vector<bool> on_boundary(m.positions.size(), false);
+    for (const auto& [k, n] : uses) {
+      if (n != 1) continue;
+      for (uint32_t v : {static_cast<uint32_t>(k >> 32), static_cast<uint32_t>(k & 0xFFFFFFFFu)}) {
+        if (on_boundary[v]) continue;
+        on_boundary[v] = true;
+        grid.insert(m.positions[v], v);
+      }
+    }
     bool changed = false;
     std::vector<std::array<uint32_t, 3>> next;
     next.reserve(m.triangles.size());
@@ -183,16 +196,16 @@ void split_t_junctions(Mesh& m, float tolerance) {
       bool split = false;
       for (int i = 0; i < 3 && !split; ++i) {
         const uint32_t a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
+        if (uses[edge_key(a, b)] != 1) continue;
         const Eigen::Vector3f pa = m.positions[a], ab = m.positions[b] - pa;
         const float len2 = ab.squaredNorm();
         if (!(len2 > 0)) continue;
         // The vertices within `tolerance` of the segment's interior, by position along it.
         std::vector<std::pair<float, uint32_t>> on;
         const int steps = static_cast<int>(std::ceil(std::sqrt(len2) / cell)) + 1;
-        std::unordered_set<uint32_t> seen;
         for (int k = 0; k <= steps; ++k) {
           grid.for_near(pa + ab * (static_cast<float>(k) / steps), [&](uint32_t v) {
-            if (v == a || v == b || v == c || !seen.insert(v).second) return;
+            if (v == a || v == b || v == c) return;
             const Eigen::Vector3f d = m.positions[v] - pa;
             const float s = d.dot(ab) / len2;
             if (s <= 1e-4f || s >= 1 - 1e-4f) return;
@@ -201,6 +214,9 @@ void split_t_junctions(Mesh& m, float tolerance) {
         }
         if (on.empty()) continue;
         std::sort(on.begin(), on.end());
+        on.erase(std::unique(on.begin(), on.end(),
+                             [](const auto& x, const auto& y) { return x.second == y.second; }),
+                 on.end());
         uint32_t prev = a;
         for (const auto& [s, v] : on) {
           next.push_back({prev, v, c});
@@ -261,45 +277,51 @@ Mesh resample_evenly(const Mesh& input, float spacing) {
   }
   if (input.triangles.empty())
     throw std::invalid_argument("resample_evenly: the mesh has no faces");
-  Mesh m = weld_vertices(input, spacing * 1e-3f);
-  split_t_junctions(m, spacing * 1e-3f);
-  m.normals.clear();
   double area = 0;
-  for (const auto& t : m.triangles) {
-    const Eigen::Vector3f& a = m.positions[t[0]];
-    area += 0.5 * (m.positions[t[1]] - a).cross(m.positions[t[2]] - a).norm();
+  for (const auto& t : input.triangles) {
+    for (uint32_t v : t)
+      if (v >= input.positions.size()) throw std::invalid_argument("resample_evenly: bad index");
+    const Eigen::Vector3f& a = input.positions[t[0]];
+    area += 0.5 * (input.positions[t[1]] - a).cross(input.positions[t[2]] - a).norm();
   }
-  const double h = spacing / 3.0;
+  const double h = spacing / 2.0;
   // A refined triangle has edges near h: about area / (0.4 h^2) vertices.
   if (area / (0.4 * h * h) > static_cast<double>(kMaxRefinedVertices)) {
     throw std::invalid_argument("resample_evenly: spacing " + std::to_string(spacing) +
                                 " is too small for a surface of area " + std::to_string(area));
   }
+  Mesh m = weld_vertices(input, spacing * 1e-3f);
+  split_t_junctions(m, spacing * 1e-3f);
+  m.normals.clear();
   refine(m, static_cast<float>(h));
   compute_vertex_normals(m);
   const size_t n = m.positions.size();
 
-  // Connected parts and the edge graph (CSR, both directions).
+  // Connected parts and the edge graph (CSR, both directions; an edge shared by two triangles
+  // is listed twice, which costs Dijkstra nothing).
   UnionFind parts(n);
   std::vector<bool> used(n, false);
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  edges.reserve(m.triangles.size() * 6);
+  std::vector<uint32_t> first(n + 1, 0);
   for (const auto& t : m.triangles) {
     for (int i = 0; i < 3; ++i) {
-      const uint32_t a = t[i], b = t[(i + 1) % 3];
-      used[a] = true;
-      parts.unite(a, b);
-      edges.emplace_back(a, b);
-      edges.emplace_back(b, a);
+      used[t[i]] = true;
+      parts.unite(t[i], t[(i + 1) % 3]);
+      first[t[i] + 1] += 2;
     }
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<uint32_t> first(n + 1, 0);
-  for (const auto& e : edges)
-    ++first[e.first + 1];
   for (size_t i = 0; i < n; ++i)
     first[i + 1] += first[i];
+  std::vector<uint32_t> neighbours(first[n]);
+  {
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (const auto& t : m.triangles) {
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t a = t[i], b = t[(i + 1) % 3];
+        neighbours[fill[a]++] = b;
+        neighbours[fill[b]++] = a;
+      }
+    }
+  }
 
   // Greedy Poisson-disk seeds.
   PointGrid grid(spacing);
@@ -334,7 +356,7 @@ Mesh resample_evenly(const Mesh& input, float spacing) {
     queue.pop();
     if (d > dist[v]) continue;
     for (uint32_t e = first[v]; e < first[v + 1]; ++e) {
-      const uint32_t w = edges[e].second;
+      const uint32_t w = neighbours[e];
       const double dw = d + (m.positions[v] - m.positions[w]).cast<double>().norm();
       if (dw < dist[w]) {
         dist[w] = dw;

@@ -7,7 +7,7 @@
 //
 //   1. weld: vertices closer than 1e-3 x spacing become one, and an edge with another vertex on it
 //      (a T-junction) is split there, so that faces meeting along an edge share it;
-//   2. refine: split every edge longer than spacing / 3 until none is;
+//   2. refine: split every edge longer than spacing / 2 until none is;
 //   3. seed: a greedy Poisson-disk sample of the refined vertices, no two seeds of one connected
 //      part closer than `spacing` unless their normals differ by more than 120 degrees (the two
 //      sides of a wall thinner than the spacing, or two faces of a sharp edge, keep their own);

@@ -46,16 +46,11 @@ void check_options(const SynthOptions& o) {
   }
 }
 
-std::string toolkit_name(const fs::path& root) {
-  fs::path p = root.lexically_normal();
-  if (p.filename().empty()) p = p.parent_path();
-  return bop::toolkit_dataset_name(fs::absolute(p).filename().string());
-}
-
 // dataset_info.md, BOP's human-readable dataset notes: what the BOP toolkit needs to evaluate on
 // this dataset (docs/evaluation.md has the whole walk-through).
-void write_toolkit_notes(const std::string& path, const fs::path& root, const SynthOptions& o) {
-  const std::string name = toolkit_name(root);
+void write_toolkit_notes(const std::string& path, const SynthOptions& o) {
+  // The dataset's files do not depend on the folder they are written to; its toolkit name does.
+  const std::string name = "NAME";
   const int scenes = (o.frames + o.frames_per_scene - 1) / o.frames_per_scene;
   std::string ids, sym;
   for (size_t i = 0; i < o.objects.size(); ++i) {
@@ -71,9 +66,10 @@ void write_toolkit_notes(const std::string& path, const fs::path& root, const Sy
     << " mm between vertices, no repeated vertex), test_targets_bop19.json and\n"
     << "test_targets_bop24.json for the test split. Objects: see dataset_info.json.\n\n"
     << "## The BOP toolkit\n\n"
-    << "The toolkit knows this dataset as `" << name << "`: it must be reachable as\n"
-    << "`$BOP_PATH/" << name << "` and a results file named `METHOD_" << name << "-"
-    << bop::toolkit_split_name(o.split) << ".csv`. It needs the dataset declared in\n"
+    << "The toolkit knows a dataset by the name of its folder, which must be letters and digits\n"
+    << "only (NAME below; `pvn3d eval` drops other characters from the name it gives the results\n"
+    << "file): the dataset must be reachable as `$BOP_PATH/NAME` and a results file named\n"
+    << "`METHOD_NAME-" << bop::toolkit_split_name(o.split) << ".csv`. It needs NAME declared in\n"
     << "`bop_toolkit_lib/dataset_params.py` (its object ids, scenes and image size are tables\n"
     << "there):\n\n```python\n"
     << "# get_model_params(): add to the obj_ids and symmetric_obj_ids dicts\n"
@@ -221,7 +217,7 @@ SynthSummary generate_dataset(const SynthOptions& o,
                     {"source", o.objects[i].source},
                     {"symmetric", o.objects[i].symmetric_z}});
   }
-  write_toolkit_notes((root / "dataset_info.md").string(), root, o);
+  write_toolkit_notes((root / "dataset_info.md").string(), o);
   write_json_file((root / "dataset_info.json").string(),
                   {{"generator", "pvn3d synth"},
                    {"seed", o.seed},
@@ -229,7 +225,6 @@ SynthSummary generate_dataset(const SynthOptions& o,
                    {"frames", o.frames},
                    {"frames_per_scene", o.frames_per_scene},
                    {"units", "BOP: models and translations in mm; depth PNG x depth_scale = mm"},
-                   {"bop_toolkit_name", toolkit_name(root)},
                    {"models_eval_spacing_mm", kEvalSpacingMm},
                    {"objects", objs}});
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -104,7 +104,8 @@ TEST(Resample, BoxVerticesAreUniqueEvenAndCoverTheSurface) {
   EXPECT_EQ(min_vertex_distance(box.mesh), 0.0);
   // No two resampled vertices closer than the spacing (all faces of a box meet at 90 degrees).
   EXPECT_GE(min_vertex_distance(r), spacing * 0.999);
-  // Every surface point lies within spacing + spacing / 3 of a vertex.
+  // Every surface point lies within spacing + spacing / 2 of a vertex (a refined vertex is within
+  // the spacing of a seed, a surface point within half the refined edge length of one).
   double worst = 0;
   for (const auto& p : surface_samples(box.mesh, 3000, 3)) {
     double best = std::numeric_limits<double>::infinity();
@@ -112,7 +113,7 @@ TEST(Resample, BoxVerticesAreUniqueEvenAndCoverTheSurface) {
       best = std::min(best, (v.cast<double>() - p).norm());
     worst = std::max(worst, best);
   }
-  EXPECT_LE(worst, spacing * 4.0 / 3.0);
+  EXPECT_LE(worst, spacing * 1.5);
   // The vertex mean of |p - c| is the area mean; the crease copies pull the original off it.
   const double resampled = vertex_weighting_error(r, box.mesh);
   const double original = vertex_weighting_error(box.mesh, box.mesh);
@@ -129,7 +130,7 @@ TEST(Resample, LatheAndThinWalledObjectsKeepTheirSilhouette) {
     const synth::SynthObject o = synth::make_procedural_object(name);
     const Mesh r = resample_evenly(o.mesh, 0.003f);
     EXPECT_LT(vertex_weighting_error(r, o.mesh), 0.01) << name;
-    for (const Eigen::Vector3f axis : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0.3f, 1, 0.2f)}) {
+    for (const Eigen::Vector3f& axis : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0.3f, 1, 0.2f)}) {
       for (float angle : {0.4f, 1.3f, 2.5f}) {
         const Eigen::Matrix3f R = Eigen::AngleAxisf(angle, axis.normalized()).toRotationMatrix();
         EXPECT_GT(silhouette_iou(o.mesh, r, R), 0.97) << name << " angle " << angle;

@@ -165,10 +165,14 @@ TEST(Synth, MasksAndStatisticsAgree) {
             EXPECT_TRUE(m.data[i]) << "visible pixel outside the silhouette";
           }
         }
-        EXPECT_EQ(all, info.px_count_all);
-        EXPECT_LE(info.px_count_valid, info.px_count_all);
-        EXPECT_NEAR(info.visib_fract, all ? static_cast<double>(info.px_count_visib) / all : 0.0,
-                    1e-12);
+        // mask/ is the silhouette inside the image; px_count_all counts all of it (BOP's larger
+        // canvas, tests/unit/bop_format_test.cpp), so it is at least the mask.
+        EXPECT_LE(all, info.px_count_all);
+        EXPECT_LE(info.px_count_valid, all);
+        EXPECT_NEAR(
+            info.visib_fract,
+            info.px_count_all ? static_cast<double>(info.px_count_visib) / info.px_count_all : 0.0,
+            1e-12);
         // The object's centre projects inside its amodal box.
         const Eigen::Vector3d t = f.gt[g].t_m2c_mm;
         const Eigen::Vector3d uv = f.camera.K * t / t.z();
