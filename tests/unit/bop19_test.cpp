@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "host/eval/bop19.h"
 #include "host/eval/pose_confidence.h"
@@ -140,6 +142,34 @@ TEST(Bop19, MatchingTakesOnlyValidInstancesInScoreOrder) {
   EXPECT_EQ(score({narrow}, {{7, 100.0}}).recall_mspd,
             (std::vector<double>{0, 0, 0, 0, 1, 1, 1, 1, 1, 1}));
   EXPECT_THROW(score({two_instances()}, {}), std::invalid_argument);
+}
+
+TEST(Bop19, TestTargetFilesAreReadAndBadOnesNamed) {
+  const auto path = std::filesystem::temp_directory_path() / "pvn3d_bop19_targets.json";
+  auto write = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    return path.string();
+  };
+  const auto t = read_test_targets(
+      write("[{\"scene_id\": 48, \"im_id\": 1, \"obj_id\": 2, \"inst_count\": 3}]"));
+  EXPECT_EQ(t.at({48, 1}).at(2), 3);
+  auto refusal = [&](const std::string& text) {
+    try {
+      read_test_targets(write(text));
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal("{}").find("expected a list"), std::string::npos);
+  EXPECT_NE(refusal("[{\"scene_id\": 1, \"im_id\": 1, \"obj_id\": 2}]").find("inst_count"),
+            std::string::npos);
+  EXPECT_NE(refusal("[{\"scene_id\": 1, \"im_id\": 1, \"obj_id\": 2, \"inst_count\": 0}]")
+                .find("inst_count"),
+            std::string::npos);
+  const std::string one = "{\"scene_id\": 1, \"im_id\": 1, \"obj_id\": 2, \"inst_count\": 1}";
+  EXPECT_NE(refusal("[" + one + ", " + one + "]").find("listed twice"), std::string::npos);
+  std::filesystem::remove(path);
 }
 
 TEST(PoseConfidence, OrdersByEvidenceAndStaysInRange) {

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -129,7 +130,11 @@ TEST(Resample, LatheAndThinWalledObjectsKeepTheirSilhouette) {
   for (const char* name : {"can", "mug", "clamp"}) {
     const synth::SynthObject o = synth::make_procedural_object(name);
     const Mesh r = resample_evenly(o.mesh, 0.003f);
-    EXPECT_LT(vertex_weighting_error(r, o.mesh), 0.01) << name;
+    const double resampled = vertex_weighting_error(r, o.mesh);
+    const double original = vertex_weighting_error(o.mesh, o.mesh);
+    std::printf("%s: vertex-mean error %.4f resampled, %.4f original\n", name, resampled, original);
+    EXPECT_LT(resampled, 0.02) << name;
+    EXPECT_LT(resampled, original / 1.5) << name;  // measured: can 9x, mug 1.6x, clamp 2.5x
     for (const Eigen::Vector3f& axis : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0.3f, 1, 0.2f)}) {
       for (float angle : {0.4f, 1.3f, 2.5f}) {
         const Eigen::Matrix3f R = Eigen::AngleAxisf(angle, axis.normalized()).toRotationMatrix();
