@@ -38,8 +38,8 @@ import tempfile
 # differ where a triangle edge passes within float rounding / llvmpipe's 1/256-pixel snapping of
 # a pixel centre.
 TOL_MSSD_MSPD_REL = 1e-6
-TOL_VSD_ABS = 0.02  # per estimate and tau
-TOL_AR_ABS = 0.005  # AR_VSD, AR_MSSD, AR_MSPD, AR, overall and per object
+TOL_VSD_ABS = 0.01  # per estimate and tau (measured: 0.0022)
+TOL_AR_ABS = 0.002  # AR_VSD, AR_MSSD, AR_MSPD, AR, overall and per object (measured: 0)
 
 
 def toolkit_name(folder):
