@@ -9,8 +9,8 @@
 //
 // With --config the weights are random (speed does not depend on them) and the frame is a
 // synthetic scene of `pvn3d synth`'s objects rendered at the model's size. GPU stage times come
-// from timestamps around every node: preprocessing = nodes "input.*", voting = "pose.*", the
-// rest is the network.
+// from timestamps around every node, summed by the stage tag the estimator gives each node
+// (preprocess, network, voting).
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
@@ -200,7 +200,8 @@ int network_only(const cli::Args& a) {
   const TensorId rgb = g.input("rgb", f32({3, c.height, c.width}));
   const TensorId cloud = g.input("cloud", f32({3 + c.pointnet.input_features, c.num_points}));
   const TensorId choose = g.input("choose", i32({c.num_points}));
-  const NetworkTensors net = build_network(g, c, model.weights, rgb, cloud, choose);
+  const NetworkTensors net =
+      build_network(g, c, model.weights, rgb, cloud, choose, network_options_for(ctx));
   g.output("seg", net.heads.seg);
   Plan plan(ctx, std::move(g), {.profile = true});
   plan.set_input("rgb", tensor("rgb").to_f32());

@@ -153,10 +153,10 @@ int bench_gemm(const Args& a) {
         a.reps, gpu, wall, flop / gpu / 1e6);
   } else {
     std::printf("device   %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
-    std::printf("gemm     M=%lld K=%lld N=%lld%s, variant %s (env PVN3D_GEMM=%s)\n",
+    std::printf("gemm     M=%lld K=%lld N=%lld%s, variant %s (override PVN3D_GEMM=%s)\n",
                 static_cast<long long>(a.m), static_cast<long long>(a.k),
                 static_cast<long long>(a.n), a.relu ? " relu" : "", variant,
-                std::getenv("PVN3D_GEMM") ? std::getenv("PVN3D_GEMM") : "");
+                ctx.variant_override("gemm").c_str());
     std::printf("time     %.2f ms GPU (median of %d), %.2f ms wall, min GPU %.2f ms\n", gpu, a.reps,
                 wall, *std::min_element(gpu_ms.begin(), gpu_ms.end()));
     std::printf("rate     %.2f GFLOP/s (median), %.2f GFLOP/s (best)\n", flop / gpu / 1e6,

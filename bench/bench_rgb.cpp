@@ -10,7 +10,7 @@
 //                   [--conv auto|direct|winograd2|winograd4] [--variant auto|texel|tiled]
 //                   [--gemm auto|texel|tiled] [--json]
 //
-// --conv sets PVN3D_CONV, which applies to every convolution that algorithm can compute.
+// --conv is applied to every convolution that algorithm can compute (as PVN3D_CONV is).
 // Correctness is the tests' job (tests/conformance/rgb_branch_test.cpp); here the outputs are only
 // checked to be finite.
 #include <chrono>
@@ -104,7 +104,6 @@ bool belongs(const std::string& node, const std::string& layer) {
 }
 
 int run(const Args& a) {
-  if (!a.conv.empty()) setenv("PVN3D_CONV", a.conv.c_str(), 1);
   const NetworkConfig config = a.config == "full" ? NetworkConfig::full() : NetworkConfig::tiny();
   const int64_t h = config.height, w = config.width;
   const int64_t n = a.points ? a.points : config.num_points;
@@ -128,6 +127,7 @@ int run(const Args& a) {
   std::vector<RgbConvLayer> layers;
   RgbBranchOptions options;
   options.conv.variant = a.variant;
+  if (!a.conv.empty()) options.conv.prefer = kernels::parse_conv_algorithm(a.conv);
   options.conv.gemm = a.gemm;
   options.layers = &layers;
   TensorId y = build_rgb_branch_at_points(g, config, weights, g.input("image", f32({3, h, w})),

@@ -1,12 +1,16 @@
 # Compiles every shaders/*.comp to SPIR-V with glslangValidator and embeds the words in a static
-# library, with a registry (kernels/shader_library.h) that finds them by file name. A shader that
-# does not compile fails the build with glslang's message.
+# library, with a registry (kernels/shader_library.h) that finds them by file name and one
+# constant per shader in the generated header kernels/shaders.h (`shaders::conv2d`), so that a
+# kernel names its shader in a way the compiler checks. A shader that does not compile fails the
+# build with glslang's message.
 function(pvn3d_add_shader_library target shader_dir)
   file(GLOB shader_sources CONFIGURE_DEPENDS "${shader_dir}/*.comp")
   set(out_dir "${CMAKE_CURRENT_BINARY_DIR}/shaders")
   file(MAKE_DIRECTORY "${out_dir}")
   set(generated "")
   set(decls "")
+  set(refs "")
+  set(ids "")
   set(entries "")
   foreach(src IN LISTS shader_sources)
     get_filename_component(name "${src}" NAME_WE)
@@ -29,12 +33,18 @@ function(pvn3d_add_shader_library target shader_dir)
       VERBATIM)
     list(APPEND generated "${cpp}")
     string(APPEND decls "extern const uint32_t pvn3d_spirv_${name}[];\nextern const size_t pvn3d_spirv_${name}_words;\n")
-    string(APPEND entries "    {\"${name}\", pvn3d_spirv_${name}, &pvn3d_spirv_${name}_words},\n")
+    string(APPEND refs "const ShaderRef ${name}{\"${name}\", pvn3d_spirv_${name}, &pvn3d_spirv_${name}_words};\n")
+    string(APPEND ids "extern const ShaderRef ${name};\n")
+    string(APPEND entries "    &shaders::${name},\n")
   endforeach()
 
   set(registry "${out_dir}/shader_library.cpp")
   configure_file("${PROJECT_SOURCE_DIR}/cmake/shader_library.cpp.in" "${registry}" @ONLY)
+  set(header_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
+  configure_file("${PROJECT_SOURCE_DIR}/cmake/shaders.h.in" "${header_dir}/kernels/shaders.h" @ONLY)
   add_library(${target} STATIC ${generated} "${registry}")
-  target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}")
+  target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}" "${header_dir}")
+  # kernels/shaders.h for whoever links the shaders.
+  target_include_directories(${target} INTERFACE "${header_dir}")
   target_link_libraries(${target} PRIVATE pvn3d_runtime)
 endfunction()

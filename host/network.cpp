@@ -15,6 +15,13 @@ void expect(const Graph& g, TensorId t, const TensorDesc& want, const char* what
 
 }  // namespace
 
+NetworkOptions network_options_for(const Context& ctx) {
+  NetworkOptions options;
+  const std::string conv = ctx.variant_override("conv");
+  if (!conv.empty()) options.rgb.conv.prefer = kernels::parse_conv_algorithm(conv);
+  return options;
+}
+
 NetworkTensors build_network(Graph& g, const NetworkConfig& config, const WeightStore& weights,
                              TensorId rgb, TensorId cloud, TensorId choose,
                              const NetworkOptions& options) {

@@ -16,6 +16,7 @@
 #include "host/point_branch.h"
 #include "host/rgb_branch.h"
 #include "host/weights.h"
+#include "runtime/context.h"
 #include "runtime/graph.h"
 
 namespace pvn3d {
@@ -25,6 +26,10 @@ struct NetworkOptions {
   PointBranchOptions points;
   GlobalFeature global = GlobalFeature::kFoldIntoHeads;
 };
+
+// The default options with `ctx`'s variant overrides applied (its "conv" entry becomes the
+// preferred convolution algorithm).
+NetworkOptions network_options_for(const Context& ctx);
 
 struct NetworkTensors {
   TensorId rgb_emb;  // [embedding, N]: the RGB branch at `choose`

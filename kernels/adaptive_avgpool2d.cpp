@@ -1,9 +1,10 @@
 #include "kernels/adaptive_avgpool2d.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -30,8 +31,7 @@ AdaptiveAvgPool2dOp::AdaptiveAvgPool2dOp(int64_t out_h, int64_t out_w)
 }
 
 std::vector<TensorDesc> AdaptiveAvgPool2dOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
+  expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
   if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
     throw std::invalid_argument("input x must be f32 [C, H, W] with H, W >= 1, got " + x.str());
@@ -45,10 +45,10 @@ void AdaptiveAvgPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>
   const Shape& xs = in[0].desc.shape;
   struct Push {
     int32_t count, h, w, oh, ow;
+    PVN3D_PUSH_FIELDS(Push, count, h, w, oh, ow)
   } push{checked_i32(out[0].desc.shape.numel(), "outputs"), checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"), checked_i32(out_h_, "out_h"), checked_i32(out_w_, "out_w")};
-  const Pipeline& pipe =
-      rec.pipeline(shader_code("adaptive_avgpool2d"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::adaptive_avgpool2d, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push,
                grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));

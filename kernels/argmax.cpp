@@ -1,8 +1,9 @@
 #include "kernels/argmax.h"
 
+#include <array>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -23,8 +24,9 @@ void ArgmaxOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                       const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t n, classes;
+    PVN3D_PUSH_FIELDS(Push, n, classes)
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[0].desc.shape[0])};
-  const Pipeline& pipe = rec.pipeline(shader_code("argmax"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::argmax, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));
 }

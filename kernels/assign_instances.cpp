@@ -1,11 +1,12 @@
 #include "kernels/assign_instances.h"
 
+#include <array>
 #include <limits>
 #include <memory>
 
 #include "kernels/cluster_instances.h"
 #include "kernels/mean_shift.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -32,10 +33,11 @@ void AssignInstancesOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
                                const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t n, classes, per_class;
+    PVN3D_PUSH_FIELDS(Push, n, classes, per_class)
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[4].desc.shape[0]),
          static_cast<uint32_t>(per_class_)};
-  const Pipeline& pipe = rec.pipeline(shader_code("assign_instances"),
-                                      SpecConstants().set(0, kLocal).set_bool(1, refine_));
+  const Pipeline& pipe =
+      rec.pipeline(shaders::assign_instances, SpecConstants().set(0, kLocal).set_bool(1, refine_));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                        Binding::read(in[3]), Binding::read(in[4]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));

@@ -1,11 +1,13 @@
 #include "kernels/ball_query.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
+#include "runtime/int_math.h"
 
 namespace pvn3d::kernels {
 
@@ -18,30 +20,14 @@ constexpr uint32_t kLocal = 64;
 constexpr int64_t kCpuLoopBudget = 65535;
 constexpr uint32_t kSubgroupOps = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT;
 
-int64_t ceil_div(int64_t a, int64_t b) {
-  return (a + b - 1) / b;
-}
-
 }  // namespace
 
 const char* ball_query_variant_name(BallQueryVariant v) {
-  switch (v) {
-    case BallQueryVariant::kAuto:
-      return "auto";
-    case BallQueryVariant::kInvocation:
-      return "invocation";
-    case BallQueryVariant::kSubgroup:
-      return "subgroup";
-  }
-  return "?";
+  return enum_name(kBallQueryVariantNames, v);
 }
 
 BallQueryVariant parse_ball_query_variant(const std::string& name) {
-  if (name == "auto") return BallQueryVariant::kAuto;
-  if (name == "invocation") return BallQueryVariant::kInvocation;
-  if (name == "subgroup") return BallQueryVariant::kSubgroup;
-  throw std::invalid_argument("unknown ball query variant '" + name +
-                              "' (use auto, invocation or subgroup)");
+  return parse_enum(kBallQueryVariantNames, name, "ball query variant");
 }
 
 BallQueryOp::BallQueryOp(std::vector<BallQueryScale> scales, BallQueryVariant variant)
@@ -59,14 +45,13 @@ BallQueryOp::BallQueryOp(std::vector<BallQueryScale> scales, BallQueryVariant va
 }
 
 std::vector<TensorDesc> BallQueryOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 2)
-    throw std::invalid_argument("takes 2 inputs (xyz, centres), got " + std::to_string(in.size()));
-  require_xyz(in[0], "input xyz");
-  require_xyz(in[1], "input centres");
+  expect_input_count(in, 2, "xyz, centres");
+  expect_xyz(in[0], "input xyz");
+  expect_xyz(in[1], "input centres");
   const int64_t n = in[0].shape[1], npoint = in[1].shape[1];
-  to_u32(3 * n, "3 x N");
-  to_u32(npoint * total_, "npoint x sum nsample");
-  to_u32(n + total_, "N + sum nsample");
+  checked_u32(3 * n, "3 x N");
+  checked_u32(npoint * total_, "npoint x sum nsample");
+  checked_u32(n + total_, "N + sum nsample");
   return {i32({npoint, total_}), f32({ceil_div(n, kBallQueryBlock), 8})};
 }
 
@@ -104,9 +89,10 @@ void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                                   " is larger than this device's texel buffers");
   struct BoundsPush {
     uint32_t n, blocks;
+    PVN3D_PUSH_FIELDS(BoundsPush, n, blocks)
   } bounds_push{static_cast<uint32_t>(n), static_cast<uint32_t>(blocks)};
   const Pipeline& bounds_pipe =
-      rec.pipeline(shader_code("ball_query_bounds"),
+      rec.pipeline(shaders::ball_query_bounds,
                    SpecConstants().set(0, kLocal).set(1, static_cast<uint32_t>(kBallQueryBlock)));
   const Binding bounds_bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                                      Binding::write(out[1])};
@@ -115,10 +101,11 @@ void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
 
   struct Push {
     uint32_t n, npoint, total, blocks;
-    float radius2[4];
-    uint32_t nsample[4];
-    uint32_t offset[4];
+    Vec4<float> radius2;
+    Vec4<uint32_t> nsample;
+    Vec4<uint32_t> offset;
     float reach2;
+    PVN3D_PUSH_FIELDS(Push, n, npoint, total, blocks, radius2, nsample, offset, reach2)
   } push{};
   push.n = static_cast<uint32_t>(n);
   push.npoint = static_cast<uint32_t>(npoint);
@@ -141,10 +128,10 @@ void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                               Binding::texel_read(out[1], VK_FORMAT_R32G32B32A32_SFLOAT),
                               Binding::write(out[0])};
   if (variant == BallQueryVariant::kSubgroup) {
-    const Pipeline& pipe = rec.pipeline(shader_code("ball_query_subgroup"), spec);
+    const Pipeline& pipe = rec.pipeline(shaders::ball_query_subgroup, spec);
     rec.dispatch(pipe, bindings, push, {static_cast<uint32_t>(groups), 1, 1});
   } else {
-    const Pipeline& pipe = rec.pipeline(shader_code("ball_query"), spec);
+    const Pipeline& pipe = rec.pipeline(shaders::ball_query, spec);
     rec.dispatch(pipe, bindings, push, grid_1d(static_cast<uint64_t>(npoint), kLocal, lim));
   }
 }

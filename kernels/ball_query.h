@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/enum_names.h"
 #include "runtime/graph.h"
 
 namespace pvn3d::kernels {
@@ -31,9 +32,13 @@ constexpr int64_t kBallQueryBlock = 32;
 //     needs subgroup ballot in compute shaders. Auto picks it where the device has that.
 //   kInvocation (shaders/ball_query.comp): an invocation per centre, for any device.
 enum class BallQueryVariant { kAuto, kInvocation, kSubgroup };
+inline constexpr EnumName<BallQueryVariant> kBallQueryVariantNames[] = {
+    {BallQueryVariant::kAuto, "auto"},
+    {BallQueryVariant::kInvocation, "invocation"},
+    {BallQueryVariant::kSubgroup, "subgroup"}};
 
 const char* ball_query_variant_name(BallQueryVariant v);
-// "auto", "invocation", "subgroup"; throws std::invalid_argument otherwise.
+// Throws std::invalid_argument listing the valid names.
 BallQueryVariant parse_ball_query_variant(const std::string& name);
 
 class BallQueryOp : public Op {

@@ -1,10 +1,11 @@
 #include "kernels/broadcast_points.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -19,14 +20,13 @@ BroadcastPointsOp::BroadcastPointsOp(int64_t n) : n_(n) {
 }
 
 std::vector<TensorDesc> BroadcastPointsOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
-  require_dtype(in[0], DType::kF32, "input");
+  expect_input_count(in, 1, "x");
+  expect_dtype(in[0], DType::kF32, "input");
   const Shape& s = in[0].shape;
   if (s.rank() != 2 || (s[1] != 1 && s[1] != n_))
     throw std::invalid_argument("input must be [C, 1] or [C, " + std::to_string(n_) + "], got " +
                                 s.str());
-  to_u32(s[0] * n_, "C x N");
+  checked_u32(s[0] * n_, "C x N");
   return {f32({s[0], n_})};
 }
 
@@ -35,8 +35,9 @@ void BroadcastPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
   const bool broadcast = in[0].desc.shape[1] == 1 && n_ != 1;
   struct Push {
     uint32_t count, n;
+    PVN3D_PUSH_FIELDS(Push, count, n)
   } push{static_cast<uint32_t>(out[0].desc.shape.numel()), static_cast<uint32_t>(n_)};
-  const Pipeline& pipe = rec.pipeline(shader_code("broadcast_points"),
+  const Pipeline& pipe = rec.pipeline(shaders::broadcast_points,
                                       SpecConstants().set(0, kLocal).set_bool(1, broadcast));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));

@@ -1,10 +1,11 @@
 #include "kernels/cluster_instances.h"
 
+#include <array>
 #include <cmath>
 #include <memory>
 
 #include "kernels/mean_shift.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -53,13 +54,13 @@ void ClusterInstancesOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
   struct Push {
     uint32_t n, classes, per_class, min_votes, rounds;
     float bandwidth;
+    PVN3D_PUSH_FIELDS(Push, n, classes, per_class, min_votes, rounds, bandwidth)
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[2].desc.shape[0] - 1),
          static_cast<uint32_t>(options_.per_class),  static_cast<uint32_t>(options_.min_votes),
          static_cast<uint32_t>(rounds_of(options_)), options_.bandwidth};
-  const Pipeline& pipe =
-      rec.pipeline(shader_code("cluster_instances"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::cluster_instances, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
-                       Binding::write(out[1]), Binding::write(out[0])};
+                       Binding::read_write(out[1]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, {push.classes, 1, 1});
 }
 

@@ -1,14 +1,16 @@
 #include "kernels/conv2d.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
 
 #include "kernels/conv2d_winograd.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
+#include "runtime/int_math.h"
 
 namespace pvn3d::kernels {
 
@@ -25,10 +27,6 @@ constexpr uint32_t kTexelLocalY = 8;
 constexpr int64_t kTexelMaxWindow = 48;
 // conv2d_tiled: fixed in the shader.
 constexpr int64_t kTiledBlock = 64;
-
-uint32_t ceil_div(int64_t a, int64_t b) {
-  return static_cast<uint32_t>((a + b - 1) / b);
-}
 
 int activation_code(Activation a) {
   return a == Activation::kNone ? 0 : a == Activation::kRelu ? 1 : 2;
@@ -83,22 +81,16 @@ int64_t Conv2dParams::out_w(int64_t w) const {
 }
 
 void Conv2dParams::validate() const {
-  auto positive = [](int64_t v, const char* what) {
-    if (v <= 0)
-      throw std::invalid_argument(std::string("conv2d ") + what + " = " + std::to_string(v) +
-                                  " must be positive");
-  };
-  positive(in_channels, "in_channels");
-  positive(out_channels, "out_channels");
-  positive(kernel_h, "kernel_h");
-  positive(kernel_w, "kernel_w");
-  positive(stride_h, "stride_h");
-  positive(stride_w, "stride_w");
-  positive(dilation_h, "dilation_h");
-  positive(dilation_w, "dilation_w");
-  if (pad_h < 0 || pad_w < 0)
-    throw std::invalid_argument("conv2d padding " + std::to_string(pad_h) + " x " +
-                                std::to_string(pad_w) + " must not be negative");
+  expect_positive(in_channels, "conv2d in_channels");
+  expect_positive(out_channels, "conv2d out_channels");
+  expect_positive(kernel_h, "conv2d kernel_h");
+  expect_positive(kernel_w, "conv2d kernel_w");
+  expect_positive(stride_h, "conv2d stride_h");
+  expect_positive(stride_w, "conv2d stride_w");
+  expect_positive(dilation_h, "conv2d dilation_h");
+  expect_positive(dilation_w, "conv2d dilation_w");
+  expect_non_negative(pad_h, "conv2d pad_h");
+  expect_non_negative(pad_w, "conv2d pad_w");
 }
 
 std::string Conv2dParams::str() const {
@@ -118,60 +110,23 @@ double Conv2dParams::direct_flops(int64_t oh, int64_t ow) const {
 }
 
 const char* activation_name(Activation a) {
-  switch (a) {
-    case Activation::kNone:
-      return "none";
-    case Activation::kRelu:
-      return "relu";
-    case Activation::kPrelu:
-      return "prelu";
-  }
-  return "?";
+  return enum_name(kActivationNames, a);
 }
 
 const char* conv2d_variant_name(Conv2dVariant v) {
-  switch (v) {
-    case Conv2dVariant::kAuto:
-      return "auto";
-    case Conv2dVariant::kTexel:
-      return "texel";
-    case Conv2dVariant::kTiled:
-      return "tiled";
-  }
-  return "?";
+  return enum_name(kConv2dVariantNames, v);
 }
 
 Conv2dVariant parse_conv2d_variant(const std::string& name) {
-  if (name == "auto") return Conv2dVariant::kAuto;
-  if (name == "texel") return Conv2dVariant::kTexel;
-  if (name == "tiled") return Conv2dVariant::kTiled;
-  throw std::invalid_argument("unknown conv2d variant '" + name + "' (use auto, texel or tiled)");
+  return parse_enum(kConv2dVariantNames, name, "conv2d variant");
 }
 
 const char* conv_algorithm_name(ConvAlgorithm a) {
-  switch (a) {
-    case ConvAlgorithm::kAuto:
-      return "auto";
-    case ConvAlgorithm::kDirect:
-      return "direct";
-    case ConvAlgorithm::kGemm:
-      return "gemm";
-    case ConvAlgorithm::kWinograd2:
-      return "winograd2";
-    case ConvAlgorithm::kWinograd4:
-      return "winograd4";
-  }
-  return "?";
+  return enum_name(kConvAlgorithmNames, a);
 }
 
 ConvAlgorithm parse_conv_algorithm(const std::string& name) {
-  if (name == "auto") return ConvAlgorithm::kAuto;
-  if (name == "direct") return ConvAlgorithm::kDirect;
-  if (name == "gemm") return ConvAlgorithm::kGemm;
-  if (name == "winograd2") return ConvAlgorithm::kWinograd2;
-  if (name == "winograd4") return ConvAlgorithm::kWinograd4;
-  throw std::invalid_argument("unknown convolution algorithm '" + name +
-                              "' (use auto, direct, gemm, winograd2 or winograd4)");
+  return parse_enum(kConvAlgorithmNames, name, "convolution algorithm");
 }
 
 ConvAlgorithm choose_conv_algorithm(const Conv2dParams& p, const Conv2dOptions& options) {
@@ -181,13 +136,9 @@ ConvAlgorithm choose_conv_algorithm(const Conv2dParams& p, const Conv2dOptions& 
                                   " algorithm cannot compute a " + p.str() + " convolution");
     return options.algorithm;
   }
-  // The environment switch applies to every convolution it can compute; the others keep the
-  // automatic choice.
-  const char* env = std::getenv("PVN3D_CONV");
-  if (env != nullptr && *env != '\0') {
-    const ConvAlgorithm a = parse_conv_algorithm(env);
-    if (a != ConvAlgorithm::kAuto && applies(a, p)) return a;
-  }
+  // A preference applies to every convolution it can compute; the others keep the automatic
+  // choice.
+  if (options.prefer != ConvAlgorithm::kAuto && applies(options.prefer, p)) return options.prefer;
   if (gemm_applies(p)) return ConvAlgorithm::kGemm;
   // Below 32 channels the transforms cost more than the multiplies they save.
   if (winograd_applies(p) && p.in_channels >= 32 && p.out_channels >= 32)
@@ -200,33 +151,27 @@ Conv2dOp::Conv2dOp(Conv2dParams params, Conv2dVariant variant) : p_(params), var
 }
 
 std::vector<TensorDesc> Conv2dOp::infer(const std::vector<TensorDesc>& in) const {
-  const size_t want = 3 + (p_.residual ? 1 : 0) + (p_.activation == Activation::kPrelu ? 1 : 0);
-  if (in.size() != want)
-    throw std::invalid_argument(
-        "takes " + std::to_string(want) + " inputs (x, packed weight, packed bias" +
-        (p_.residual ? ", residual" : "") + (p_.activation == Activation::kPrelu ? ", slope" : "") +
-        "), got " + std::to_string(in.size()));
+  const bool prelu = p_.activation == Activation::kPrelu;
+  const std::string names = std::string("x, packed weight, packed bias") +
+                            (p_.residual ? ", residual" : "") + (prelu ? ", slope" : "");
+  expect_input_count(in, 3 + (p_.residual ? 1 : 0) + (prelu ? 1 : 0), names.c_str());
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[0] != p_.in_channels)
-    throw std::invalid_argument("input x must be f32 [" + std::to_string(p_.in_channels) +
-                                ", H, W], got " + x.str());
+  const std::string x_shape = "input x (f32 [" + std::to_string(p_.in_channels) + ", H, W])";
+  expect_dtype(x, DType::kF32, x_shape);
+  expect_rank(x, 3, x_shape);
+  if (x.shape[0] != p_.in_channels)
+    throw std::invalid_argument(x_shape + " has " + std::to_string(x.shape[0]) + " channels");
   const int64_t ho = p_.out_h(x.shape[1]), wo = p_.out_w(x.shape[2]);
   if (ho <= 0 || wo <= 0)
     throw std::invalid_argument("input x " + x.shape.str() + " is smaller than the " + p_.str() +
                                 " kernel's extent");
   const int64_t coutpad = gemm_padded_rows(p_.out_channels);
-  if (in[1] != f32(Shape{p_.gemm_k(), coutpad}))
-    throw std::invalid_argument("packed weight must be " + f32(Shape{p_.gemm_k(), coutpad}).str() +
-                                ", got " + in[1].str());
-  if (in[2] != f32(Shape{coutpad}))
-    throw std::invalid_argument("packed bias must be " + f32(Shape{coutpad}).str() + ", got " +
-                                in[2].str());
+  expect_desc(in[1], f32(Shape{p_.gemm_k(), coutpad}), "packed weight");
+  expect_desc(in[2], f32(Shape{coutpad}), "packed bias");
   const TensorDesc out = f32(Shape{p_.out_channels, ho, wo});
   size_t next = 3;
-  if (p_.residual && in[next++] != out)
-    throw std::invalid_argument("residual must be " + out.str() + ", got " + in[next - 1].str());
-  if (p_.activation == Activation::kPrelu && in[next] != f32(Shape{1}))
-    throw std::invalid_argument("PReLU slope must be [1] f32, got " + in[next].str());
+  if (p_.residual) expect_desc(in[next++], out, "residual");
+  if (prelu) expect_desc(in[next], f32(Shape{1}), "PReLU slope");
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(out.shape.numel(), "output elements");
   checked_i32(p_.gemm_k() * coutpad, "weight elements");
@@ -236,8 +181,8 @@ std::vector<TensorDesc> Conv2dOp::infer(const std::vector<TensorDesc>& in) const
 Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) const {
   Conv2dVariant v = variant_;
   if (v == Conv2dVariant::kAuto) {
-    const char* env = std::getenv("PVN3D_CONV2D");
-    if (env != nullptr && *env != '\0') v = parse_conv2d_variant(env);
+    const std::string forced = rec.variant_override("conv2d");
+    if (!forced.empty()) v = parse_conv2d_variant(forced);
   }
   const int64_t coutpad = gemm_padded_rows(p_.out_channels);
   const bool texel_ok =
@@ -254,86 +199,122 @@ Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) cons
   return v;
 }
 
+namespace {
+
+// The texel variant (shaders/conv2d.comp): each invocation computes kTexelPixels pixels of one row
+// for kTexelChannels output channels, reading the input and the weights as texel buffers.
+struct Conv2dTexelPush {
+  int32_t cin, h, w, cout, ho, wo, pad_h, pad_w;
+  int32_t coutpad4;  // Coutpad / 4: rgba32f weight texels per tap
+  int32_t blocks_x;  // ceil(Wo / kTexelPixels)
+  int32_t count;     // Ho * blocks_x invocations along x
+  PVN3D_PUSH_FIELDS(Conv2dTexelPush, cin, h, w, cout, ho, wo, pad_h, pad_w, coutpad4, blocks_x,
+                    count)
+};
+
+// The tiled variant (shaders/conv2d_tiled.comp): an implicit GEMM in 64 x 64 shared-memory tiles.
+struct Conv2dTiledPush {
+  int32_t cin, h, w, cout, ho, wo, pad_h, pad_w;
+  int32_t coutpad;  // rows of the packed weight
+  int32_t k;        // Cin * KH * KW
+  int32_t n;        // Ho * Wo
+  PVN3D_PUSH_FIELDS(Conv2dTiledPush, cin, h, w, cout, ho, wo, pad_h, pad_w, coutpad, k, n)
+};
+
+// The members both variants share, in their order.
+template <typename Push>
+Push conv2d_push(const Conv2dParams& p, const Shape& xs, const Shape& ys) {
+  Push push{};
+  push.cin = checked_i32(p.in_channels, "Cin");
+  push.h = checked_i32(xs[1], "H");
+  push.w = checked_i32(xs[2], "W");
+  push.cout = checked_i32(p.out_channels, "Cout");
+  push.ho = checked_i32(ys[1], "Ho");
+  push.wo = checked_i32(ys[2], "Wo");
+  push.pad_h = checked_i32(p.pad_h, "pad_h");
+  push.pad_w = checked_i32(p.pad_w, "pad_w");
+  return push;
+}
+
+}  // namespace
+
 void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                       const std::vector<BoundTensor>& out) const {
-  const Shape& xs = in[0].desc.shape;
-  const Shape& ys = out[0].desc.shape;
-  const int64_t coutpad = gemm_padded_rows(p_.out_channels);
   // Absent residual and slope bindings are filled with the bias: the shader declares them but
   // reads them only when RESIDUAL / ACT say so.
   size_t next = 3;
   const BoundTensor& residual = p_.residual ? in[next++] : in[2];
   const BoundTensor& slope = p_.activation == Activation::kPrelu ? in[next] : in[2];
+  if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel)
+    record_texel(rec, in[0], in[1], in[2], residual, slope, out[0]);
+  else
+    record_tiled(rec, in[0], in[1], in[2], residual, slope, out[0]);
+}
 
-  struct Push {
-    int32_t cin, h, w, cout, ho, wo, pad_h, pad_w, a, b, c;
-  } push{checked_i32(p_.in_channels, "Cin"),
-         checked_i32(xs[1], "H"),
-         checked_i32(xs[2], "W"),
-         checked_i32(p_.out_channels, "Cout"),
-         checked_i32(ys[1], "Ho"),
-         checked_i32(ys[2], "Wo"),
-         checked_i32(p_.pad_h, "pad_h"),
-         checked_i32(p_.pad_w, "pad_w"),
-         0,
-         0,
-         0};
+void Conv2dOp::record_texel(OpRecorder& rec, const BoundTensor& x, const BoundTensor& weight,
+                            const BoundTensor& bias, const BoundTensor& residual,
+                            const BoundTensor& slope, const BoundTensor& y) const {
+  const Shape& xs = x.desc.shape;
+  const Shape& ys = y.desc.shape;
+  // Rows of whole rgba32f texels let the window be read 4 floats per fetch.
+  const bool x_vec4 = xs[2] % 4 == 0;
+  auto push = conv2d_push<Conv2dTexelPush>(p_, xs, ys);
+  const int64_t blocks_x = ceil_div(ys[2], kTexelPixels);
+  push.coutpad4 = checked_i32(gemm_padded_rows(p_.out_channels) / 4, "Coutpad / 4");
+  push.blocks_x = checked_i32(blocks_x, "pixel blocks");
+  push.count = checked_i32(ys[1] * blocks_x, "invocations");
+  SpecConstants spec;
+  spec.set(0, kTexelLocalX)
+      .set(1, kTexelLocalY)
+      .set_int(2, static_cast<int32_t>(p_.kernel_h))
+      .set_int(3, static_cast<int32_t>(p_.kernel_w))
+      .set_int(4, static_cast<int32_t>(p_.stride_h))
+      .set_int(5, static_cast<int32_t>(p_.stride_w))
+      .set_int(6, static_cast<int32_t>(p_.dilation_h))
+      .set_int(7, static_cast<int32_t>(p_.dilation_w))
+      .set_int(8, activation_code(p_.activation))
+      .set_bool(9, p_.residual)
+      .set_int(10, static_cast<int32_t>(kTexelChannels))
+      .set_int(11, static_cast<int32_t>(kTexelPixels))
+      .set_bool(12, x_vec4)
+      .set_int(13, static_cast<int32_t>((4 - p_.pad_w % 4) % 4));
+  const Pipeline& pipe = rec.pipeline(shaders::conv2d, spec);
+  const Binding bindings[] = {
+      Binding::texel_read(x, x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+      Binding::texel_read(weight, VK_FORMAT_R32G32B32A32_SFLOAT),
+      Binding::read(bias),
+      Binding::read(residual),
+      Binding::read(slope),
+      Binding::write(y)};
+  const std::array<uint32_t, 3> groups{
+      group_count(push.count, kTexelLocalX),
+      group_count(ceil_div(p_.out_channels, kTexelChannels), kTexelLocalY), 1};
+  rec.dispatch(pipe, bindings, push, groups);
+}
 
-  if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel) {
-    // Rows of whole rgba32f texels let the window be read 4 floats per fetch.
-    const bool x_vec4 = xs[2] % 4 == 0;
-    const int64_t blocks_x = (ys[2] + kTexelPixels - 1) / kTexelPixels;
-    push.a = checked_i32(coutpad / 4, "Coutpad / 4");
-    push.b = checked_i32(blocks_x, "pixel blocks");
-    push.c = checked_i32(ys[1] * blocks_x, "invocations");
-    SpecConstants spec;
-    spec.set(0, kTexelLocalX)
-        .set(1, kTexelLocalY)
-        .set_int(2, static_cast<int32_t>(p_.kernel_h))
-        .set_int(3, static_cast<int32_t>(p_.kernel_w))
-        .set_int(4, static_cast<int32_t>(p_.stride_h))
-        .set_int(5, static_cast<int32_t>(p_.stride_w))
-        .set_int(6, static_cast<int32_t>(p_.dilation_h))
-        .set_int(7, static_cast<int32_t>(p_.dilation_w))
-        .set_int(8, activation_code(p_.activation))
-        .set_bool(9, p_.residual)
-        .set_int(10, static_cast<int32_t>(kTexelChannels))
-        .set_int(11, static_cast<int32_t>(kTexelPixels))
-        .set_bool(12, x_vec4)
-        .set_int(13, static_cast<int32_t>((4 - p_.pad_w % 4) % 4));
-    const Pipeline& pipe = rec.pipeline(shader_code("conv2d"), spec);
-    const Binding bindings[] = {
-        Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
-        Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT),
-        Binding::read(in[2]),
-        Binding::read(residual),
-        Binding::read(slope),
-        Binding::write(out[0])};
-    const std::array<uint32_t, 3> groups{
-        ceil_div(push.c, kTexelLocalX),
-        ceil_div(ceil_div(p_.out_channels, kTexelChannels), kTexelLocalY), 1};
-    rec.dispatch(pipe, bindings, push, groups);
-  } else {
-    push.a = checked_i32(coutpad, "Coutpad");
-    push.b = checked_i32(p_.gemm_k(), "K");
-    push.c = checked_i32(ys[1] * ys[2], "N");
-    SpecConstants spec;
-    spec.set_int(0, static_cast<int32_t>(p_.kernel_h))
-        .set_int(1, static_cast<int32_t>(p_.kernel_w))
-        .set_int(2, static_cast<int32_t>(p_.stride_h))
-        .set_int(3, static_cast<int32_t>(p_.stride_w))
-        .set_int(4, static_cast<int32_t>(p_.dilation_h))
-        .set_int(5, static_cast<int32_t>(p_.dilation_w))
-        .set_int(6, activation_code(p_.activation))
-        .set_bool(7, p_.residual);
-    const Pipeline& pipe = rec.pipeline(shader_code("conv2d_tiled"), spec);
-    const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]),
-                                Binding::read(in[2]), Binding::read(residual),
-                                Binding::read(slope), Binding::write(out[0])};
-    const std::array<uint32_t, 3> groups{ceil_div(push.c, kTiledBlock),
-                                         ceil_div(p_.out_channels, kTiledBlock), 1};
-    rec.dispatch(pipe, bindings, push, groups);
-  }
+void Conv2dOp::record_tiled(OpRecorder& rec, const BoundTensor& x, const BoundTensor& weight,
+                            const BoundTensor& bias, const BoundTensor& residual,
+                            const BoundTensor& slope, const BoundTensor& y) const {
+  const Shape& ys = y.desc.shape;
+  auto push = conv2d_push<Conv2dTiledPush>(p_, x.desc.shape, ys);
+  push.coutpad = checked_i32(gemm_padded_rows(p_.out_channels), "Coutpad");
+  push.k = checked_i32(p_.gemm_k(), "K");
+  push.n = checked_i32(ys[1] * ys[2], "N");
+  SpecConstants spec;
+  spec.set_int(0, static_cast<int32_t>(p_.kernel_h))
+      .set_int(1, static_cast<int32_t>(p_.kernel_w))
+      .set_int(2, static_cast<int32_t>(p_.stride_h))
+      .set_int(3, static_cast<int32_t>(p_.stride_w))
+      .set_int(4, static_cast<int32_t>(p_.dilation_h))
+      .set_int(5, static_cast<int32_t>(p_.dilation_w))
+      .set_int(6, activation_code(p_.activation))
+      .set_bool(7, p_.residual);
+  const Pipeline& pipe = rec.pipeline(shaders::conv2d_tiled, spec);
+  const Binding bindings[] = {Binding::read(x),        Binding::read(weight), Binding::read(bias),
+                              Binding::read(residual), Binding::read(slope),  Binding::write(y)};
+  const std::array<uint32_t, 3> groups{group_count(push.n, kTiledBlock),
+                                       group_count(p_.out_channels, kTiledBlock), 1};
+  rec.dispatch(pipe, bindings, push, groups);
 }
 
 double Conv2dOp::flops(const std::vector<TensorDesc>&, const std::vector<TensorDesc>& out) const {

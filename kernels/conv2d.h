@@ -17,11 +17,14 @@
 #include <vector>
 
 #include "kernels/gemm.h"
+#include "runtime/enum_names.h"
 #include "runtime/graph.h"
 
 namespace pvn3d::kernels {
 
 enum class Activation { kNone, kRelu, kPrelu };  // kPrelu: one shared slope, nn.PReLU()'s default
+inline constexpr EnumName<Activation> kActivationNames[] = {
+    {Activation::kNone, "none"}, {Activation::kRelu, "relu"}, {Activation::kPrelu, "prelu"}};
 
 struct Conv2dParams {
   int64_t in_channels = 0, out_channels = 0;
@@ -48,8 +51,11 @@ struct Conv2dParams {
 const char* activation_name(Activation a);
 
 enum class Conv2dVariant { kAuto, kTexel, kTiled };
+inline constexpr EnumName<Conv2dVariant> kConv2dVariantNames[] = {{Conv2dVariant::kAuto, "auto"},
+                                                                  {Conv2dVariant::kTexel, "texel"},
+                                                                  {Conv2dVariant::kTiled, "tiled"}};
 const char* conv2d_variant_name(Conv2dVariant v);
-// "auto", "texel", "tiled"; throws std::invalid_argument otherwise.
+// Throws std::invalid_argument listing the valid names.
 Conv2dVariant parse_conv2d_variant(const std::string& name);
 
 // The direct convolution. Inputs: x [Cin, H, W], packed weight [Cin*KH*KW, Coutpad] (the GEMM's
@@ -57,8 +63,8 @@ Conv2dVariant parse_conv2d_variant(const std::string& name);
 // [Cout, Ho, Wo] if params.residual, then the slope [1] if the activation is PReLU.
 class Conv2dOp : public Op {
  public:
-  // kAuto: conv2d (texel) on CPU devices, conv2d_tiled elsewhere; PVN3D_CONV2D=texel|tiled
-  // overrides auto.
+  // kAuto: conv2d (texel) on CPU devices, conv2d_tiled elsewhere, unless the context's "conv2d"
+  // variant override (PVN3D_CONV2D=texel|tiled) says otherwise.
   Conv2dOp(Conv2dParams params, Conv2dVariant variant = Conv2dVariant::kAuto);
   std::string type() const override { return "conv2d"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
@@ -69,6 +75,13 @@ class Conv2dOp : public Op {
   Conv2dVariant resolve(const OpRecorder& rec, const TensorDesc& x) const;
 
  private:
+  void record_texel(OpRecorder& rec, const BoundTensor& x, const BoundTensor& weight,
+                    const BoundTensor& bias, const BoundTensor& residual, const BoundTensor& slope,
+                    const BoundTensor& y) const;
+  void record_tiled(OpRecorder& rec, const BoundTensor& x, const BoundTensor& weight,
+                    const BoundTensor& bias, const BoundTensor& residual, const BoundTensor& slope,
+                    const BoundTensor& y) const;
+
   Conv2dParams p_;
   Conv2dVariant variant_;
 };
@@ -84,13 +97,22 @@ enum class ConvAlgorithm {
   kWinograd2,  // Winograd F(2x2, 3x3) (3x3, stride 1, dilation 1)
   kWinograd4,  // Winograd F(4x4, 3x3)
 };
+inline constexpr EnumName<ConvAlgorithm> kConvAlgorithmNames[] = {
+    {ConvAlgorithm::kAuto, "auto"},
+    {ConvAlgorithm::kDirect, "direct"},
+    {ConvAlgorithm::kGemm, "gemm"},
+    {ConvAlgorithm::kWinograd2, "winograd2"},
+    {ConvAlgorithm::kWinograd4, "winograd4"}};
 const char* conv_algorithm_name(ConvAlgorithm a);
-// "auto", "direct", "gemm", "winograd2", "winograd4"; throws std::invalid_argument otherwise.
+// Throws std::invalid_argument listing the valid names.
 ConvAlgorithm parse_conv_algorithm(const std::string& name);
 
 struct Conv2dOptions {
-  // kAuto may be overridden by PVN3D_CONV=direct|gemm|winograd2|winograd4 (where applicable).
+  // kAuto: the automatic choice, or `prefer` where that can compute the convolution.
   ConvAlgorithm algorithm = ConvAlgorithm::kAuto;
+  // The "conv" variant override of ContextOptions (PVN3D_CONV), applied by graph builders that
+  // have a context: used for every convolution it can compute.
+  ConvAlgorithm prefer = ConvAlgorithm::kAuto;
   Conv2dVariant variant = Conv2dVariant::kAuto;  // kDirect's shader
   GemmVariant gemm = GemmVariant::kAuto;         // kGemm's and Winograd's GEMM shader
   // Winograd splits the image into bands of tile rows so that its transformed input and output

@@ -1,26 +1,20 @@
 #include "kernels/conv2d_winograd.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
+#include "runtime/int_math.h"
 
 namespace pvn3d::kernels {
 
 namespace {
 
 constexpr uint32_t kLocalX = 64;
-
-uint32_t ceil_div(int64_t a, int64_t b) {
-  return static_cast<uint32_t>((a + b - 1) / b);
-}
-
-int64_t round_up(int64_t v, int64_t m) {
-  return (v + m - 1) / m * m;
-}
 
 int components(int tile) {
   return (tile + 2) * (tile + 2);
@@ -55,7 +49,7 @@ int64_t WinogradTiling::tiles_in_band(int64_t row0) const {
 }
 
 int64_t WinogradTiling::padded_tiles(int64_t row0) const {
-  return round_up(tiles_in_band(row0), 8);
+  return align_up(tiles_in_band(row0), 8);
 }
 
 WinogradTiling plan_winograd(int tile, int64_t cin, int64_t cout, int64_t out_h, int64_t out_w,
@@ -75,7 +69,7 @@ WinogradTiling plan_winograd(int tile, int64_t cin, int64_t cout, int64_t out_h,
 }
 
 int64_t winograd_component_stride(int64_t channels, int64_t padded_tiles) {
-  return round_up(channels * padded_tiles, 64);
+  return align_up(channels * padded_tiles, 64);
 }
 
 WinogradInputOp::WinogradInputOp(int tile, int64_t pad_h, int64_t pad_w,
@@ -85,8 +79,7 @@ WinogradInputOp::WinogradInputOp(int tile, int64_t pad_h, int64_t pad_w,
 }
 
 std::vector<TensorDesc> WinogradInputOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input (x), got " + std::to_string(in.size()));
+  expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
   if (x.dtype != DType::kF32 || x.shape.rank() != 3)
     throw std::invalid_argument("input x must be f32 [C, H, W], got " + x.str());
@@ -102,6 +95,7 @@ void WinogradInputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
   const int64_t tpad = tiling_.padded_tiles(row0_);
   struct Push {
     int32_t cin, h, w, pad_h, pad_w, tiles_x, row0, t, tpad, estride;
+    PVN3D_PUSH_FIELDS(Push, cin, h, w, pad_h, pad_w, tiles_x, row0, t, tpad, estride)
   } push{checked_i32(xs[0], "Cin"),         checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"),           checked_i32(pad_h_, "pad_h"),
          checked_i32(pad_w_, "pad_w"),      checked_i32(tiling_.tiles_x, "tiles_x"),
@@ -109,12 +103,12 @@ void WinogradInputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
          checked_i32(tpad, "padded tiles"), checked_i32(out[0].desc.shape[1], "component stride")};
   if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
     throw GraphError("the Winograd input " + xs.str() + " is too large for a texel buffer here");
-  const Pipeline& pipe = rec.pipeline(shader_code("conv2d_winograd_input"),
+  const Pipeline& pipe = rec.pipeline(shaders::conv2d_winograd_input,
                                       SpecConstants().set(0, kLocalX).set_int(1, tile_));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push,
-               {ceil_div(tpad / 4, kLocalX), static_cast<uint32_t>(xs[0]), 1});
+               {group_count(tpad / 4, kLocalX), static_cast<uint32_t>(xs[0]), 1});
 }
 
 WinogradOutputOp::WinogradOutputOp(int tile, int64_t cout, int64_t out_h, int64_t out_w,
@@ -132,10 +126,10 @@ WinogradOutputOp::WinogradOutputOp(int tile, int64_t cout, int64_t out_h, int64_
 }
 
 std::vector<TensorDesc> WinogradOutputOp::infer(const std::vector<TensorDesc>& in) const {
-  const size_t want = 2 + (residual_ ? 1 : 0) + (act_ == Activation::kPrelu ? 1 : 0);
-  if (in.size() != want)
-    throw std::invalid_argument("takes " + std::to_string(want) + " inputs, got " +
-                                std::to_string(in.size()));
+  const bool prelu = act_ == Activation::kPrelu;
+  const std::string names =
+      std::string("products, bias") + (residual_ ? ", residual" : "") + (prelu ? ", slope" : "");
+  expect_input_count(in, 2 + (residual_ ? 1 : 0) + (prelu ? 1 : 0), names.c_str());
   const int64_t stride = winograd_component_stride(cout_, tiling_.padded_tiles(row0_));
   if (in[0] != f32(Shape{components(tile_), stride}))
     throw std::invalid_argument("products must be " + f32(Shape{components(tile_), stride}).str() +
@@ -162,6 +156,7 @@ void WinogradOutputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& i
   const int64_t tiles = tiling_.tiles_in_band(row0_);
   struct Push {
     int32_t cout, ho, wo, tiles_x, row0, t, tpad, mstride;
+    PVN3D_PUSH_FIELDS(Push, cout, ho, wo, tiles_x, row0, t, tpad, mstride)
   } push{checked_i32(cout_, "Cout"),
          checked_i32(out_h_, "Ho"),
          checked_i32(out_w_, "Wo"),
@@ -172,13 +167,14 @@ void WinogradOutputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& i
          checked_i32(in[0].desc.shape[1], "component stride")};
   SpecConstants spec;
   spec.set(0, kLocalX).set_int(1, tile_).set_int(2, activation_code(act_)).set_bool(3, residual_);
-  const Pipeline& pipe = rec.pipeline(shader_code("conv2d_winograd_output"), spec);
+  const Pipeline& pipe = rec.pipeline(shaders::conv2d_winograd_output, spec);
   if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(in[0].desc.shape.numel())))
     throw GraphError("the Winograd products are too large for a texel buffer here");
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::read(in[1]), Binding::read(residual), Binding::read(slope),
                               Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, push, {ceil_div(tiles, kLocalX), static_cast<uint32_t>(cout_), 1});
+  rec.dispatch(pipe, bindings, push,
+               {group_count(tiles, kLocalX), static_cast<uint32_t>(cout_), 1});
 }
 
 std::vector<float> winograd_weights(std::span<const float> weight, int64_t cout, int64_t cin,

@@ -4,7 +4,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -12,15 +13,6 @@ namespace {
 
 constexpr uint32_t kLocal = 128;  // within every device's guaranteed 128 invocations
 constexpr size_t kMaxRank = 4;
-
-void require_f32(const TensorDesc& d, const char* what) {
-  if (d.dtype != DType::kF32)
-    throw std::invalid_argument(std::string(what) + " must be f32, got " + d.str());
-}
-
-void require_count_fits(int64_t n) {
-  if (n > static_cast<int64_t>(UINT32_MAX)) throw std::invalid_argument("more than 2^32 elements");
-}
 
 // Strides of `s` (right-aligned to rank 4) as seen from an output of shape `out`; 0 on
 // broadcast dimensions.
@@ -58,14 +50,13 @@ std::string BinaryOp::type() const {
 }
 
 std::vector<TensorDesc> BinaryOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 2)
-    throw std::invalid_argument("takes 2 inputs, got " + std::to_string(in.size()));
-  require_f32(in[0], "input a");
-  require_f32(in[1], "input b");
+  expect_input_count(in, 2, "a, b");
+  expect_dtype(in[0], DType::kF32, "input a");
+  expect_dtype(in[1], DType::kF32, "input b");
   Shape out = broadcast_shapes(in[0].shape, in[1].shape);
   if (out.rank() > kMaxRank)
     throw std::invalid_argument("rank " + std::to_string(out.rank()) + " is more than 4");
-  require_count_fits(out.numel());
+  expect_count_fits(out.numel(), "the output");
   return {f32(out)};
 }
 
@@ -75,9 +66,10 @@ void BinaryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const bool broadcast = in[0].desc.shape != os || in[1].desc.shape != os;
   struct Push {
     uint32_t count;
-    uint32_t dims[4];
-    uint32_t a_stride[4];
-    uint32_t b_stride[4];
+    std::array<uint32_t, 4> dims;
+    std::array<uint32_t, 4> a_stride;
+    std::array<uint32_t, 4> b_stride;
+    PVN3D_PUSH_FIELDS(Push, count, dims, a_stride, b_stride)
   } push{};
   push.count = static_cast<uint32_t>(os.numel());
   const size_t pad = kMaxRank - os.rank();
@@ -94,39 +86,40 @@ void BinaryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
       .set(1, kind_ == BinaryKind::kAdd ? 0 : 1)
       .set_bool(2, broadcast)
       .set_bool(3, relu_);
-  const Pipeline& pipe = rec.pipeline(shader_code("binary"), spec);
+  const Pipeline& pipe = rec.pipeline(shaders::binary, spec);
   const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));
 }
 
 std::vector<TensorDesc> ReluOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
-  require_f32(in[0], "input");
-  require_count_fits(in[0].shape.numel());
+  expect_input_count(in, 1, "x");
+  expect_dtype(in[0], DType::kF32, "input");
+  expect_count_fits(in[0].shape.numel(), "the input");
   return {in[0]};
 }
 
 void ReluOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                     const std::vector<BoundTensor>& out) const {
-  const uint32_t count = static_cast<uint32_t>(in[0].desc.shape.numel());
-  const Pipeline& pipe = rec.pipeline(shader_code("relu"), SpecConstants().set(0, kLocal));
+  struct Push {
+    uint32_t count;
+    PVN3D_PUSH_FIELDS(Push, count)
+  } push{static_cast<uint32_t>(in[0].desc.shape.numel())};
+  const Pipeline& pipe = rec.pipeline(shaders::relu, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
-  rec.dispatch(pipe, bindings, count, grid_1d(count, kLocal, rec.device().limits));
+  rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));
 }
 
 std::vector<TensorDesc> PReluOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 2)
-    throw std::invalid_argument("takes 2 inputs (x, slopes), got " + std::to_string(in.size()));
-  require_f32(in[0], "input x");
-  require_f32(in[1], "slopes");
+  expect_input_count(in, 2, "x, slopes");
+  expect_dtype(in[0], DType::kF32, "input x");
+  expect_dtype(in[1], DType::kF32, "slopes");
   const Shape& x = in[0].shape;
   const Shape& w = in[1].shape;
   if (w.rank() != 1 || (w[0] != 1 && (x.rank() == 0 || w[0] != x[0])))
     throw std::invalid_argument("slopes must be [1] or [C] with C = " +
                                 (x.rank() ? std::to_string(x[0]) : std::string("?")) +
                                 " channels of x " + x.str() + ", got " + w.str());
-  require_count_fits(x.numel());
+  expect_count_fits(x.numel(), "the input");
   return {in[0]};
 }
 
@@ -135,9 +128,10 @@ void PReluOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const Shape& x = in[0].desc.shape;
   struct Push {
     uint32_t count, inner, channels;
+    PVN3D_PUSH_FIELDS(Push, count, inner, channels)
   } push{static_cast<uint32_t>(x.numel()), static_cast<uint32_t>(x.numel_from(1)),
          static_cast<uint32_t>(in[1].desc.shape[0])};
-  const Pipeline& pipe = rec.pipeline(shader_code("prelu"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::prelu, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));
 }

@@ -1,11 +1,12 @@
 #include "kernels/fill_depth.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -17,6 +18,7 @@ constexpr uint32_t kLocal = 128;
 struct Push {
   uint32_t width, height;
   float max_depth;
+  PVN3D_PUSH_FIELDS(Push, width, height, max_depth)
 };
 
 }  // namespace
@@ -45,7 +47,7 @@ void FillDepthOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const SpecConstants spec = SpecConstants().set(0, kLocal);
   auto morph = [&](const BoundTensor& src, const BoundTensor& dst, bool erode, int size, int mode) {
     const Pipeline& pipe =
-        rec.pipeline(shader_code("fill_morph"),
+        rec.pipeline(shaders::fill_morph,
                      SpecConstants(spec).set_bool(1, erode).set_int(2, size).set_int(3, mode));
     // MODE 0 never reads the top rows; any i32 tensor of the node stands in.
     const Binding bind[] = {Binding::read(src), Binding::read(top), Binding::write(dst)};
@@ -53,12 +55,12 @@ void FillDepthOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   };
   auto median = [&](const BoundTensor& src, const BoundTensor& dst, int mode) {
     const Binding bind[] = {Binding::read(src), Binding::read(top), Binding::write(dst)};
-    rec.dispatch(rec.pipeline(shader_code("fill_median"), SpecConstants(spec).set_int(1, mode)),
-                 bind, push, grid);
+    rec.dispatch(rec.pipeline(shaders::fill_median, SpecConstants(spec).set_int(1, mode)), bind,
+                 push, grid);
   };
   auto top_rows = [&](const BoundTensor& src) {
     const Binding bind[] = {Binding::read(src), Binding::write(top)};
-    rec.dispatch(rec.pipeline(shader_code("fill_top"), spec), bind, push,
+    rec.dispatch(rec.pipeline(shaders::fill_top, spec), bind, push,
                  grid_1d(push.width, kLocal, rec.device().limits));
   };
 
@@ -66,7 +68,7 @@ void FillDepthOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   // them a defined value first so that no dispatch reads garbage, even unused.
   top_rows(depth);
   const Binding first[] = {Binding::read(depth), Binding::write(a)};
-  rec.dispatch(rec.pipeline(shader_code("fill_multiscale"), spec), first, push, grid);  // s2
+  rec.dispatch(rec.pipeline(shaders::fill_multiscale, spec), first, push, grid);  // s2
   morph(a, b, false, 5, 0);
   morph(b, a, true, 5, 0);  // s3: closing
   median(a, b, 0);          // s4
@@ -82,7 +84,7 @@ void FillDepthOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   median(*src, *dst, 1);  // src: s7 before the median, dst: after
   const Binding last[] = {Binding::read(*src), Binding::read(*dst), Binding::read(top),
                           Binding::write(result)};
-  rec.dispatch(rec.pipeline(shader_code("fill_bilateral"), spec), last, push, grid);
+  rec.dispatch(rec.pipeline(shaders::fill_bilateral, spec), last, push, grid);
 }
 
 TensorId add_fill_depth(Graph& g, const std::string& name, TensorId depth, float max_depth) {

@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -25,11 +25,14 @@ std::vector<TensorDesc> FilterLabelsOp::infer(const std::vector<TensorDesc>& in)
 
 void FilterLabelsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                             const std::vector<BoundTensor>& out) const {
-  const uint32_t n = static_cast<uint32_t>(in[0].desc.shape[0]);
-  const Pipeline& pipe = rec.pipeline(shader_code("filter_labels"), SpecConstants().set(0, kLocal));
+  struct Push {
+    uint32_t n;
+    PVN3D_PUSH_FIELDS(Push, n)
+  } push{static_cast<uint32_t>(in[0].desc.shape[0])};
+  const Pipeline& pipe = rec.pipeline(shaders::filter_labels, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                        Binding::write(out[0])};
-  rec.dispatch(pipe, b, n, grid_1d(n, kLocal, rec.device().limits));
+  rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));
 }
 
 TensorId add_filter_labels(Graph& g, const std::string& name, TensorId labels, TensorId slot_of,

@@ -1,11 +1,12 @@
 #include "kernels/furthest_point_sample.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -36,22 +37,11 @@ constexpr uint32_t kGpuStepGroups = 32;
 }  // namespace
 
 const char* fps_variant_name(FpsVariant v) {
-  switch (v) {
-    case FpsVariant::kAuto:
-      return "auto";
-    case FpsVariant::kLoop:
-      return "loop";
-    case FpsVariant::kStep:
-      return "step";
-  }
-  return "?";
+  return enum_name(kFpsVariantNames, v);
 }
 
 FpsVariant parse_fps_variant(const std::string& name) {
-  if (name == "auto") return FpsVariant::kAuto;
-  if (name == "loop") return FpsVariant::kLoop;
-  if (name == "step") return FpsVariant::kStep;
-  throw std::invalid_argument("unknown FPS variant '" + name + "' (use auto, loop or step)");
+  return parse_enum(kFpsVariantNames, name, "FPS variant");
 }
 
 FurthestPointSampleOp::FurthestPointSampleOp(int64_t npoint, FpsOptions options)
@@ -66,12 +56,11 @@ FurthestPointSampleOp::FurthestPointSampleOp(int64_t npoint, FpsOptions options)
 }
 
 std::vector<TensorDesc> FurthestPointSampleOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input (xyz), got " + std::to_string(in.size()));
-  require_xyz(in[0], "input xyz");
+  expect_input_count(in, 1, "xyz");
+  expect_xyz(in[0], "input xyz");
   const int64_t n = in[0].shape[1];
-  to_u32(3 * n, "3 x N");
-  to_u32(3 * npoint_, "3 x npoint");
+  checked_u32(3 * n, "3 x N");
+  checked_u32(3 * npoint_, "3 x npoint");
   return {i32({npoint_}), f32({3, npoint_}),
           TensorDesc{Shape{n + 4 * int64_t{kFpsMaxGroups}}, DType::kU32}};
 }
@@ -83,9 +72,6 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
   const DeviceLimits& lim = rec.device().limits;
   const uint32_t max_local =
       std::min({lim.max_compute_workgroup_invocations, lim.max_compute_workgroup_size[0], 4096u});
-  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::read_write(out[0]), Binding::write(out[1]),
-                              Binding::read_write(out[2])};
 
   uint32_t local = options_.local;
   if (local == 0 && rec.device().is_cpu()) {
@@ -108,12 +94,17 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
                                   std::to_string(kMaxLoopPer) + " the loop variant holds");
     SpecConstants spec;
     spec.set(0, local).set(1, local).set(2, per);
-    const Pipeline& pipe = rec.pipeline(shader_code("furthest_point_sample"), spec);
+    const Pipeline& pipe = rec.pipeline(shaders::furthest_point_sample, spec);
+    // Each dispatch resumes from the index the previous one picked last.
+    const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                                Binding::read_write(out[0]), Binding::write(out[1]),
+                                Binding::read_write(out[2])};
     const uint32_t chunk =
         options_.picks_per_dispatch ? options_.picks_per_dispatch : kLoopPicksPerDispatch;
     for (uint32_t first = 0; first < npoint; first += chunk) {
       struct Push {
         uint32_t n, npoint, first, last;
+        PVN3D_PUSH_FIELDS(Push, n, npoint, first, last)
       } push{n, npoint, first, std::min(npoint, first + chunk)};
       rec.dispatch(pipe, bindings, push, {1, 1, 1});
     }
@@ -126,10 +117,15 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
                                                   : kGpuStepGroups;
   SpecConstants spec;
   spec.set(0, step_local).set(1, step_local);
-  const Pipeline& pipe = rec.pipeline(shader_code("furthest_point_sample_step"), spec);
+  const Pipeline& pipe = rec.pipeline(shaders::furthest_point_sample_step, spec);
+  // Each step writes its pick; the running state is in the scratch.
+  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
+                              Binding::write(out[0]), Binding::write(out[1]),
+                              Binding::read_write(out[2])};
   for (uint32_t j = 1; j <= npoint; ++j) {
     struct Push {
       uint32_t n, npoint, groups, j;
+      PVN3D_PUSH_FIELDS(Push, n, npoint, groups, j)
     } push{n, npoint, groups, j};
     rec.dispatch(pipe, bindings, push, {j == npoint ? 1u : groups, 1, 1});
   }

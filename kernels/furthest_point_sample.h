@@ -23,14 +23,17 @@
 #include <string>
 #include <vector>
 
+#include "runtime/enum_names.h"
 #include "runtime/graph.h"
 
 namespace pvn3d::kernels {
 
 enum class FpsVariant { kAuto, kLoop, kStep };
+inline constexpr EnumName<FpsVariant> kFpsVariantNames[] = {
+    {FpsVariant::kAuto, "auto"}, {FpsVariant::kLoop, "loop"}, {FpsVariant::kStep, "step"}};
 
 const char* fps_variant_name(FpsVariant v);
-// "auto", "loop", "step"; throws std::invalid_argument otherwise.
+// Throws std::invalid_argument listing the valid names.
 FpsVariant parse_fps_variant(const std::string& name);
 
 struct FpsOptions {

@@ -1,9 +1,11 @@
 #include "kernels/gather_points.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -14,8 +16,7 @@ constexpr uint32_t kLocal = 128;
 }  // namespace
 
 std::vector<TensorDesc> GatherPointsOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 2)
-    throw std::invalid_argument("takes 2 inputs (x, idx), got " + std::to_string(in.size()));
+  expect_input_count(in, 2, "x, idx");
   const TensorDesc& x = in[0];
   const TensorDesc& idx = in[1];
   if (x.dtype != DType::kF32 || x.shape.rank() < 2)
@@ -31,9 +32,10 @@ void GatherPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                             const std::vector<BoundTensor>& out) const {
   struct Push {
     int32_t p, n;
+    PVN3D_PUSH_FIELDS(Push, p, n)
   } push{static_cast<int32_t>(in[0].desc.shape.numel_from(1)),
          static_cast<int32_t>(in[1].desc.shape[0])};
-  const Pipeline& pipe = rec.pipeline(shader_code("gather_points"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::gather_points, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
   const int64_t channels = in[0].desc.shape[0];
   if (channels > rec.device().limits.max_compute_workgroup_count[1])

@@ -1,8 +1,9 @@
 #include "kernels/gather_votes.h"
 
+#include <array>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -35,9 +36,10 @@ void GatherVotesOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                            const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t n, batches;
+    PVN3D_PUSH_FIELDS(Push, n, batches)
   } push{static_cast<uint32_t>(out[0].desc.shape[1]), static_cast<uint32_t>(out[0].desc.shape[0])};
-  const Pipeline& pipe = rec.pipeline(shader_code("gather_votes"),
-                                      SpecConstants().set(0, kLocal).set_bool(1, has_offsets_));
+  const Pipeline& pipe =
+      rec.pipeline(shaders::gather_votes, SpecConstants().set(0, kLocal).set_bool(1, has_offsets_));
   // Without offsets the shader never reads binding 1; xyz stands in for it.
   const BoundTensor& offsets = has_offsets_ ? in[1] : in[0];
   const Binding b[] = {Binding::read(in[0]), Binding::read(offsets), Binding::read(in.back()),

@@ -1,13 +1,15 @@
 #include "kernels/gemm.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
+#include "runtime/int_math.h"
 
 namespace pvn3d::kernels {
 
@@ -21,29 +23,14 @@ constexpr uint32_t kTexelLocalY = 8;
 // gemm_tiled: fixed in the shader.
 constexpr uint32_t kTiledBlock = 64;
 
-uint32_t ceil_div(uint64_t a, uint64_t b) {
-  return static_cast<uint32_t>((a + b - 1) / b);
-}
-
 }  // namespace
 
 const char* gemm_variant_name(GemmVariant v) {
-  switch (v) {
-    case GemmVariant::kAuto:
-      return "auto";
-    case GemmVariant::kTexel:
-      return "texel";
-    case GemmVariant::kTiled:
-      return "tiled";
-  }
-  return "?";
+  return enum_name(kGemmVariantNames, v);
 }
 
 GemmVariant parse_gemm_variant(const std::string& name) {
-  if (name == "auto") return GemmVariant::kAuto;
-  if (name == "texel") return GemmVariant::kTexel;
-  if (name == "tiled") return GemmVariant::kTiled;
-  throw std::invalid_argument("unknown GEMM variant '" + name + "' (use auto, texel or tiled)");
+  return parse_enum(kGemmVariantNames, name, "GEMM variant");
 }
 
 int64_t gemm_padded_rows(int64_t m) {
@@ -58,23 +45,17 @@ GemmOp::GemmOp(int64_t m, int64_t k, GemmOptions options)
 }
 
 std::vector<TensorDesc> GemmOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 3)
-    throw std::invalid_argument("takes 3 inputs (x, packed weight, packed bias), got " +
-                                std::to_string(in.size()));
+  expect_input_count(in, 3, "x, packed weight, packed bias");
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32) throw std::invalid_argument("input x must be f32, got " + x.str());
+  expect_dtype(x, DType::kF32, "input x");
   if (x.shape.rank() < 2)
     throw std::invalid_argument("input x must be [K, N] or [K, A, B], got " + x.shape.str());
   if (x.shape[0] != k_)
     throw std::invalid_argument("input x has " + std::to_string(x.shape[0]) +
                                 " channels but the weight expects K = " + std::to_string(k_) +
                                 " (x is " + x.shape.str() + ")");
-  if (in[1] != f32(Shape{k_, mpad_}))
-    throw std::invalid_argument("packed weight must be " + f32(Shape{k_, mpad_}).str() + ", got " +
-                                in[1].str());
-  if (in[2] != f32(Shape{mpad_}))
-    throw std::invalid_argument("packed bias must be " + f32(Shape{mpad_}).str() + ", got " +
-                                in[2].str());
+  expect_desc(in[1], f32(Shape{k_, mpad_}), "packed weight");
+  expect_desc(in[2], f32(Shape{mpad_}), "packed bias");
   const int64_t n = x.shape.numel_from(1);
   checked_u32(n * std::max(k_, m_), "N x max(K, M)");
   std::vector<int64_t> dims = x.shape.dims();
@@ -85,10 +66,8 @@ std::vector<TensorDesc> GemmOp::infer(const std::vector<TensorDesc>& in) const {
 GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
   GemmVariant v = options_.variant;
   if (v == GemmVariant::kAuto) {
-    const char* env = std::getenv("PVN3D_GEMM");
-    if (env != nullptr && *env != '\0') {
-      v = parse_gemm_variant(env);
-    }
+    const std::string forced = rec.variant_override("gemm");
+    if (!forced.empty()) v = parse_gemm_variant(forced);
   }
   const bool x_vec4 = n % 4 == 0;
   const bool texel_ok =
@@ -108,6 +87,7 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const int64_t n = in[0].desc.shape.numel_from(1);
   struct Push {
     uint32_t m, n, k, mpad;
+    PVN3D_PUSH_FIELDS(Push, m, n, k, mpad)
   } push{checked_u32(m_, "M"), checked_u32(n, "N"), checked_u32(k_, "K"),
          checked_u32(mpad_, "Mpad")};
 
@@ -115,20 +95,21 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     const bool x_vec4 = n % 4 == 0;
     SpecConstants spec;
     spec.set(0, kTexelLocalX).set(1, kTexelLocalY).set_bool(2, options_.relu).set_bool(3, x_vec4);
-    const Pipeline& pipe = rec.pipeline(shader_code("gemm_texel"), spec);
+    const Pipeline& pipe = rec.pipeline(shaders::gemm_texel, spec);
     const Binding bindings[] = {
         Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
         Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT), Binding::read(in[2]),
         Binding::write(out[0])};
-    const std::array<uint32_t, 3> groups{ceil_div(ceil_div(n, kTexelBlock), kTexelLocalX),
-                                         ceil_div(ceil_div(m_, kTexelBlock), kTexelLocalY), 1};
+    const std::array<uint32_t, 3> groups{group_count(ceil_div(n, kTexelBlock), kTexelLocalX),
+                                         group_count(ceil_div(m_, kTexelBlock), kTexelLocalY), 1};
     rec.dispatch(pipe, bindings, push, groups);
   } else {
     const Pipeline& pipe =
-        rec.pipeline(shader_code("gemm_tiled"), SpecConstants().set_bool(0, options_.relu));
+        rec.pipeline(shaders::gemm_tiled, SpecConstants().set_bool(0, options_.relu));
     const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                                 Binding::write(out[0])};
-    const std::array<uint32_t, 3> groups{ceil_div(n, kTiledBlock), ceil_div(m_, kTiledBlock), 1};
+    const std::array<uint32_t, 3> groups{group_count(n, kTiledBlock), group_count(m_, kTiledBlock),
+                                         1};
     rec.dispatch(pipe, bindings, push, groups);
   }
 }

@@ -11,19 +11,23 @@
 #include <string>
 #include <vector>
 
+#include "runtime/enum_names.h"
 #include "runtime/graph.h"
 
 namespace pvn3d::kernels {
 
 enum class GemmVariant { kAuto, kTexel, kTiled };
+inline constexpr EnumName<GemmVariant> kGemmVariantNames[] = {
+    {GemmVariant::kAuto, "auto"}, {GemmVariant::kTexel, "texel"}, {GemmVariant::kTiled, "tiled"}};
 
 const char* gemm_variant_name(GemmVariant v);
-// "auto", "texel", "tiled"; throws std::invalid_argument otherwise.
+// Throws std::invalid_argument listing the valid names.
 GemmVariant parse_gemm_variant(const std::string& name);
 
 struct GemmOptions {
   bool relu = false;
-  // kAuto: gemm_texel on CPU devices, gemm_tiled elsewhere; PVN3D_GEMM=texel|tiled overrides auto.
+  // kAuto: gemm_texel on CPU devices, gemm_tiled elsewhere, unless the context's "gemm" variant
+  // override (PVN3D_GEMM=texel|tiled) says otherwise.
   GemmVariant variant = GemmVariant::kAuto;
 };
 

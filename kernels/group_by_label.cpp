@@ -1,8 +1,9 @@
 #include "kernels/group_by_label.h"
 
+#include <array>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -41,9 +42,10 @@ void GroupByLabelOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   struct Push {
     uint32_t n, groups;
     int32_t min_label;
+    PVN3D_PUSH_FIELDS(Push, n, groups, min_label)
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(groups_), min_label_};
   const Pipeline& pipe =
-      rec.pipeline(shader_code("group_by_label"),
+      rec.pipeline(shaders::group_by_label,
                    SpecConstants().set(0, kLocal).set(1, static_cast<uint32_t>(groups_)));
   const Binding b[] = {Binding::read(in[0]), Binding::write(out[0]), Binding::write(out[1]),
                        Binding::write(out[2]), Binding::write(out[3])};

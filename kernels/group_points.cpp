@@ -1,10 +1,11 @@
 #include "kernels/group_points.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -21,13 +22,11 @@ GroupPointsOp::GroupPointsOp(int64_t offset, int64_t nsample) : offset_(offset),
 }
 
 std::vector<TensorDesc> GroupPointsOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 4)
-    throw std::invalid_argument("takes 4 inputs (xyz, features, centres, idx), got " +
-                                std::to_string(in.size()));
-  require_xyz(in[0], "input xyz");
-  require_dtype(in[1], DType::kF32, "input features");
-  require_xyz(in[2], "input centres");
-  require_dtype(in[3], DType::kI32, "input idx");
+  expect_input_count(in, 4, "xyz, features, centres, idx");
+  expect_xyz(in[0], "input xyz");
+  expect_dtype(in[1], DType::kF32, "input features");
+  expect_xyz(in[2], "input centres");
+  expect_dtype(in[3], DType::kI32, "input idx");
   const int64_t n = in[0].shape[1], npoint = in[2].shape[1];
   if (in[1].shape.rank() != 2 || in[1].shape[1] != n)
     throw std::invalid_argument("input features must be [C, " + std::to_string(n) +
@@ -39,8 +38,8 @@ std::vector<TensorDesc> GroupPointsOp::infer(const std::vector<TensorDesc>& in) 
                                 std::to_string(offset_) + ".." +
                                 std::to_string(offset_ + nsample_ - 1) + "), got " + is.str());
   const int64_t channels = in[1].shape[0];
-  to_u32((3 + channels) * npoint * nsample_, "output size");
-  to_u32(channels * n, "C x N");
+  checked_u32((3 + channels) * npoint * nsample_, "output size");
+  checked_u32(channels * n, "C x N");
   return {f32({3 + channels, npoint, nsample_})};
 }
 
@@ -53,10 +52,11 @@ void GroupPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                                   " is larger than this device's texel buffers");
   struct Push {
     uint32_t n, channels, npoint, nsample, total, offset;
+    PVN3D_PUSH_FIELDS(Push, n, channels, npoint, nsample, total, offset)
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[1].desc.shape[0]),
          static_cast<uint32_t>(in[2].desc.shape[1]), static_cast<uint32_t>(nsample_),
          static_cast<uint32_t>(in[3].desc.shape[1]), static_cast<uint32_t>(offset_)};
-  const Pipeline& pipe = rec.pipeline(shader_code("group_points"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::group_points, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::texel_read(in[1], VK_FORMAT_R32_SFLOAT),
                               Binding::texel_read(in[2], VK_FORMAT_R32_SFLOAT),

@@ -1,8 +1,9 @@
 #include "kernels/icp.h"
 
+#include <array>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -48,16 +49,17 @@ void IcpCorrespondOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
                              const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t n, instances, per_class, model_stride;
+    PVN3D_PUSH_FIELDS(Push, n, instances, per_class, model_stride)
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[1].desc.shape[0] - 1),
          static_cast<uint32_t>(per_class_), static_cast<uint32_t>(in[3].desc.shape[1])};
   const SpecConstants spec = SpecConstants().set(0, kLocal);
   const Binding nearest[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                              Binding::read(in[3]), Binding::read(in[4]), Binding::write(out[1])};
-  rec.dispatch(rec.pipeline(shader_code("icp_nearest"), spec), nearest, push,
+  rec.dispatch(rec.pipeline(shaders::icp_nearest, spec), nearest, push,
                grid_1d(push.n, kLocal, rec.device().limits));
   const Binding sums[] = {Binding::read(in[0]), Binding::read(in[1]),  Binding::read(in[2]),
                           Binding::read(in[3]), Binding::read(out[1]), Binding::write(out[0])};
-  rec.dispatch(rec.pipeline(shader_code("icp_sums"), spec), sums, push, {push.instances, 1, 1});
+  rec.dispatch(rec.pipeline(shaders::icp_sums, spec), sums, push, {push.instances, 1, 1});
 }
 
 IcpTensors add_icp_correspond(Graph& g, const std::string& name, TensorId points, TensorId offsets,

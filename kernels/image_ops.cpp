@@ -1,11 +1,12 @@
 #include "kernels/image_ops.h"
 
+#include <array>
 #include <cmath>
 
 #include <cstring>
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -13,6 +14,12 @@ namespace pvn3d::kernels {
 namespace {
 
 constexpr uint32_t kLocal = 128;
+
+// unpack_rgb and depth_to_metres: one invocation per pixel.
+struct PixelsPush {
+  uint32_t pixels;
+  PVN3D_PUSH_FIELDS(PixelsPush, pixels)
+};
 
 void expect_camera(const TensorDesc& d) {
   expect_desc(d, f32({kCameraWords}), "camera");
@@ -59,11 +66,11 @@ std::vector<TensorDesc> UnpackRgbOp::infer(const std::vector<TensorDesc>& in) co
 
 void UnpackRgbOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                          const std::vector<BoundTensor>& out) const {
-  const uint32_t pixels = static_cast<uint32_t>(h_ * w_);
+  const PixelsPush push{static_cast<uint32_t>(h_ * w_)};
   const Pipeline& pipe =
-      rec.pipeline(shader_code("unpack_rgb"), SpecConstants().set(0, kLocal).set_bool(1, swap_));
+      rec.pipeline(shaders::unpack_rgb, SpecConstants().set(0, kLocal).set_bool(1, swap_));
   const Binding b[] = {Binding::read(in[0]), Binding::write(out[0])};
-  rec.dispatch(pipe, b, pixels, grid_1d(pixels, kLocal, rec.device().limits));
+  rec.dispatch(pipe, b, push, grid_1d(push.pixels, kLocal, rec.device().limits));
 }
 
 std::vector<TensorDesc> DepthToMetresOp::infer(const std::vector<TensorDesc>& in) const {
@@ -78,12 +85,12 @@ std::vector<TensorDesc> DepthToMetresOp::infer(const std::vector<TensorDesc>& in
 
 void DepthToMetresOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                              const std::vector<BoundTensor>& out) const {
-  const uint32_t pixels = static_cast<uint32_t>(h_ * w_);
+  const PixelsPush push{static_cast<uint32_t>(h_ * w_)};
   const Pipeline& pipe =
-      rec.pipeline(shader_code("depth_to_metres"),
+      rec.pipeline(shaders::depth_to_metres,
                    SpecConstants().set(0, kLocal).set_bool(1, format_ == DepthFormat::kU16));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
-  rec.dispatch(pipe, b, pixels, grid_1d(pixels, kLocal, rec.device().limits));
+  rec.dispatch(pipe, b, push, grid_1d(push.pixels, kLocal, rec.device().limits));
 }
 
 std::vector<TensorDesc> BackprojectOp::infer(const std::vector<TensorDesc>& in) const {
@@ -97,9 +104,10 @@ void BackprojectOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                            const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t width, pixels;
+    PVN3D_PUSH_FIELDS(Push, width, pixels)
   } push{static_cast<uint32_t>(in[0].desc.shape[1]),
          static_cast<uint32_t>(in[0].desc.shape.numel())};
-  const Pipeline& pipe = rec.pipeline(shader_code("backproject"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::backproject, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.pixels, kLocal, rec.device().limits));
 }
@@ -118,10 +126,10 @@ void AssembleCloudOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
                              const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t pixels, n;
+    PVN3D_PUSH_FIELDS(Push, pixels, n)
   } push{static_cast<uint32_t>(in[0].desc.shape.numel_from(1)),
          static_cast<uint32_t>(in[3].desc.shape[0])};
-  const Pipeline& pipe =
-      rec.pipeline(shader_code("assemble_cloud"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::assemble_cloud, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                        Binding::read(in[3]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));

@@ -2,13 +2,14 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numbers>
 
 #include "kernels/camera.h"
 #include "kernels/mean_shift.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -67,27 +68,29 @@ void KnnNormalsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     uint32_t width, height;
     int32_t first_radius, max_radius;
     uint32_t queries;
+    PVN3D_PUSH_FIELDS(Push, width, height, first_radius, max_radius, queries)
   } push{static_cast<uint32_t>(w), static_cast<uint32_t>(h), std::max(first, 1),
          rec.device().is_cpu()
              ? std::min(options_.sampled ? kCpuMaxRadiusSampled : kCpuMaxRadius, full)
              : full,
          static_cast<uint32_t>(in[1].desc.shape[0])};
   const Binding clear[] = {Binding::write(out[1])};
-  rec.dispatch(rec.pipeline(shader_code("knn_normals_clear"), SpecConstants()), clear,
-               std::span<const std::byte>(), {1, 1, 1});
+  rec.dispatch(rec.pipeline(shaders::knn_normals_clear, SpecConstants()), clear, NoPush{},
+               {1, 1, 1});
   const auto grid = grid_1d(push.queries, kLocal, rec.device().limits);
   if (options_.sampled) {
     if (!rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, push.queries))
       throw std::invalid_argument("the sampled points do not fit a texel buffer on this device");
-    struct {
+    struct GatherPush {
       uint32_t pixels, queries;
+      PVN3D_PUSH_FIELDS(GatherPush, pixels, queries)
     } gather{static_cast<uint32_t>(h * w), push.queries};
     const Binding g[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[2])};
-    rec.dispatch(rec.pipeline(shader_code("knn_candidates"), SpecConstants().set(0, kLocal)), g,
-                 gather, grid);
+    rec.dispatch(rec.pipeline(shaders::knn_candidates, SpecConstants().set(0, kLocal)), g, gather,
+                 grid);
   }
   const Pipeline& pipe = rec.pipeline(
-      shader_code("knn_normals"),
+      shaders::knn_normals,
       SpecConstants().set(0, kLocal).set_int(1, options_.k).set_bool(2, options_.sampled));
   // Without SAMPLED the candidates are never read (nor written).
   const Binding b[] = {

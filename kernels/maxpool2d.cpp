@@ -1,12 +1,13 @@
 #include "kernels/maxpool2d.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 
 #include "kernels/image_grid.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -50,8 +51,7 @@ MaxPool2dOp::MaxPool2dOp(Pool2dParams params) : p_(params) {
 }
 
 std::vector<TensorDesc> MaxPool2dOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
+  expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
   if (x.dtype != DType::kF32 || x.shape.rank() != 3)
     throw std::invalid_argument("input x must be f32 [C, H, W], got " + x.str());
@@ -70,6 +70,7 @@ void MaxPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const Shape& ys = out[0].desc.shape;
   struct Push {
     int32_t h, w, ho, wo, sh, sw, ph, pw, dh, dw;
+    PVN3D_PUSH_FIELDS(Push, h, w, ho, wo, sh, sw, ph, pw, dh, dw)
   } push{checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"),
          checked_i32(ys[1], "Ho"),
@@ -84,7 +85,7 @@ void MaxPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   spec.set(0, kLocal)
       .set_int(1, checked_i32(p_.kernel_h, "kernel_h"))
       .set_int(2, checked_i32(p_.kernel_w, "kernel_w"));
-  const Pipeline& pipe = rec.pipeline(shader_code("maxpool2d"), spec);
+  const Pipeline& pipe = rec.pipeline(shaders::maxpool2d, spec);
   if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
     throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),

@@ -1,10 +1,11 @@
 #include "kernels/mean_points.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -16,12 +17,11 @@ constexpr uint32_t kLocal = 64;
 }  // namespace
 
 std::vector<TensorDesc> MeanPointsOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
-  require_dtype(in[0], DType::kF32, "input");
+  expect_input_count(in, 1, "x");
+  expect_dtype(in[0], DType::kF32, "input");
   if (in[0].shape.rank() != 2)
     throw std::invalid_argument("input must be [C, N], got " + in[0].shape.str());
-  to_u32(in[0].shape.numel(), "C x N");
+  checked_u32(in[0].shape.numel(), "C x N");
   return {f32({in[0].shape[0], 1})};
 }
 
@@ -29,9 +29,10 @@ void MeanPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                           const std::vector<BoundTensor>& out) const {
   struct Push {
     uint32_t channels, n;
+    PVN3D_PUSH_FIELDS(Push, channels, n)
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1])};
   const Pipeline& pipe =
-      rec.pipeline(shader_code("mean_points"), SpecConstants().set(0, kLocal).set(1, kLocal));
+      rec.pipeline(shaders::mean_points, SpecConstants().set(0, kLocal).set(1, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   // grid_1d with one "item" per workgroup: channels workgroups, spilling into y if needed.
   rec.dispatch(pipe, bindings, push, grid_1d(push.channels, 1, rec.device().limits));

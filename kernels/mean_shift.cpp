@@ -1,11 +1,12 @@
 #include "kernels/mean_shift.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -27,6 +28,7 @@ constexpr int64_t kMaxSlots = 49152;
 struct Push {
   uint32_t n, batches, groups, iteration;
   float bandwidth, tolerance;
+  PVN3D_PUSH_FIELDS(Push, n, batches, groups, iteration, bandwidth, tolerance)
 };
 
 }  // namespace
@@ -89,7 +91,7 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
 
   const Binding init[] = {Binding::read(votes), Binding::read(offsets), Binding::write(seeds),
                           Binding::write(state)};
-  rec.dispatch(rec.pipeline(shader_code("mean_shift_init"), spec), init, push,
+  rec.dispatch(rec.pipeline(shaders::mean_shift_init, spec), init, push,
                grid_1d(std::max(slots, problems), kLocal, lim));
 
   // The O(n^2) loops read the votes through a texel buffer (4x cheaper than storage-buffer
@@ -104,11 +106,11 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                             Binding::write(density), Binding::read_write(state)};
   const Binding pick[] = {Binding::read(offsets), Binding::read(seeds), Binding::write(modes),
                           Binding::read_write(state)};
-  const Pipeline& select_pipe = rec.pipeline(shader_code("mean_shift_select"), spec);
-  const Pipeline& pick_pipe = rec.pipeline(shader_code("mean_shift_modes"), spec);
+  const Pipeline& select_pipe = rec.pipeline(shaders::mean_shift_select, spec);
+  const Pipeline& pick_pipe = rec.pipeline(shaders::mean_shift_modes, spec);
   const auto problem_grid = grid_1d(problems, kLocal, lim);
   if (options_.seeds == MeanShiftSeeds::kAll) {
-    const Pipeline& step = rec.pipeline(shader_code("mean_shift_step"), spec);
+    const Pipeline& step = rec.pipeline(shaders::mean_shift_step, spec);
     for (int t = 0; t < options_.max_iterations; ++t) {
       push.iteration = static_cast<uint32_t>(t);
       rec.dispatch(step, iterate, push, strided);
@@ -123,7 +125,7 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     rec.dispatch(pick_pipe, pick, push, problem_grid);
     const Binding densest[] = {votes_texel, Binding::read(offsets), Binding::read_write(seeds),
                                Binding::read_write(state)};
-    const Pipeline& step = rec.pipeline(shader_code("mean_shift_densest"), spec);
+    const Pipeline& step = rec.pipeline(shaders::mean_shift_densest, spec);
     for (int t = 0; t < options_.max_iterations; ++t) {
       push.iteration = static_cast<uint32_t>(t);
       rec.dispatch(step, densest, push, problem_grid);
@@ -133,7 +135,7 @@ void MeanShiftOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   }
   const Binding label[] = {Binding::read(votes), Binding::read(slot_group), Binding::read(state),
                            Binding::write(inliers)};
-  rec.dispatch(rec.pipeline(shader_code("mean_shift_inliers"), spec), label, push, strided);
+  rec.dispatch(rec.pipeline(shaders::mean_shift_inliers, spec), label, push, strided);
 }
 
 double MeanShiftOp::flops(const std::vector<TensorDesc>& in,

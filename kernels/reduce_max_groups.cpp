@@ -1,11 +1,12 @@
 #include "kernels/reduce_max_groups.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -16,13 +17,12 @@ constexpr uint32_t kLocal = 128;
 }  // namespace
 
 std::vector<TensorDesc> ReduceMaxGroupsOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
-  require_dtype(in[0], DType::kF32, "input");
+  expect_input_count(in, 1, "x");
+  expect_dtype(in[0], DType::kF32, "input");
   const Shape& s = in[0].shape;
   if (s.rank() != 3)
     throw std::invalid_argument("input must be [C, npoint, nsample], got " + s.str());
-  to_u32(s.numel(), "input size");
+  checked_u32(s.numel(), "input size");
   return {f32({s[0], s[1]})};
 }
 
@@ -31,9 +31,9 @@ void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
   const Shape& s = in[0].desc.shape;
   struct Push {
     uint32_t groups, nsample;
+    PVN3D_PUSH_FIELDS(Push, groups, nsample)
   } push{static_cast<uint32_t>(s[0] * s[1]), static_cast<uint32_t>(s[2])};
-  const Pipeline& pipe =
-      rec.pipeline(shader_code("reduce_max_groups"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::reduce_max_groups, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.groups, kLocal, rec.device().limits));
 }

@@ -1,12 +1,13 @@
 #include "kernels/sample_points.h"
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <numeric>
 #include <random>
 
 #include "kernels/scan.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -46,13 +47,14 @@ void SamplePointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   const int64_t pixels = xyz.desc.shape.numel_from(1);
   struct Push {
     uint32_t pixels, n, min_points, blocks;
+    PVN3D_PUSH_FIELDS(Push, pixels, n, min_points, blocks)
   } push{static_cast<uint32_t>(pixels), static_cast<uint32_t>(n_),
          static_cast<uint32_t>(min_points_), static_cast<uint32_t>(scan_blocks(pixels))};
   const DeviceLimits& lim = rec.device().limits;
   const auto grid = grid_1d(pixels, kLocal, lim);
   const SpecConstants spec = SpecConstants().set(0, kLocal);
   auto flags_pipe = [&](uint32_t mode) -> const Pipeline& {
-    return rec.pipeline(shader_code("sample_flags"), SpecConstants(spec).set(1, mode));
+    return rec.pipeline(shaders::sample_flags, SpecConstants(spec).set(1, mode));
   };
 
   // Ranks of the valid pixels and M (the info is not read in mode 0; xyz stands in for it).
@@ -63,18 +65,18 @@ void SamplePointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                              Binding::read(sums),      Binding::write(pixel_of),
                              Binding::write(selected), Binding::write(member),
                              Binding::write(info)};
-  rec.dispatch(rec.pipeline(shader_code("sample_scatter"), spec), scatter, push, grid);
+  rec.dispatch(rec.pipeline(shaders::sample_scatter, spec), scatter, push, grid);
   // M > N: the first N order entries below M choose the subset.
   const Binding in_range[] = {Binding::read(order), Binding::read(info), Binding::write(flags)};
   rec.dispatch(flags_pipe(1), in_range, push, grid);
   record_exclusive_scan(rec, flags, ranks, sums, pixels);
   const Binding mark[] = {Binding::read(order), Binding::read(ranks), Binding::read(info),
                           Binding::write(selected)};
-  rec.dispatch(rec.pipeline(shader_code("sample_mark"), spec), mark, push, grid);
+  rec.dispatch(rec.pipeline(shaders::sample_mark, spec), mark, push, grid);
   record_exclusive_scan(rec, selected, ranks, sums, pixels);
   const Binding emit[] = {Binding::read(pixel_of), Binding::read(selected), Binding::read(ranks),
                           Binding::read(info),     Binding::write(choose),  Binding::write(member)};
-  rec.dispatch(rec.pipeline(shader_code("sample_emit"), spec), emit, push,
+  rec.dispatch(rec.pipeline(shaders::sample_emit, spec), emit, push,
                grid_1d(std::max<int64_t>(pixels, n_), kLocal, lim));
 }
 

@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -13,15 +13,21 @@ constexpr uint32_t kLocal = kScanBlock / 4;
 
 void record_exclusive_scan(OpRecorder& rec, const BoundTensor& in, const BoundTensor& out,
                            const BoundTensor& sums, int64_t n) {
-  const uint32_t count = static_cast<uint32_t>(n);
-  const uint32_t blocks = static_cast<uint32_t>(scan_blocks(n));
+  struct CountPush {
+    uint32_t n;
+    PVN3D_PUSH_FIELDS(CountPush, n)
+  } count{static_cast<uint32_t>(n)};
+  struct BlocksPush {
+    uint32_t blocks;
+    PVN3D_PUSH_FIELDS(BlocksPush, blocks)
+  } blocks{static_cast<uint32_t>(scan_blocks(n))};
   const SpecConstants spec = SpecConstants().set(0, kLocal);
   const Binding pass1[] = {Binding::read(in), Binding::write(sums)};
-  rec.dispatch(rec.pipeline(shader_code("scan_blocks"), spec), pass1, count, {blocks, 1, 1});
+  rec.dispatch(rec.pipeline(shaders::scan_blocks, spec), pass1, count, {blocks.blocks, 1, 1});
   const Binding pass2[] = {Binding::read_write(sums)};
-  rec.dispatch(rec.pipeline(shader_code("scan_sums"), SpecConstants()), pass2, blocks, {1, 1, 1});
+  rec.dispatch(rec.pipeline(shaders::scan_sums, SpecConstants()), pass2, blocks, {1, 1, 1});
   const Binding pass3[] = {Binding::read(in), Binding::read(sums), Binding::write(out)};
-  rec.dispatch(rec.pipeline(shader_code("scan_apply"), spec), pass3, count, {blocks, 1, 1});
+  rec.dispatch(rec.pipeline(shaders::scan_apply, spec), pass3, count, {blocks.blocks, 1, 1});
 }
 
 std::vector<TensorDesc> ScanOp::infer(const std::vector<TensorDesc>& in) const {

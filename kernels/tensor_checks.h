@@ -1,5 +1,7 @@
 // Input checks shared by the ops of kernels/: each throws std::invalid_argument with a message
-// that names the input and says what is wrong (the graph prefixes the node's name).
+// that names the input and says what is wrong (the graph prefixes the node's name). Point
+// coordinates are 3 x N f32 (row 0 = x), index tensors i32; every size handed to a shader fits
+// its 32-bit push constants.
 #pragma once
 
 #include <cstdint>
@@ -27,10 +29,28 @@ inline void expect_desc(const TensorDesc& d, const TensorDesc& want, const std::
   if (d != want) throw std::invalid_argument(what + " must be " + want.str() + ", got " + d.str());
 }
 
+// `d` must be a [3, N] f32 tensor of point coordinates.
+inline void expect_xyz(const TensorDesc& d, const std::string& what) {
+  expect_dtype(d, DType::kF32, what);
+  if (d.shape.rank() != 2 || d.shape[0] != 3)
+    throw std::invalid_argument(what + " must be [3, N] (rows x, y, z), got " + d.shape.str());
+}
+
 inline void expect_rank(const TensorDesc& d, size_t rank, const std::string& what) {
   if (d.shape.rank() != rank)
     throw std::invalid_argument(what + " must have rank " + std::to_string(rank) + ", got " +
                                 d.str());
+}
+
+// An op parameter that must be at least 1 (channels, kernel sizes, strides, counts).
+inline void expect_positive(int64_t v, const std::string& what) {
+  if (v <= 0) throw std::invalid_argument(what + " = " + std::to_string(v) + " must be positive");
+}
+
+// An op parameter that must not be negative (paddings, offsets).
+inline void expect_non_negative(int64_t v, const std::string& what) {
+  if (v < 0)
+    throw std::invalid_argument(what + " = " + std::to_string(v) + " must not be negative");
 }
 
 // A size or index handed to a shader (push constants are 32-bit); throws naming `what`.

@@ -1,10 +1,11 @@
 #include "kernels/three_interpolate.h"
 
+#include <array>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -15,12 +16,10 @@ constexpr uint32_t kLocal = 128;
 }  // namespace
 
 std::vector<TensorDesc> ThreeInterpolateOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 3)
-    throw std::invalid_argument("takes 3 inputs (features, idx, weight), got " +
-                                std::to_string(in.size()));
-  require_dtype(in[0], DType::kF32, "input features");
-  require_dtype(in[1], DType::kI32, "input idx");
-  require_dtype(in[2], DType::kF32, "input weight");
+  expect_input_count(in, 3, "features, idx, weight");
+  expect_dtype(in[0], DType::kF32, "input features");
+  expect_dtype(in[1], DType::kI32, "input idx");
+  expect_dtype(in[2], DType::kF32, "input weight");
   if (in[0].shape.rank() != 2)
     throw std::invalid_argument("input features must be [C, m], got " + in[0].shape.str());
   const Shape& is = in[1].shape;
@@ -30,8 +29,8 @@ std::vector<TensorDesc> ThreeInterpolateOp::infer(const std::vector<TensorDesc>&
     throw std::invalid_argument("input weight must be " + is.str() + " like idx, got " +
                                 in[2].shape.str());
   const int64_t channels = in[0].shape[0], n = is[0];
-  to_u32(channels * n, "C x n");
-  to_u32(in[0].shape.numel(), "C x m");
+  checked_u32(channels * n, "C x n");
+  checked_u32(in[0].shape.numel(), "C x m");
   return {f32({channels, n})};
 }
 
@@ -42,10 +41,10 @@ void ThreeInterpolateOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
                                 " is larger than this device's texel buffers");
   struct Push {
     uint32_t channels, m, n;
+    PVN3D_PUSH_FIELDS(Push, channels, m, n)
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1]),
          static_cast<uint32_t>(in[1].desc.shape[0])};
-  const Pipeline& pipe =
-      rec.pipeline(shader_code("three_interpolate"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::three_interpolate, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::read(in[1]), Binding::read(in[2]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.n, kLocal, rec.device().limits));

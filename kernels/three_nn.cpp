@@ -1,12 +1,13 @@
 #include "kernels/three_nn.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 
-#include "kernels/point_checks.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
+#include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
@@ -19,14 +20,12 @@ constexpr int64_t kCpuLoopBudget = 65535;
 }  // namespace
 
 std::vector<TensorDesc> ThreeNnOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 2)
-    throw std::invalid_argument("takes 2 inputs (unknown, known), got " +
-                                std::to_string(in.size()));
-  require_xyz(in[0], "input unknown");
-  require_xyz(in[1], "input known");
+  expect_input_count(in, 2, "unknown, known");
+  expect_xyz(in[0], "input unknown");
+  expect_xyz(in[1], "input known");
   const int64_t n = in[0].shape[1];
-  to_u32(3 * n, "3 x n");
-  to_u32(3 * in[1].shape[1], "3 x m");
+  checked_u32(3 * n, "3 x n");
+  checked_u32(3 * in[1].shape[1], "3 x m");
   return {i32({n, 3}), f32({n, 3}), f32({n, 3})};
 }
 
@@ -44,8 +43,9 @@ void ThreeNnOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                                   " is larger than this device's texel buffers");
   struct Push {
     uint32_t n, m;
+    PVN3D_PUSH_FIELDS(Push, n, m)
   } push{static_cast<uint32_t>(n), static_cast<uint32_t>(m)};
-  const Pipeline& pipe = rec.pipeline(shader_code("three_nn"), SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(shaders::three_nn, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::texel_read(in[1], VK_FORMAT_R32_SFLOAT),
                               Binding::write(out[0]), Binding::write(out[1]),

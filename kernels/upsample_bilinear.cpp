@@ -1,12 +1,13 @@
 #include "kernels/upsample_bilinear.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
 #include "kernels/image_grid.h"
-#include "kernels/shader_library.h"
+#include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
@@ -77,8 +78,7 @@ UpsampleBilinearOp::UpsampleBilinearOp(UpsampleParams params) : p_(params) {
 }
 
 std::vector<TensorDesc> UpsampleBilinearOp::infer(const std::vector<TensorDesc>& in) const {
-  if (in.size() != 1)
-    throw std::invalid_argument("takes 1 input, got " + std::to_string(in.size()));
+  expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
   if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
     throw std::invalid_argument("input x must be f32 [C, H, W] with H, W >= 1, got " + x.str());
@@ -98,13 +98,14 @@ void UpsampleBilinearOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
   struct Push {
     int32_t h, w, ho, wo;
     float rh, rw;
+    PVN3D_PUSH_FIELDS(Push, h, w, ho, wo, rh, rw)
   } push{checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"),
          checked_i32(ys[1], "Ho"),
          checked_i32(ys[2], "Wo"),
          upsample_coordinate_scale(xs[1], ys[1], p_.align_corners, p_.scale_h),
          upsample_coordinate_scale(xs[2], ys[2], p_.align_corners, p_.scale_w)};
-  const Pipeline& pipe = rec.pipeline(shader_code("upsample_bilinear"),
+  const Pipeline& pipe = rec.pipeline(shaders::upsample_bilinear,
                                       SpecConstants().set(0, kLocal).set_bool(1, p_.align_corners));
   if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
     throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");

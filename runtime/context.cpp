@@ -21,6 +21,8 @@ std::string env(const char* name) {
   return v ? std::string(v) : std::string();
 }
 
+// Requesting a layer the loader does not know fails vkCreateInstance with a bare
+// VK_ERROR_LAYER_NOT_PRESENT; asking first lets the message name the package to install.
 bool has_layer(const char* name) {
   uint32_t count = 0;
   vkEnumerateInstanceLayerProperties(&count, nullptr);
@@ -41,6 +43,8 @@ bool has_instance_extension(const char* layer, const char* name) {
   return false;
 }
 
+// Vulkan 1.2: the version lavapipe 22.3 and every current GPU driver offer, and the one our
+// shaders are compiled for (glslang --target-env vulkan1.2).
 VkInstance make_instance(const std::vector<const char*>& layers,
                          const std::vector<const char*>& extensions, const void* next) {
   VkApplicationInfo app{};
@@ -85,9 +89,17 @@ ContextOptions ContextOptions::from_environment() {
   o.device = env("PVN3D_DEVICE");
   const std::string keep = env("PVN3D_KEEP_DRIVERS_LOADED");
   o.keep_drivers_loaded = keep.empty() ? leak_checked_build() : keep == "1";
+  for (const auto& [family, variable] :
+       {std::pair{"gemm", "PVN3D_GEMM"}, std::pair{"conv2d", "PVN3D_CONV2D"},
+        std::pair{"conv", "PVN3D_CONV"}}) {
+    const std::string value = env(variable);
+    if (!value.empty()) o.variant_overrides[family] = value;
+  }
   return o;
 }
 
+// A throwaway instance without validation: listing devices must work where the validation layer
+// is not installed, and must not depend on a Context's options.
 std::vector<DeviceInfo> list_devices() {
   load_loader();
   const DriverPinner pinner;
@@ -110,6 +122,7 @@ std::vector<DeviceInfo> list_devices() {
 Context::Context(const ContextOptions& options) {
   load_loader();
   print_validation_ = options.print_validation;
+  variant_overrides_ = options.variant_overrides;
   const DriverPinner pinner;
   try {
     create_instance(options);
@@ -127,6 +140,7 @@ Context::Context(const ContextOptions& options) {
 }
 
 Context::~Context() {
+  // Work still in flight (a plan destroyed after a timeout) must finish before its buffers go.
   if (device_) vkDeviceWaitIdle(device_);
   pipelines_.reset();
   if (device_) vkDestroyDevice(device_, nullptr);
@@ -166,6 +180,8 @@ void Context::create_instance(const ContextOptions& options) {
     messenger_info.pfnUserCallback = &Context::on_message;
     messenger_info.pUserData = this;
     // Chained into instance creation too, so messages from vkCreateInstance are caught.
+    // Warnings count as failures in tests: the layer's warnings (best practices, sync hazards)
+    // are the bugs lavapipe forgives and a GPU does not.
     next = &messenger_info;
     if (options.sync_validation &&
         has_instance_extension(kValidationLayer, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME)) {
@@ -206,6 +222,8 @@ void Context::create_device(const ContextOptions& options) {
   memory_limit_ =
       options.device_memory_limit ? options.device_memory_limit : info_.device_local_bytes;
 
+  // Push descriptors spare a descriptor pool and a set per dispatch; the pool path stays for
+  // devices without VK_KHR_push_descriptor (and is tested on lavapipe with the option off).
   use_push_descriptors_ = options.push_descriptors && info_.has_push_descriptor;
   std::vector<const char*> extensions;
   if (use_push_descriptors_) extensions.push_back(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
@@ -265,15 +283,24 @@ void Context::submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeo
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd;
-  std::lock_guard<std::mutex> lock(submit_mutex_);
+  // The fence is the caller's own; only vkQueueSubmit on the shared VkQueue must be externally
+  // synchronised. The wait happens outside the lock so that plans sharing this context overlap.
   PVN3D_VK_CHECK(vkResetFences(device_, 1, &fence));
-  PVN3D_VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
+  {
+    std::lock_guard<std::mutex> lock(submit_mutex_);
+    PVN3D_VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
+  }
   VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns);
   if (r == VK_TIMEOUT) {
     throw VulkanError(r, "vkWaitForFences timed out after " + std::to_string(timeout_ns / 1000000) +
                              " ms: the device did not finish the work in time");
   }
   vk_check(r, "vkWaitForFences");
+}
+
+std::string Context::variant_override(const std::string& family) const {
+  auto it = variant_overrides_.find(family);
+  return it == variant_overrides_.end() ? std::string() : it->second;
 }
 
 std::vector<std::string> Context::validation_messages() const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,9 +38,14 @@ struct ContextOptions {
   // Default: on in AddressSanitizer/LeakSanitizer builds, or with PVN3D_KEEP_DRIVERS_LOADED=1
   // (for valgrind); the loader's own behaviour otherwise.
   bool keep_drivers_loaded = false;
+  // Shader variant or algorithm forced per op family, for experiments and benches: "gemm" ->
+  // "texel" | "tiled", "conv2d" -> "texel" | "tiled", "conv" -> a convolution algorithm (see
+  // kernels/conv2d.h). Each op family reads its own entry and names an unknown value.
+  std::map<std::string, std::string> variant_overrides;
 
   // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE,
-  // PVN3D_KEEP_DRIVERS_LOADED).
+  // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D and PVN3D_CONV into variant_overrides).
+  // The environment is read here and nowhere else.
   static ContextOptions from_environment();
 };
 
@@ -54,7 +60,6 @@ class Context {
   Context& operator=(const Context&) = delete;
 
   VkInstance instance() const { return instance_; }
-  VkPhysicalDevice physical_device() const { return physical_device_; }
   VkDevice device() const { return device_; }
   VkQueue queue() const { return queue_; }
   uint32_t queue_family() const { return queue_family_; }
@@ -62,6 +67,8 @@ class Context {
   const DeviceLimits& limits() const { return info_.limits; }
   bool uses_push_descriptors() const { return use_push_descriptors_; }
   bool validation_enabled() const { return validation_; }
+  // ContextOptions::variant_overrides for `family`; empty when none is set.
+  std::string variant_override(const std::string& family) const;
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn() const { return push_descriptor_fn_; }
 
   // Memory type index with all of `required`, preferring `preferred`; throws when none fits.
@@ -70,8 +77,10 @@ class Context {
   VkMemoryPropertyFlags memory_type_flags(uint32_t index) const;
   bool format_supports(VkFormat format, VkFormatFeatureFlags buffer_features) const;
 
-  // Submits one command buffer and waits for it; serialised, so several threads may share a
-  // Context. Throws on device loss or when the device takes longer than `timeout_ns`.
+  // Submits one command buffer and waits for `fence` (the caller's, one per command buffer).
+  // Thread-safe: submissions to the queue are serialised, waits are not, so plans on several
+  // threads sharing this Context run concurrently. Throws on device loss or when the device
+  // takes longer than `timeout_ns`.
   void submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const;
 
   PipelineCache& pipelines() const { return *pipelines_; }
@@ -106,6 +115,7 @@ class Context {
   bool validation_ = false;
   bool print_validation_ = true;
   bool use_push_descriptors_ = false;
+  std::map<std::string, std::string> variant_overrides_;
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn_ = nullptr;
   std::unique_ptr<PipelineCache> pipelines_;
 

@@ -23,7 +23,6 @@ class DescriptorArena {
   // and `storage_texel` storage texel buffers.
   VkDescriptorSet allocate(VkDescriptorSetLayout layout, uint32_t storage, uint32_t uniform_texel,
                            uint32_t storage_texel);
-  size_t pool_count() const { return pools_.size(); }
 
  private:
   struct Pool {

@@ -8,6 +8,8 @@ namespace pvn3d {
 
 namespace {
 
+// A zero-sized dimension would give a zero-byte binding, which Vulkan forbids; refuse it where
+// the tensor is made, naming it, rather than at recording.
 void check_desc(const std::string& name, const TensorDesc& desc) {
   for (int64_t d : desc.shape.dims()) {
     if (d <= 0)
@@ -41,6 +43,8 @@ const char* kind_name(TensorKind k) {
 
 }  // namespace
 
+// Names are unique across all tensor kinds: inputs, outputs, profiles and messages refer to
+// tensors by name, so a duplicate would make one of them ambiguous.
 TensorId Graph::add_tensor(TensorRecord record) {
   if (record.name.empty()) throw GraphError("a tensor needs a name");
   if (names_.count(record.name))
@@ -129,6 +133,9 @@ std::vector<TensorId> Graph::add(const std::string& name, std::shared_ptr<const 
   const size_t n_out = op->num_outputs();
   const size_t index = nodes_.size();
   std::vector<TensorId> outputs;
+  // Writing into a declared tensor (or a view of one) is how concatenations cost no copy: each
+  // producer writes its slice. Inputs and constants are never written: the plan uploads them
+  // once, and a node overwriting one would corrupt the next run.
   if (!into.empty()) {
     if (into.size() != n_out)
       throw GraphError("node '" + name + "' (" + op->type() + ") has " + std::to_string(n_out) +
@@ -157,7 +164,7 @@ std::vector<TensorId> Graph::add(const std::string& name, std::shared_ptr<const 
     }
   }
   node_names_[name] = index;
-  nodes_.push_back(NodeRecord{name, std::move(op), std::move(inputs), outputs});
+  nodes_.push_back(NodeRecord{name, std::move(op), std::move(inputs), outputs, stage_});
   return outputs;
 }
 
@@ -181,6 +188,8 @@ const TensorRecord& Graph::tensor_record(TensorId t) const {
   return tensors_[t.index];
 }
 
+// Views can be views of views; memory belongs to the root, so placement and hazards are tracked
+// there with the accumulated byte offset.
 std::pair<TensorId, size_t> Graph::root(TensorId t) const {
   size_t offset = 0;
   while (tensors_.at(t.index).kind == TensorKind::kView) {
@@ -201,6 +210,9 @@ void Graph::release_constant_data() {
     std::vector<std::byte>().swap(r.data);
 }
 
+// Inference runs lazily and in node order: builders ask for a tensor's shape while they are still
+// adding nodes (to size the next layer), and a node's inputs are always earlier tensors, so
+// inferring up to its producer is enough and each node is inferred once.
 const TensorDesc& Graph::desc(TensorId t) const {
   check_id(t, "shape lookup");
   const TensorRecord& r = tensors_[t.index];
@@ -223,6 +235,8 @@ void Graph::infer_node(size_t index) const {
   for (TensorId t : n.inputs)
     in.push_back(desc(t));
   std::vector<TensorDesc> out;
+  // Ops throw plain std::invalid_argument naming the input; the node's name is added here, where
+  // it is known, so that every shape error says which node of a large graph failed.
   try {
     out = n.op->infer(in);
   } catch (const std::exception& e) {

@@ -37,6 +37,7 @@ struct NodeRecord {
   std::shared_ptr<const Op> op;
   std::vector<TensorId> inputs;
   std::vector<TensorId> outputs;
+  std::string stage;  // the stage tag current when the node was added (Graph::set_stage)
 };
 
 class Graph {
@@ -56,6 +57,10 @@ class Graph {
                             std::vector<TensorId> inputs, std::vector<TensorId> into = {});
   TensorId add1(const std::string& name, std::shared_ptr<const Op> op, std::vector<TensorId> inputs,
                 std::vector<TensorId> into = {});
+
+  // Tags every node added from now on with `stage` ("preprocess", "network", "voting", ...), so
+  // that profiles can sum the time per stage without relying on node names. Empty by default.
+  void set_stage(std::string stage) { stage_ = std::move(stage); }
 
   // Makes `t` readable after a run under `name`.
   void output(const std::string& name, TensorId t);
@@ -86,6 +91,7 @@ class Graph {
   std::map<std::string, TensorId> names_;
   std::map<std::string, size_t> node_names_;
   std::map<std::string, TensorId> outputs_;
+  std::string stage_;
   // Inference state: nodes [0, inferred_) have their output descriptions. Mutable because
   // inference is a cache of what the nodes already determine.
   mutable size_t inferred_ = 0;

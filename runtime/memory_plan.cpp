@@ -4,14 +4,11 @@
 #include <numeric>
 
 #include "runtime/error.h"
+#include "runtime/int_math.h"
 
 namespace pvn3d {
 
 namespace {
-
-size_t align_up(size_t v, size_t a) {
-  return (v + a - 1) & ~(a - 1);
-}
 
 bool lifetimes_overlap(const MemoryRequest& a, const MemoryRequest& b) {
   return a.first_use <= b.last_use && b.first_use <= a.last_use;

@@ -8,10 +8,12 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "runtime/device_info.h"
 #include "runtime/pipeline.h"
+#include "runtime/push_constants.h"
 #include "runtime/tensor.h"
 #include "runtime/vulkan_api.h"
 
@@ -57,17 +59,31 @@ class OpRecorder {
  public:
   virtual ~OpRecorder() = default;
   virtual const DeviceInfo& device() const = 0;
+  // The context's forced variant for op family `family` (ContextOptions::variant_overrides);
+  // empty when the op should choose.
+  virtual std::string variant_override(const std::string& family) const = 0;
   // True when `format` can be read as a uniform texel buffer of `elements` texels on this device.
   virtual bool texel_buffer_fits(VkFormat format, uint64_t elements) const = 0;
   virtual const Pipeline& pipeline(const ShaderCode& code, const SpecConstants& spec) = 0;
-  // Records one dispatch. `push` must be exactly the shader's push-constant block.
+  // Records one dispatch. `push` holds the shader's push-constant block and `push_fields`
+  // describes it member by member; both are checked against the shader (runtime/
+  // dispatch_checks.h), as are the bindings' kinds and accesses.
   virtual void dispatch(const Pipeline& pipeline, std::span<const Binding> bindings,
-                        std::span<const std::byte> push, std::array<uint32_t, 3> groups) = 0;
+                        std::span<const std::byte> push, std::span<const PushMember> push_fields,
+                        std::array<uint32_t, 3> groups) = 0;
 
+  // The usual form: `Push` declares its members with PVN3D_PUSH_FIELDS (runtime/
+  // push_constants.h); NoPush for shaders without push constants.
   template <typename Push>
   void dispatch(const Pipeline& pipeline, std::span<const Binding> bindings, const Push& push,
                 std::array<uint32_t, 3> groups) {
-    dispatch(pipeline, bindings, std::as_bytes(std::span<const Push>(&push, 1)), groups);
+    static_assert(std::is_trivially_copyable_v<Push>, "push structs are copied as bytes");
+    const std::vector<PushMember> fields = Push::push_fields();
+    if constexpr (std::is_same_v<Push, NoPush>) {
+      dispatch(pipeline, bindings, std::span<const std::byte>(), fields, groups);
+    } else {
+      dispatch(pipeline, bindings, std::as_bytes(std::span<const Push>(&push, 1)), fields, groups);
+    }
   }
 };
 

@@ -41,8 +41,6 @@ Pipeline::Pipeline(const Context& ctx, VkPipelineCache driver_cache, const Shade
                    const SpecConstants& spec)
     : ctx_(ctx), name_(std::string(code.name) + "[" + spec.key() + "]") {
   iface_ = reflect_compute_shader(code.words, std::string(code.name));
-  const DeviceLimits& lim = ctx.limits();
-
   local_size_ = iface_.local_size;
   for (int d = 0; d < 3; ++d) {
     const int id = iface_.local_size_spec_id[d];
@@ -50,7 +48,16 @@ Pipeline::Pipeline(const Context& ctx, VkPipelineCache driver_cache, const Shade
     auto it = spec.values().find(static_cast<uint32_t>(id));
     if (it != spec.values().end()) local_size_[d] = it->second;
   }
-  // Drivers may fail pipeline creation silently on an oversized local size; refuse it here.
+  check_limits();
+  create_module(code);
+  create_layouts();
+  create_pipeline(driver_cache, spec);
+}
+
+// Drivers may fail pipeline creation silently (or crash) on an oversized local size or push
+// block; refuse those here with the limit named.
+void Pipeline::check_limits() const {
+  const DeviceLimits& lim = ctx_.limits();
   uint64_t invocations = 1;
   for (int d = 0; d < 3; ++d) {
     if (local_size_[d] == 0 || local_size_[d] > lim.max_compute_workgroup_size[d]) {
@@ -70,90 +77,90 @@ Pipeline::Pipeline(const Context& ctx, VkPipelineCache driver_cache, const Shade
                 " bytes of push constants, more than the device's " +
                 std::to_string(lim.max_push_constants_size));
   }
-
-  VkDevice dev = ctx.device();
-  try {
-    VkShaderModuleCreateInfo module_info{};
-    module_info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
-    module_info.codeSize = code.words.size() * sizeof(uint32_t);
-    module_info.pCode = code.words.data();
-    PVN3D_VK_CHECK(vkCreateShaderModule(dev, &module_info, nullptr, &module_));
-
-    std::vector<VkDescriptorSetLayoutBinding> bindings;
-    for (uint32_t b = 0; b < iface_.bindings.size(); ++b) {
-      VkDescriptorSetLayoutBinding lb{};
-      lb.binding = b;
-      lb.descriptorType = vk_descriptor_type(iface_.bindings[b]);
-      lb.descriptorCount = 1;
-      lb.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-      bindings.push_back(lb);
-    }
-    if (ctx.uses_push_descriptors() && bindings.size() > lim.max_push_descriptors) {
-      throw Error("pipeline " + name_ + ": " + std::to_string(bindings.size()) +
-                  " bindings, more than the device pushes (" +
-                  std::to_string(lim.max_push_descriptors) + ")");
-    }
-    VkDescriptorSetLayoutCreateInfo set_info{};
-    set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-    set_info.flags =
-        ctx.uses_push_descriptors() ? VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR : 0;
-    set_info.bindingCount = static_cast<uint32_t>(bindings.size());
-    set_info.pBindings = bindings.data();
-    PVN3D_VK_CHECK(vkCreateDescriptorSetLayout(dev, &set_info, nullptr, &set_layout_));
-
-    VkPushConstantRange push{};
-    push.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    push.size = iface_.push_constant_bytes;
-    VkPipelineLayoutCreateInfo layout_info{};
-    layout_info.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
-    layout_info.setLayoutCount = 1;
-    layout_info.pSetLayouts = &set_layout_;
-    layout_info.pushConstantRangeCount = push.size > 0 ? 1 : 0;
-    layout_info.pPushConstantRanges = &push;
-    PVN3D_VK_CHECK(vkCreatePipelineLayout(dev, &layout_info, nullptr, &layout_));
-
-    std::vector<VkSpecializationMapEntry> entries;
-    std::vector<uint32_t> data;
-    for (const auto& [id, value] : spec.values()) {
-      VkSpecializationMapEntry e{};
-      e.constantID = id;
-      e.offset = static_cast<uint32_t>(data.size() * sizeof(uint32_t));
-      e.size = sizeof(uint32_t);
-      entries.push_back(e);
-      data.push_back(value);
-    }
-    VkSpecializationInfo spec_info{};
-    spec_info.mapEntryCount = static_cast<uint32_t>(entries.size());
-    spec_info.pMapEntries = entries.data();
-    spec_info.dataSize = data.size() * sizeof(uint32_t);
-    spec_info.pData = data.data();
-
-    VkComputePipelineCreateInfo info{};
-    info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
-    info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    info.stage.module = module_;
-    info.stage.pName = "main";
-    info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec_info;
-    info.layout = layout_;
-    VkResult r = vkCreateComputePipelines(dev, driver_cache, 1, &info, nullptr, &pipeline_);
-    if (r != VK_SUCCESS)
-      throw VulkanError(r,
-                        "vkCreateComputePipelines failed for " + name_ + ": " + vk_result_name(r));
-  } catch (...) {
-    if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
-    if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
-    if (module_) vkDestroyShaderModule(dev, module_, nullptr);
-    throw;
+  if (ctx_.uses_push_descriptors() && iface_.bindings.size() > lim.max_push_descriptors) {
+    throw Error("pipeline " + name_ + ": " + std::to_string(iface_.bindings.size()) +
+                " bindings, more than the device pushes (" +
+                std::to_string(lim.max_push_descriptors) + ")");
   }
 }
 
-Pipeline::~Pipeline() {
+void Pipeline::create_module(const ShaderCode& code) {
+  VkShaderModuleCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
+  info.codeSize = code.words.size() * sizeof(uint32_t);
+  info.pCode = code.words.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  PVN3D_VK_CHECK(vkCreateShaderModule(ctx_.device(), &info, nullptr, &module));
+  module_ = {ctx_.device(), module, vkDestroyShaderModule};
+}
+
+// One descriptor set (set 0) with the reflected bindings, pushed where the device can.
+void Pipeline::create_layouts() {
   VkDevice dev = ctx_.device();
-  vkDestroyPipeline(dev, pipeline_, nullptr);
-  vkDestroyPipelineLayout(dev, layout_, nullptr);
-  vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
-  vkDestroyShaderModule(dev, module_, nullptr);
+  std::vector<VkDescriptorSetLayoutBinding> bindings;
+  for (uint32_t b = 0; b < iface_.bindings.size(); ++b) {
+    VkDescriptorSetLayoutBinding lb{};
+    lb.binding = b;
+    lb.descriptorType = vk_descriptor_type(iface_.bindings[b].kind);
+    lb.descriptorCount = 1;
+    lb.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    bindings.push_back(lb);
+  }
+  VkDescriptorSetLayoutCreateInfo set_info{};
+  set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
+  set_info.flags =
+      ctx_.uses_push_descriptors() ? VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR : 0;
+  set_info.bindingCount = static_cast<uint32_t>(bindings.size());
+  set_info.pBindings = bindings.data();
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  PVN3D_VK_CHECK(vkCreateDescriptorSetLayout(dev, &set_info, nullptr, &set_layout));
+  set_layout_ = {dev, set_layout, vkDestroyDescriptorSetLayout};
+
+  VkPushConstantRange push{};
+  push.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  push.size = iface_.push_constant_bytes;
+  VkPipelineLayoutCreateInfo layout_info{};
+  layout_info.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
+  layout_info.setLayoutCount = 1;
+  layout_info.pSetLayouts = set_layout_.address();
+  layout_info.pushConstantRangeCount = push.size > 0 ? 1 : 0;
+  layout_info.pPushConstantRanges = &push;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  PVN3D_VK_CHECK(vkCreatePipelineLayout(dev, &layout_info, nullptr, &layout));
+  layout_ = {dev, layout, vkDestroyPipelineLayout};
+}
+
+void Pipeline::create_pipeline(VkPipelineCache driver_cache, const SpecConstants& spec) {
+  // Every specialisation constant is 32 bits, packed in id order.
+  std::vector<VkSpecializationMapEntry> entries;
+  std::vector<uint32_t> data;
+  for (const auto& [id, value] : spec.values()) {
+    VkSpecializationMapEntry e{};
+    e.constantID = id;
+    e.offset = static_cast<uint32_t>(data.size() * sizeof(uint32_t));
+    e.size = sizeof(uint32_t);
+    entries.push_back(e);
+    data.push_back(value);
+  }
+  VkSpecializationInfo spec_info{};
+  spec_info.mapEntryCount = static_cast<uint32_t>(entries.size());
+  spec_info.pMapEntries = entries.data();
+  spec_info.dataSize = data.size() * sizeof(uint32_t);
+  spec_info.pData = data.data();
+
+  VkComputePipelineCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
+  info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = module_.get();
+  info.stage.pName = "main";
+  info.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec_info;
+  info.layout = layout_.get();
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkResult r = vkCreateComputePipelines(ctx_.device(), driver_cache, 1, &info, nullptr, &pipeline);
+  if (r != VK_SUCCESS)
+    throw VulkanError(r, "vkCreateComputePipelines failed for " + name_ + ": " + vk_result_name(r));
+  pipeline_ = {ctx_.device(), pipeline, vkDestroyPipeline};
 }
 
 PipelineCache::PipelineCache(const Context& ctx) : ctx_(ctx) {

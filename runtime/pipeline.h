@@ -4,7 +4,6 @@
 
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -13,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "runtime/device_object.h"
 #include "runtime/spirv_reflect.h"
 #include "runtime/vulkan_api.h"
 
@@ -33,11 +33,6 @@ class SpecConstants {
     return set(id, static_cast<uint32_t>(value));
   }
   SpecConstants& set_bool(uint32_t id, bool value) { return set(id, value ? 1u : 0u); }
-  SpecConstants& set_float(uint32_t id, float value) {
-    uint32_t bits;
-    std::memcpy(&bits, &value, 4);
-    return set(id, bits);
-  }
   const std::map<uint32_t, uint32_t>& values() const { return values_; }
   std::string key() const;  // "0=8,1=8,2=1"
 
@@ -50,27 +45,32 @@ class Pipeline {
   // `driver_cache` may be VK_NULL_HANDLE.
   Pipeline(const Context& ctx, VkPipelineCache driver_cache, const ShaderCode& code,
            const SpecConstants& spec);
-  ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  VkPipeline handle() const { return pipeline_; }
-  VkPipelineLayout layout() const { return layout_; }
-  VkDescriptorSetLayout set_layout() const { return set_layout_; }
+  VkPipeline handle() const { return pipeline_.get(); }
+  VkPipelineLayout layout() const { return layout_.get(); }
+  VkDescriptorSetLayout set_layout() const { return set_layout_.get(); }
   const ShaderInterface& interface() const { return iface_; }
   // The local size after specialisation.
   const std::array<uint32_t, 3>& local_size() const { return local_size_; }
   const std::string& name() const { return name_; }  // "gemm_texel[0=8,1=8]"
 
  private:
+  void check_limits() const;
+  void create_module(const ShaderCode& code);
+  void create_layouts();
+  void create_pipeline(VkPipelineCache driver_cache, const SpecConstants& spec);
+
   const Context& ctx_;
   std::string name_;
   ShaderInterface iface_;
   std::array<uint32_t, 3> local_size_{};
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  // Declared in creation order, so destroyed in reverse.
+  DeviceObject<VkShaderModule> module_;
+  DeviceObject<VkDescriptorSetLayout> set_layout_;
+  DeviceObject<VkPipelineLayout> layout_;
+  DeviceObject<VkPipeline> pipeline_;
 };
 
 class PipelineCache {

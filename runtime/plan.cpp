@@ -6,7 +6,9 @@
 
 #include "runtime/context.h"
 #include "runtime/descriptor_arena.h"
+#include "runtime/dispatch_checks.h"
 #include "runtime/error.h"
+#include "runtime/int_math.h"
 #include "runtime/memory_plan.h"
 #include "runtime/pipeline.h"
 
@@ -17,10 +19,6 @@ using namespace vkfn;
 namespace {
 
 constexpr size_t kStagingAlignment = 16;
-
-size_t align_up(size_t v, size_t a) {
-  return (v + a - 1) / a * a;
-}
 
 size_t texel_bytes(VkFormat format) {
   switch (format) {
@@ -39,18 +37,6 @@ size_t texel_bytes(VkFormat format) {
   }
 }
 
-const char* access_name(Access a) {
-  switch (a) {
-    case Access::kRead:
-      return "read";
-    case Access::kWrite:
-      return "write";
-    case Access::kReadWrite:
-      return "read-write";
-  }
-  return "?";
-}
-
 }  // namespace
 
 // The executor's side of OpRecorder: validates each dispatch against the shader's interface and
@@ -63,6 +49,10 @@ class Plan::Recorder : public OpRecorder {
 
   const DeviceInfo& device() const override { return plan_.ctx_.info(); }
 
+  std::string variant_override(const std::string& family) const override {
+    return plan_.ctx_.variant_override(family);
+  }
+
   bool texel_buffer_fits(VkFormat format, uint64_t elements) const override {
     return texel_bytes(format) != 0 &&
            plan_.ctx_.format_supports(format, VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) &&
@@ -74,117 +64,141 @@ class Plan::Recorder : public OpRecorder {
   }
 
   void dispatch(const Pipeline& pipeline, std::span<const Binding> bindings,
-                std::span<const std::byte> push, std::array<uint32_t, 3> groups) override {
+                std::span<const std::byte> push, std::span<const PushMember> push_fields,
+                std::array<uint32_t, 3> groups) override {
+    const ShaderInterface& iface = pipeline.interface();
+    check_dispatch(pipeline, bindings, push.size(), push_fields, groups);
+    Descriptors d(bindings.size());
+    for (uint32_t b = 0; b < bindings.size(); ++b)
+      describe(b, bindings[b], d);
+
+    VkCommandBuffer cmd = plan_.cmd_->handle();
+    // A barrier only where this dispatch touches memory an earlier one wrote (or reads what
+    // this one overwrites): the tracker knows every range since the last barrier.
+    if (hazards_.needs_barrier(d.reads, d.writes)) {
+      compute_barrier(cmd);
+      hazards_.barrier();
+      ++plan_.barriers_;
+    }
+    hazards_.add(d.reads, d.writes);
+
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
+    bind_descriptors(cmd, pipeline, d);
+    // The shader's block size: a C++ struct may carry tail padding beyond it.
+    if (iface.push_constant_bytes > 0)
+      vkCmdPushConstants(cmd, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                         iface.push_constant_bytes, push.data());
+    vkCmdDispatch(cmd, groups[0], groups[1], groups[2]);
+    ++plan_.dispatches_;
+  }
+
+ private:
+  // One dispatch's descriptor writes (the infos they point at live here too) and the memory
+  // ranges it reads and writes.
+  struct Descriptors {
+    explicit Descriptors(size_t n) : buffer_infos(n), texel_views(n), descriptor_writes(n) {}
+    std::vector<VkDescriptorBufferInfo> buffer_infos;
+    std::vector<VkBufferView> texel_views;
+    std::vector<VkWriteDescriptorSet> descriptor_writes;
+    uint32_t storage = 0, uniform_texel = 0, storage_texel = 0;
+    std::vector<MemoryRange> reads, writes;  // memory ranges, for the hazard tracker
+  };
+
+  void check_dispatch(const Pipeline& pipeline, std::span<const Binding> bindings,
+                      size_t push_bytes, std::span<const PushMember> push_fields,
+                      const std::array<uint32_t, 3>& groups) const {
     const ShaderInterface& iface = pipeline.interface();
     const DeviceLimits& lim = plan_.ctx_.limits();
     const std::string& shader = pipeline.name();
     if (bindings.size() != iface.bindings.size())
       throw GraphError("shader " + shader + " has " + std::to_string(iface.bindings.size()) +
                        " bindings but the op bound " + std::to_string(bindings.size()));
-    if (push.size() != iface.push_constant_bytes)
-      throw GraphError("shader " + shader + " takes " + std::to_string(iface.push_constant_bytes) +
-                       " bytes of push constants but the op gave " + std::to_string(push.size()));
+    check_push_constants(shader, iface, push_bytes, push_fields);
     for (int d = 0; d < 3; ++d) {
       if (groups[d] == 0 || groups[d] > lim.max_compute_workgroup_count[d])
         throw GraphError("shader " + shader + ": " + std::to_string(groups[d]) +
                          " workgroups in dimension " + std::to_string(d) + ", outside 1.." +
                          std::to_string(lim.max_compute_workgroup_count[d]));
     }
-
-    std::vector<MemoryRange> reads, writes;
-    std::vector<VkDescriptorBufferInfo> buffer_infos(bindings.size());
-    std::vector<VkBufferView> texel_views(bindings.size());
-    std::vector<VkWriteDescriptorSet> writes_desc(bindings.size());
-    uint32_t n_storage = 0, n_uniform_texel = 0, n_storage_texel = 0;
     for (uint32_t b = 0; b < bindings.size(); ++b) {
-      const Binding& bind = bindings[b];
-      const std::string what = "binding " + std::to_string(b) + " ('" +
-                               plan_.graph_.tensor_record(bind.tensor.id).name + "')";
-      if (bind.kind != iface.bindings[b])
-        throw GraphError("shader " + shader + " declares binding " + std::to_string(b) + " as a " +
-                         descriptor_kind_name(iface.bindings[b]) + " but the op bound a " +
-                         descriptor_kind_name(bind.kind));
-      check_access(bind, what);
-      const Location loc = plan_.locate(bind.tensor.id);
-      const Buffer& buf = plan_.buffers_[loc.buffer_id];
-      MemoryRange range{loc.buffer_id, loc.offset, loc.offset + loc.bytes};
-      if (bind.access != Access::kWrite) reads.push_back(range);
-      if (bind.access != Access::kRead) writes.push_back(range);
-
-      VkWriteDescriptorSet& w = writes_desc[b];
-      w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-      w.dstBinding = b;
-      w.descriptorCount = 1;
-      if (bind.kind == DescriptorKind::kStorageBuffer) {
-        if (loc.bytes > lim.max_storage_buffer_range)
-          throw GraphError(what + " is " + std::to_string(loc.bytes >> 20) +
-                           " MiB, more than one storage binding can cover on this device (" +
-                           std::to_string(lim.max_storage_buffer_range >> 20) + " MiB)");
-        if (loc.offset % lim.min_storage_buffer_offset_alignment != 0)
-          throw GraphError(what + " starts at byte " + std::to_string(loc.offset) +
-                           ", not a multiple of the device's storage offset alignment " +
-                           std::to_string(lim.min_storage_buffer_offset_alignment));
-        buffer_infos[b] = {buf.handle(), loc.offset, loc.bytes};
-        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        w.pBufferInfo = &buffer_infos[b];
-        ++n_storage;
-      } else {
-        const size_t tb = texel_bytes(bind.texel_format);
-        if (tb == 0) throw GraphError(what + " uses a texel format we do not support");
-        const uint64_t elements = loc.bytes / tb;
-        if (loc.bytes % tb != 0 || !texel_buffer_fits(bind.texel_format, elements))
-          throw GraphError(what + " cannot be read as a texel buffer here (" +
-                           std::to_string(elements) + " texels, the device allows " +
-                           std::to_string(lim.max_texel_buffer_elements) + ")");
-        if (loc.offset % lim.min_texel_buffer_offset_alignment != 0)
-          throw GraphError(what + " starts at byte " + std::to_string(loc.offset) +
-                           ", not a multiple of the device's texel offset alignment " +
-                           std::to_string(lim.min_texel_buffer_offset_alignment));
-        texel_views[b] = plan_.views_.get(buf.handle(), bind.texel_format, loc.offset, loc.bytes);
-        w.pTexelBufferView = &texel_views[b];
-        if (bind.kind == DescriptorKind::kUniformTexelBuffer) {
-          w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-          ++n_uniform_texel;
-        } else {
-          w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
-          ++n_storage_texel;
-        }
-      }
+      const std::string& tensor = plan_.graph_.tensor_record(bindings[b].tensor.id).name;
+      check_binding(shader, b, iface.bindings[b], bindings[b], tensor);
+      check_access(bindings[b], "binding " + std::to_string(b) + " ('" + tensor + "')");
     }
-
-    VkCommandBuffer cmd = plan_.cmd_->handle();
-    if (hazards_.needs_barrier(reads, writes)) {
-      compute_barrier(cmd);
-      hazards_.barrier();
-      ++plan_.barriers_;
-    }
-    hazards_.add(reads, writes);
-
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
-    if (!writes_desc.empty()) {
-      if (plan_.ctx_.uses_push_descriptors()) {
-        plan_.ctx_.push_descriptor_fn()(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0,
-                                        static_cast<uint32_t>(writes_desc.size()),
-                                        writes_desc.data());
-      } else {
-        VkDescriptorSet set = plan_.descriptors_->allocate(pipeline.set_layout(), n_storage,
-                                                           n_uniform_texel, n_storage_texel);
-        for (auto& w : writes_desc)
-          w.dstSet = set;
-        vkUpdateDescriptorSets(plan_.ctx_.device(), static_cast<uint32_t>(writes_desc.size()),
-                               writes_desc.data(), 0, nullptr);
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set,
-                                0, nullptr);
-      }
-    }
-    if (!push.empty())
-      vkCmdPushConstants(cmd, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                         static_cast<uint32_t>(push.size()), push.data());
-    vkCmdDispatch(cmd, groups[0], groups[1], groups[2]);
-    ++plan_.dispatches_;
   }
 
- private:
+  // Binding `b`'s descriptor: a sub-range of its arena (never VK_WHOLE_SIZE: lavapipe's storage
+  // range is 128 MiB), within the device's range and alignment limits.
+  void describe(uint32_t b, const Binding& bind, Descriptors& d) const {
+    const DeviceLimits& lim = plan_.ctx_.limits();
+    const std::string what = "binding " + std::to_string(b) + " ('" +
+                             plan_.graph_.tensor_record(bind.tensor.id).name + "')";
+    const Location loc = plan_.locate(bind.tensor.id);
+    const Buffer& buf = plan_.buffers_[loc.buffer_id];
+    const MemoryRange range{loc.buffer_id, loc.offset, loc.offset + loc.bytes};
+    if (bind.access != Access::kWrite) d.reads.push_back(range);
+    if (bind.access != Access::kRead) d.writes.push_back(range);
+
+    VkWriteDescriptorSet& w = d.descriptor_writes[b];
+    w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    w.dstBinding = b;
+    w.descriptorCount = 1;
+    if (bind.kind == DescriptorKind::kStorageBuffer) {
+      if (loc.bytes > lim.max_storage_buffer_range)
+        throw GraphError(what + " is " + std::to_string(loc.bytes >> 20) +
+                         " MiB, more than one storage binding can cover on this device (" +
+                         std::to_string(lim.max_storage_buffer_range >> 20) + " MiB)");
+      if (loc.offset % lim.min_storage_buffer_offset_alignment != 0)
+        throw GraphError(what + " starts at byte " + std::to_string(loc.offset) +
+                         ", not a multiple of the device's storage offset alignment " +
+                         std::to_string(lim.min_storage_buffer_offset_alignment));
+      d.buffer_infos[b] = {buf.handle(), loc.offset, loc.bytes};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w.pBufferInfo = &d.buffer_infos[b];
+      ++d.storage;
+      return;
+    }
+    const size_t tb = texel_bytes(bind.texel_format);
+    if (tb == 0) throw GraphError(what + " uses a texel format we do not support");
+    const uint64_t elements = loc.bytes / tb;
+    if (loc.bytes % tb != 0 || !texel_buffer_fits(bind.texel_format, elements))
+      throw GraphError(what + " cannot be read as a texel buffer here (" +
+                       std::to_string(elements) + " texels, the device allows " +
+                       std::to_string(lim.max_texel_buffer_elements) + ")");
+    if (loc.offset % lim.min_texel_buffer_offset_alignment != 0)
+      throw GraphError(what + " starts at byte " + std::to_string(loc.offset) +
+                       ", not a multiple of the device's texel offset alignment " +
+                       std::to_string(lim.min_texel_buffer_offset_alignment));
+    d.texel_views[b] = plan_.views_.get(buf.handle(), bind.texel_format, loc.offset, loc.bytes);
+    w.pTexelBufferView = &d.texel_views[b];
+    if (bind.kind == DescriptorKind::kUniformTexelBuffer) {
+      w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      ++d.uniform_texel;
+    } else {
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+      ++d.storage_texel;
+    }
+  }
+
+  // Pushed descriptors where the device has them (no sets to allocate), else one set from the
+  // plan's descriptor arena, written once here: the command buffer is recorded once.
+  void bind_descriptors(VkCommandBuffer cmd, const Pipeline& pipeline, Descriptors& d) const {
+    if (d.descriptor_writes.empty()) return;
+    const uint32_t count = static_cast<uint32_t>(d.descriptor_writes.size());
+    if (plan_.ctx_.uses_push_descriptors()) {
+      plan_.ctx_.push_descriptor_fn()(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0,
+                                      count, d.descriptor_writes.data());
+      return;
+    }
+    VkDescriptorSet set = plan_.descriptors_->allocate(pipeline.set_layout(), d.storage,
+                                                       d.uniform_texel, d.storage_texel);
+    for (auto& w : d.descriptor_writes)
+      w.dstSet = set;
+    vkUpdateDescriptorSets(plan_.ctx_.device(), count, d.descriptor_writes.data(), 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set, 0,
+                            nullptr);
+  }
+
   // A node may read its inputs and read or write its outputs, nothing else.
   void check_access(const Binding& bind, const std::string& what) const {
     const auto& ins = node_->inputs;
@@ -207,7 +221,9 @@ Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
     : ctx_(ctx), graph_(std::move(graph)), options_(options), views_(ctx) {
   graph_.infer_all();
   if (!ctx_.uses_push_descriptors()) descriptors_ = std::make_unique<DescriptorArena>(ctx_);
-  plan_memory_and_buffers();
+  const MemoryLayout layout = lay_out_memory(compute_lifetimes());
+  check_memory_budget(layout);
+  allocate(layout);
   upload_constants();
   graph_.release_constant_data();
   record();
@@ -215,16 +231,20 @@ Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
 
 Plan::~Plan() = default;
 
-void Plan::plan_memory_and_buffers() {
+// When each tensor's memory is in use: step 0 is the upload, step i + 1 node i, the last step the
+// read-back. Also refuses reads of tensors nothing has written and registers inputs and outputs.
+Plan::Lifetimes Plan::compute_lifetimes() {
   const size_t n_nodes = graph_.num_nodes();
-  const int readback_step = static_cast<int>(n_nodes) + 1;
   const size_t n_tensors = graph_.num_tensors();
-  std::vector<int> first(n_tensors, -1), last(n_tensors, -1);
+  Lifetimes life;
+  life.readback_step = static_cast<int>(n_nodes) + 1;
+  life.first.assign(n_tensors, -1);
+  life.last.assign(n_tensors, -1);
   std::vector<bool> written(n_tensors, false);
   auto use = [&](TensorId root, int step) {
-    if (first[root.index] < 0) first[root.index] = step;
-    first[root.index] = std::min(first[root.index], step);
-    last[root.index] = std::max(last[root.index], step);
+    if (life.first[root.index] < 0) life.first[root.index] = step;
+    life.first[root.index] = std::min(life.first[root.index], step);
+    life.last[root.index] = std::max(life.last[root.index], step);
   };
 
   for (uint32_t t = 0; t < n_tensors; ++t) {
@@ -257,92 +277,107 @@ void Plan::plan_memory_and_buffers() {
     if (!written[root.index])
       throw GraphError("output '" + name + "' ('" + graph_.tensor_record(t).name +
                        "') is never written by any node");
-    use(root, readback_step);
+    use(root, life.readback_step);
     outputs_[name] = Io{t, graph_.desc(t)};
   }
+  return life;
+}
 
-  // Activations (everything but constants) share arenas by lifetime; constants get their own
-  // buffers, all alive for the whole plan.
+// Activations (everything but constants) share arenas by lifetime; constants get their own
+// buffers, all alive for the whole plan. Views and unused tensors take no memory of their own.
+Plan::MemoryLayout Plan::lay_out_memory(const Lifetimes& life) const {
   const DeviceLimits& lim = ctx_.limits();
-  size_t alignment = std::max<size_t>(
+  const size_t alignment = std::max<size_t>(
       {16, lim.min_storage_buffer_offset_alignment, lim.min_texel_buffer_offset_alignment});
   size_t max_arena = std::min<size_t>(lim.max_buffer_size, lim.max_memory_allocation_size);
   if (options_.max_arena_bytes) max_arena = std::min(max_arena, options_.max_arena_bytes);
 
+  MemoryLayout layout;
   std::vector<MemoryRequest> act, consts;
-  std::vector<uint32_t> act_ids, const_ids;
-  for (uint32_t t = 0; t < n_tensors; ++t) {
+  for (uint32_t t = 0; t < graph_.num_tensors(); ++t) {
     const TensorRecord& r = graph_.tensor_record(TensorId{t});
-    if (r.kind == TensorKind::kView || first[t] < 0) continue;
+    if (r.kind == TensorKind::kView || life.first[t] < 0) continue;
     const size_t bytes = graph_.desc(TensorId{t}).bytes();
     if (r.kind == TensorKind::kConstant) {
-      consts.push_back({r.name, bytes, 0, readback_step});
-      const_ids.push_back(t);
+      consts.push_back({r.name, bytes, 0, life.readback_step});
+      layout.constant_ids.push_back(t);
     } else {
-      act.push_back({r.name, bytes, first[t], last[t]});
-      act_ids.push_back(t);
+      act.push_back({r.name, bytes, life.first[t], life.last[t]});
+      layout.activation_ids.push_back(t);
     }
   }
-  MemoryPlan act_plan = plan_memory(act, alignment, max_arena);
-  MemoryPlan const_plan = plan_memory(consts, alignment, max_arena);
-
-  // Refuse before allocating anything when the whole plan cannot fit: a clear message now rather
-  // than an out-of-memory error half-way through, or later on the first frame.
-  size_t staging_needed = 0;
+  layout.activations = plan_memory(act, alignment, max_arena);
+  layout.constants = plan_memory(consts, alignment, max_arena);
   for (const auto& [name, io] : inputs_)
-    staging_needed += align_up(io.desc.bytes(), kStagingAlignment);
+    layout.upload_bytes = align_up(layout.upload_bytes + io.desc.bytes(), kStagingAlignment);
   for (const auto& [name, io] : outputs_)
-    staging_needed += align_up(io.desc.bytes(), kStagingAlignment);
-  const uint64_t needed = act_plan.planned_bytes() + const_plan.planned_bytes() + staging_needed;
-  const uint64_t limit = ctx_.device_memory_limit(), in_use = ctx_.device_memory_in_use();
-  if (in_use + needed > limit) {
-    auto mib = [](uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
-    throw Error("the graph needs " + mib(needed) + " of device memory (activations " +
-                mib(act_plan.planned_bytes()) + ", constants " + mib(const_plan.planned_bytes()) +
-                ", staging " + mib(staging_needed) + ") but device '" + ctx_.info().name +
-                "' has " + mib(limit > in_use ? limit - in_use : 0) + " left of " + mib(limit) +
-                (in_use ? " (" + mib(in_use) + " already in use)" : std::string()));
-  }
+    layout.readback_bytes = align_up(layout.readback_bytes + io.desc.bytes(), kStagingAlignment);
+  return layout;
+}
 
+// Refuses before allocating anything when the whole plan cannot fit: a clear message now rather
+// than an out-of-memory error half-way through, or later on the first frame.
+void Plan::check_memory_budget(const MemoryLayout& layout) const {
+  const uint64_t staging = layout.upload_bytes + layout.readback_bytes;
+  const uint64_t needed =
+      layout.activations.planned_bytes() + layout.constants.planned_bytes() + staging;
+  const uint64_t limit = ctx_.device_memory_limit(), in_use = ctx_.device_memory_in_use();
+  if (in_use + needed <= limit) return;
+  auto mib = [](uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+  throw Error("the graph needs " + mib(needed) + " of device memory (activations " +
+              mib(layout.activations.planned_bytes()) + ", constants " +
+              mib(layout.constants.planned_bytes()) + ", staging " + mib(staging) +
+              ") but device '" + ctx_.info().name + "' has " +
+              mib(limit > in_use ? limit - in_use : 0) + " left of " + mib(limit) +
+              (in_use ? " (" + mib(in_use) + " already in use)" : std::string()));
+}
+
+void Plan::allocate(const MemoryLayout& layout) {
+  const size_t n_tensors = graph_.num_tensors();
   root_buffer_.assign(n_tensors, -1);
   root_offset_.assign(n_tensors, 0);
-  for (size_t a = 0; a < act_plan.arena_bytes.size(); ++a)
-    buffers_.emplace_back(ctx_, act_plan.arena_bytes[a], kTensorBufferUsage, MemoryUse::kDevice,
+  const MemoryPlan& act = layout.activations;
+  const MemoryPlan& consts = layout.constants;
+  for (size_t a = 0; a < act.arena_bytes.size(); ++a)
+    buffers_.emplace_back(ctx_, act.arena_bytes[a], kTensorBufferUsage, MemoryUse::kDevice,
                           "activation arena " + std::to_string(a));
   const size_t const_base = buffers_.size();
-  for (size_t a = 0; a < const_plan.arena_bytes.size(); ++a)
-    buffers_.emplace_back(ctx_, const_plan.arena_bytes[a], kTensorBufferUsage, MemoryUse::kDevice,
+  for (size_t a = 0; a < consts.arena_bytes.size(); ++a)
+    buffers_.emplace_back(ctx_, consts.arena_bytes[a], kTensorBufferUsage, MemoryUse::kDevice,
                           "constant buffer " + std::to_string(a));
-  for (size_t i = 0; i < act_ids.size(); ++i) {
-    root_buffer_[act_ids[i]] = static_cast<int>(act_plan.placements[i].arena);
-    root_offset_[act_ids[i]] = act_plan.placements[i].offset;
+  for (size_t i = 0; i < layout.activation_ids.size(); ++i) {
+    root_buffer_[layout.activation_ids[i]] = static_cast<int>(act.placements[i].arena);
+    root_offset_[layout.activation_ids[i]] = act.placements[i].offset;
   }
-  for (size_t i = 0; i < const_ids.size(); ++i) {
-    root_buffer_[const_ids[i]] = static_cast<int>(const_base + const_plan.placements[i].arena);
-    root_offset_[const_ids[i]] = const_plan.placements[i].offset;
+  for (size_t i = 0; i < layout.constant_ids.size(); ++i) {
+    root_buffer_[layout.constant_ids[i]] =
+        static_cast<int>(const_base + consts.placements[i].arena);
+    root_offset_[layout.constant_ids[i]] = consts.placements[i].offset;
   }
 
-  size_t upload_bytes = 0, readback_bytes = 0;
+  // Staging: every input and output at its own 16-byte aligned offset, in name order.
+  size_t offset = 0;
   for (auto& [name, io] : inputs_) {
-    io.staging_offset = upload_bytes;
-    upload_bytes = align_up(upload_bytes + io.desc.bytes(), kStagingAlignment);
+    io.staging_offset = offset;
+    offset = align_up(offset + io.desc.bytes(), kStagingAlignment);
   }
+  offset = 0;
   for (auto& [name, io] : outputs_) {
-    io.staging_offset = readback_bytes;
-    readback_bytes = align_up(readback_bytes + io.desc.bytes(), kStagingAlignment);
+    io.staging_offset = offset;
+    offset = align_up(offset + io.desc.bytes(), kStagingAlignment);
   }
-  if (upload_bytes)
-    upload_ = Buffer(ctx_, upload_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::kUpload,
-                     "input staging");
-  if (readback_bytes)
-    readback_ = Buffer(ctx_, readback_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::kReadback,
-                       "output staging");
+  if (layout.upload_bytes)
+    upload_ = Buffer(ctx_, layout.upload_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                     MemoryUse::kUpload, "input staging");
+  if (layout.readback_bytes)
+    readback_ = Buffer(ctx_, layout.readback_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                       MemoryUse::kReadback, "output staging");
 
-  memory_.planned_bytes = act_plan.planned_bytes();
-  memory_.naive_bytes = act_plan.naive_bytes;
-  memory_.constant_bytes = const_plan.planned_bytes();
-  memory_.staging_bytes = upload_bytes + readback_bytes;
-  memory_.arena_count = act_plan.arena_bytes.size();
+  memory_.planned_bytes = act.planned_bytes();
+  memory_.naive_bytes = act.naive_bytes;
+  memory_.constant_bytes = consts.planned_bytes();
+  memory_.staging_bytes = layout.upload_bytes + layout.readback_bytes;
+  memory_.arena_count = act.arena_bytes.size();
 }
 
 Plan::Location Plan::locate(TensorId t) const {
@@ -514,24 +549,6 @@ std::vector<float> Plan::output(const std::string& name) const {
   return v;
 }
 
-std::vector<std::string> Plan::input_names() const {
-  std::vector<std::string> names;
-  for (const auto& [n, io] : inputs_)
-    names.push_back(n);
-  return names;
-}
-
-std::vector<std::string> Plan::output_names() const {
-  std::vector<std::string> names;
-  for (const auto& [n, io] : outputs_)
-    names.push_back(n);
-  return names;
-}
-
-const TensorDesc& Plan::input_desc(const std::string& name) const {
-  return find_io(inputs_, name, "input").desc;
-}
-
 const TensorDesc& Plan::output_desc(const std::string& name) const {
   return find_io(outputs_, name, "output").desc;
 }
@@ -548,7 +565,7 @@ std::vector<NodeProfile> Plan::profile() const {
     for (TensorId t : n.outputs)
       outs.push_back(graph_.desc(t));
     out.push_back(
-        {n.name, n.op->type(), (ns[2 * i + 1] - ns[2 * i]) / 1e6, n.op->flops(ins, outs)});
+        {n.name, n.op->type(), n.stage, (ns[2 * i + 1] - ns[2 * i]) / 1e6, n.op->flops(ins, outs)});
   }
   return out;
 }

@@ -16,6 +16,7 @@
 #include "runtime/command.h"
 #include "runtime/graph.h"
 #include "runtime/hazard_tracker.h"
+#include "runtime/memory_plan.h"
 
 namespace pvn3d {
 
@@ -41,6 +42,7 @@ struct MemoryReport {
 struct NodeProfile {
   std::string name;
   std::string type;
+  std::string stage;  // the node's stage tag (Graph::set_stage)
   double ms = 0;
   double flops = 0;
 };
@@ -62,9 +64,6 @@ class Plan {
   void read_output(const std::string& name, std::span<int32_t> out) const;
   std::vector<float> output(const std::string& name) const;
 
-  std::vector<std::string> input_names() const;
-  std::vector<std::string> output_names() const;
-  const TensorDesc& input_desc(const std::string& name) const;
   const TensorDesc& output_desc(const std::string& name) const;
 
   const MemoryReport& memory() const { return memory_; }
@@ -87,7 +86,19 @@ class Plan {
     bool set = false;
   };
 
-  void plan_memory_and_buffers();
+  struct Lifetimes {
+    std::vector<int> first, last;  // per tensor id: first and last step using it, -1 if unused
+    int readback_step = 0;
+  };
+  struct MemoryLayout {
+    MemoryPlan activations, constants;
+    std::vector<uint32_t> activation_ids, constant_ids;  // the tensor of each request
+    size_t upload_bytes = 0, readback_bytes = 0;
+  };
+  Lifetimes compute_lifetimes();
+  MemoryLayout lay_out_memory(const Lifetimes& life) const;
+  void check_memory_budget(const MemoryLayout& layout) const;
+  void allocate(const MemoryLayout& layout);
   void upload_constants();
   void record();
   Location locate(TensorId t) const;

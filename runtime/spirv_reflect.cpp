@@ -1,7 +1,11 @@
 #include "runtime/spirv_reflect.h"
 
+#include <array>
 #include <map>
 #include <optional>
+#include <set>
+#include <tuple>
+#include <utility>
 
 #include "runtime/error.h"
 
@@ -11,6 +15,7 @@ namespace {
 
 // The opcodes, decorations and enumerants we read (SPIR-V 1.5 specification, section 3).
 enum Op : uint32_t {
+  kOpMemberName = 6,
   kOpEntryPoint = 15,
   kOpExecutionMode = 16,
   kOpTypeInt = 21,
@@ -35,6 +40,8 @@ constexpr uint32_t kDecorationSpecId = 1;
 constexpr uint32_t kDecorationBufferBlock = 3;
 constexpr uint32_t kDecorationArrayStride = 6;
 constexpr uint32_t kDecorationBuiltIn = 11;
+constexpr uint32_t kDecorationNonWritable = 24;
+constexpr uint32_t kDecorationNonReadable = 25;
 constexpr uint32_t kDecorationBinding = 33;
 constexpr uint32_t kDecorationDescriptorSet = 34;
 constexpr uint32_t kDecorationOffset = 35;
@@ -117,10 +124,93 @@ class Reader {
         break;
       case kOpMemberDecorate:
         if (a.size() >= 4 && a[2] == kDecorationOffset) member_offsets_[{a[0], a[1]}] = a[3];
+        if (a.size() >= 3) member_decorations_.insert({a[0], a[1], a[2]});
+        break;
+      case kOpMemberName:
+        if (a.size() >= 3) member_names_[{a[0], a[1]}] = literal_string(a.subspan(2));
         break;
       default:
         break;
     }
+  }
+
+  // A SPIR-V literal string: UTF-8 bytes packed little-endian into words, nul-terminated.
+  static std::string literal_string(std::span<const uint32_t> words) {
+    std::string out;
+    for (uint32_t w : words) {
+      for (int byte = 0; byte < 4; ++byte) {
+        const char c = static_cast<char>((w >> (8 * byte)) & 0xffu);
+        if (c == '\0') return out;
+        out += c;
+      }
+    }
+    return out;
+  }
+
+  bool member_decorated(uint32_t type, uint32_t member, uint32_t deco) const {
+    return member_decorations_.count({type, member, deco}) != 0;
+  }
+
+  // True when every member of struct `type` carries `deco` (glslang puts a block's readonly /
+  // writeonly on each member).
+  bool all_members_decorated(uint32_t type, uint32_t deco) const {
+    const TypeInfo& t = this->type(type);
+    if (t.op != kOpTypeStruct || t.operands.empty()) return false;
+    for (uint32_t m = 0; m < t.operands.size(); ++m)
+      if (!member_decorated(type, m, deco)) return false;
+    return true;
+  }
+
+  // The scalar type and component count of a scalar or vector type.
+  std::pair<ScalarType, uint32_t> scalar_or_vector(uint32_t id, const std::string& member) const {
+    const TypeInfo& t = type(id);
+    if (t.op == kOpTypeVector) {
+      auto inner = scalar_or_vector(t.operands.at(0), member);
+      return {inner.first, t.operands.at(1)};
+    }
+    if (t.op == kOpTypeInt && t.operands.at(0) == 32)
+      return {t.operands.at(1) ? ScalarType::kI32 : ScalarType::kU32, 1};
+    if (t.op == kOpTypeFloat && t.operands.at(0) == 32) return {ScalarType::kF32, 1};
+    fail("push-constant member '" + member +
+         "' has a type other than 32-bit int, uint, float, their vectors and arrays");
+  }
+
+  std::vector<PushMember> push_members(uint32_t block) const {
+    const TypeInfo& t = type(block);
+    if (t.op != kOpTypeStruct) fail("push-constant block is not a struct");
+    std::vector<PushMember> members;
+    for (uint32_t m = 0; m < t.operands.size(); ++m) {
+      PushMember pm;
+      auto name = member_names_.find({block, m});
+      pm.name = name != member_names_.end() ? name->second : "";
+      auto off = member_offsets_.find({block, m});
+      if (off == member_offsets_.end()) fail("push-constant member without an Offset");
+      pm.offset = off->second;
+      uint32_t element = t.operands[m];
+      if (type(element).op == kOpTypeArray) {
+        auto length = constants_.find(type(element).operands.at(1));
+        if (length == constants_.end()) fail("push-constant array of unknown length");
+        pm.array_length = length->second;
+        element = type(element).operands.at(0);
+      }
+      std::tie(pm.scalar, pm.components) = scalar_or_vector(element, pm.name);
+      members.push_back(pm);
+    }
+    return members;
+  }
+
+  BindingInfo binding_info(uint32_t var_id, uint32_t storage, uint32_t pointee) const {
+    BindingInfo info;
+    info.kind = descriptor_kind(var_id, storage, pointee);
+    if (info.kind == DescriptorKind::kUniformTexelBuffer) {
+      info.writable = false;
+      return info;
+    }
+    info.readable = !decoration(var_id, kDecorationNonReadable) &&
+                    !all_members_decorated(pointee, kDecorationNonReadable);
+    info.writable = !decoration(var_id, kDecorationNonWritable) &&
+                    !all_members_decorated(pointee, kDecorationNonWritable);
+    return info;
   }
 
   std::optional<uint32_t> decoration(uint32_t id, uint32_t deco) const {
@@ -183,13 +273,14 @@ class Reader {
 
   ShaderInterface build() const {
     ShaderInterface iface;
-    std::map<uint32_t, DescriptorKind> bindings;
+    std::map<uint32_t, BindingInfo> bindings;
     for (const Variable& v : variables_) {
       const TypeInfo& ptr = type(v.type);
       if (ptr.op != kOpTypePointer) continue;
       const uint32_t pointee = ptr.operands.at(1);
       if (v.storage == kStoragePushConstant) {
         iface.push_constant_bytes = type_size(pointee);
+        iface.push_members = push_members(pointee);
         continue;
       }
       if (v.storage != kStorageUniformConstant && v.storage != kStorageUniform &&
@@ -200,13 +291,13 @@ class Reader {
       if (decoration(v.id, kDecorationDescriptorSet).value_or(0) != 0)
         fail("uses a descriptor set other than 0");
       if (bindings.count(*binding)) fail("declares binding " + std::to_string(*binding) + " twice");
-      bindings[*binding] = descriptor_kind(v.id, v.storage, pointee);
+      bindings[*binding] = binding_info(v.id, v.storage, pointee);
     }
-    for (const auto& [index, kind] : bindings) {
+    for (const auto& [index, info] : bindings) {
       if (index != iface.bindings.size())
         fail("bindings must be numbered 0..n-1 without gaps (binding " +
              std::to_string(iface.bindings.size()) + " is missing)");
-      iface.bindings.push_back(kind);
+      iface.bindings.push_back(info);
     }
 
     // Local size: a WorkgroupSize built-in composite wins over the execution modes, as in the spec.
@@ -243,6 +334,8 @@ class Reader {
   std::vector<Variable> variables_;
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> decorations_;
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> member_offsets_;
+  std::map<std::pair<uint32_t, uint32_t>, std::string> member_names_;
+  std::set<std::array<uint32_t, 3>> member_decorations_;  // {struct, member, decoration}
 };
 
 }  // namespace
@@ -257,6 +350,27 @@ const char* descriptor_kind_name(DescriptorKind kind) {
       return "storage texel buffer";
   }
   return "?";
+}
+
+const char* scalar_type_name(ScalarType type) {
+  switch (type) {
+    case ScalarType::kI32:
+      return "int";
+    case ScalarType::kU32:
+      return "uint";
+    case ScalarType::kF32:
+      return "float";
+  }
+  return "?";
+}
+
+std::string PushMember::type_str() const {
+  static const char* const vector_prefix[] = {"i", "u", ""};
+  std::string t = components == 1 ? std::string(scalar_type_name(scalar))
+                                  : std::string(vector_prefix[static_cast<int>(scalar)]) + "vec" +
+                                        std::to_string(components);
+  if (array_length > 0) t += "[" + std::to_string(array_length) + "]";
+  return t;
 }
 
 ShaderInterface reflect_compute_shader(std::span<const uint32_t> words,

@@ -5,6 +5,9 @@ add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cp
             support/point_reference.cpp support/golden.cpp
             support/network_golden.cpp)
 target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
+# Where the committed test data and models are (not __FILE__: compiler caches rewrite it).
+target_compile_definitions(pvn3d_test_support PUBLIC
+                           PVN3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pvn3d_warnings(pvn3d_test_support)
 
 # One binary per label; every test runs in its own process (gtest_discover_tests), on the device

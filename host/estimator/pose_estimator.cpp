@@ -19,6 +19,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Stage tags of the estimator's graph (Graph::set_stage), summed per stage in FrameTimes.
+constexpr const char* kStagePreprocess = "preprocess";
+constexpr const char* kStageNetwork = "network";
+constexpr const char* kStageVoting = "voting";
+
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -99,8 +104,12 @@ struct PoseEstimator::Impl {
     post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
                                                  post_options(o, ctx->info()));
     Graph g;
+    g.set_stage(kStagePreprocess);
     const preprocess::PreprocessTensors in = pre->build(g, "input");
-    const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose);
+    g.set_stage(kStageNetwork);
+    const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose,
+                                             network_options_for(*ctx));
+    g.set_stage(kStageVoting);
     post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz}, "pose");
     // The weights are on the device once the plan exists; the host copy is not needed again.
     model.weights = WeightStore();
@@ -184,9 +193,9 @@ struct PoseEstimator::Impl {
     }
     if (options.profile) {
       for (const NodeProfile& n : plan->profile()) {
-        if (n.name.rfind("input.", 0) == 0)
+        if (n.stage == kStagePreprocess)
           r.times.preprocess_ms += n.ms;
-        else if (n.name.rfind("pose.", 0) == 0)
+        else if (n.stage == kStageVoting)
           r.times.voting_ms += n.ms;
         else
           r.times.network_ms += n.ms;

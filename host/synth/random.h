@@ -31,7 +31,6 @@ class Rng {
     const int v = lo + static_cast<int>(uniform() * (hi - lo + 1));
     return v > hi ? hi : v;
   }
-  bool bernoulli(double p) { return uniform() < p; }
   // Standard normal by Box-Muller; each pair of uniforms gives two values, used in turn.
   double normal() {
     if (has_spare_) {

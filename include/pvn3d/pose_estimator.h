@@ -11,8 +11,8 @@
 // reads back a few keypoints per object and fits: no allocation of device memory, no pipeline
 // creation, no recording per frame.
 //
-// Threads: an estimator is not thread-safe; use one per thread (they may share one device, see
-// the constructor taking a DeviceHandle).
+// Threads: an estimator is not thread-safe; use one per thread (several may share one device:
+// see the constructor taking a device).
 //
 // Errors: the constructor throws pvn3d::Error (a std::runtime_error) when the model file is
 // missing or malformed (ModelError, naming the tensor or field), when no Vulkan device is usable
@@ -34,7 +34,8 @@ namespace pvn3d {
 
 class Context;
 
-// Units: metres, the camera frame of OpenCV (x right, y down, z forward).
+// Pinhole intrinsics in pixels, OpenCV's convention: u = fx * x / z + cx, v = fy * y / z + cy in
+// the camera frame (x right, y down, z forward). Poses come back in that frame, in metres.
 struct CameraIntrinsics {
   float fx = 0, fy = 0, cx = 0, cy = 0;
 };
@@ -96,12 +97,11 @@ struct ObjectPose {
 };
 
 struct StageTimes {
-  double upload_ms = 0;    // frame into host-visible memory
-  double device_ms = 0;    // submit to completion: preprocessing, network, voting
-  double readback_ms = 0;  // results out of device memory
-  double fitting_ms = 0;   // least-squares fits on the host
-  double icp_ms = 0;       // ICP (device and host), when enabled
-  double total_ms = 0;     // all of estimate()
+  double upload_ms = 0;   // frame into host-visible memory
+  double device_ms = 0;   // submit to completion: preprocessing, network, voting
+  double fitting_ms = 0;  // read-back of the voted keypoints and the least-squares fits
+  double icp_ms = 0;      // ICP (device and host), when enabled
+  double total_ms = 0;    // all of estimate()
   // From GPU timestamps, when EstimatorOptions::profile is on (else 0):
   double preprocess_ms = 0, network_ms = 0, voting_ms = 0;
 };

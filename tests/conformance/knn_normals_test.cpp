@@ -20,6 +20,7 @@
 #include "tests/support/compare.h"
 #include "tests/support/depth_scene.h"
 #include "tests/support/device_test.h"
+#include "tests/support/golden.h"
 #include "tests/support/plan_io.h"
 
 namespace pvn3d::test {
@@ -138,8 +139,7 @@ TEST_F(DeviceTest, KnnNormalsDegenerateClouds) {
 // used it up, silently cutting its neighbours' searches short (wrong normals at about 5 % of the
 // points of such frames).
 TEST_F(DeviceTest, KnnNormalsOnARealFrameMatchBruteForce) {
-  const auto dir =
-      std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "knn_regression";
+  const auto dir = test_data_dir("knn_regression");
   const Image16 depth = read_png16((dir / "depth.png").string());
   const CameraFile cam = read_camera_json((dir / "camera.json").string());
   const auto camera = camera_tensor({cam.fx, cam.fy, cam.cx, cam.cy}, *cam.units_per_metre);

@@ -2,6 +2,8 @@
 // descriptor paths, profiling and the errors users see.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "kernels/elementwise.h"
 #include "kernels/gemm.h"
 #include "runtime/error.h"

@@ -20,7 +20,7 @@ namespace {
 constexpr double kMaxAddsMetres = 0.04;
 
 std::filesystem::path models_dir() {
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models";
+  return std::filesystem::path(PVN3D_SOURCE_DIR) / "models";
 }
 
 class ShippedModel : public DeviceTest {};

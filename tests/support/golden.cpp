@@ -7,7 +7,7 @@ namespace pvn3d::test {
 
 std::filesystem::path test_data_dir(const std::string& name) {
   if (const char* env = std::getenv("PVN3D_TEST_DATA")) return std::filesystem::path(env) / name;
-  return std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / name;
+  return std::filesystem::path(PVN3D_SOURCE_DIR) / "tests" / "data" / name;
 }
 
 GoldenTensors::GoldenTensors(const std::filesystem::path& file)

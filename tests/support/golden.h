@@ -11,7 +11,7 @@
 
 namespace pvn3d::test {
 
-// tests/data/<name> next to the sources, or $PVN3D_TEST_DATA/<name> (binaries copied elsewhere).
+// tests/data/<name> of the source tree, or $PVN3D_TEST_DATA/<name> (binaries copied elsewhere).
 std::filesystem::path test_data_dir(const std::string& name);
 
 class GoldenTensors {

@@ -14,13 +14,25 @@ ShaderInterface reflect(const char* name) {
 }
 
 TEST(SpirvReflect, GemmTexelInterface) {
+  // shaders/gemm_texel.comp: X and W as texel buffers, readonly Bias, writeonly Y; uint M, N, K,
+  // Mpad.
   ShaderInterface i = reflect("gemm_texel");
   ASSERT_EQ(i.bindings.size(), 4u);
-  EXPECT_EQ(i.bindings[0], DescriptorKind::kUniformTexelBuffer);
-  EXPECT_EQ(i.bindings[1], DescriptorKind::kUniformTexelBuffer);
-  EXPECT_EQ(i.bindings[2], DescriptorKind::kStorageBuffer);
-  EXPECT_EQ(i.bindings[3], DescriptorKind::kStorageBuffer);
+  EXPECT_EQ(i.bindings[0].kind, DescriptorKind::kUniformTexelBuffer);
+  EXPECT_EQ(i.bindings[1].kind, DescriptorKind::kUniformTexelBuffer);
+  EXPECT_EQ(i.bindings[2].kind, DescriptorKind::kStorageBuffer);
+  EXPECT_EQ(i.bindings[3].kind, DescriptorKind::kStorageBuffer);
+  EXPECT_TRUE(i.bindings[0].readable && !i.bindings[0].writable);
+  EXPECT_TRUE(i.bindings[2].readable && !i.bindings[2].writable);
+  EXPECT_TRUE(!i.bindings[3].readable && i.bindings[3].writable);
   EXPECT_EQ(i.push_constant_bytes, 16u);
+  ASSERT_EQ(i.push_members.size(), 4u);
+  const char* names[] = {"M", "N", "K", "Mpad"};
+  for (uint32_t m = 0; m < 4; ++m) {
+    EXPECT_EQ(i.push_members[m].name, names[m]);
+    EXPECT_EQ(i.push_members[m].offset, 4 * m);
+    EXPECT_EQ(i.push_members[m].type_str(), "uint");
+  }
   EXPECT_EQ(i.local_size_spec_id[0], 0);
   EXPECT_EQ(i.local_size_spec_id[1], 1);
   EXPECT_EQ(i.local_size_spec_id[2], -1);
@@ -35,9 +47,37 @@ TEST(SpirvReflect, GemmTiledHasLiteralLocalSize) {
 
 TEST(SpirvReflect, PushConstantArraysAreSized) {
   // binary: uint count + 3 x uint[4] = 52 bytes.
-  EXPECT_EQ(reflect("binary").push_constant_bytes, 52u);
+  const ShaderInterface binary = reflect("binary");
+  EXPECT_EQ(binary.push_constant_bytes, 52u);
+  ASSERT_EQ(binary.push_members.size(), 4u);
+  EXPECT_EQ(binary.push_members[1].type_str(), "uint[4]");
+  EXPECT_EQ(binary.push_members[1].offset, 4u);
+  EXPECT_EQ(binary.push_members[3].offset, 36u);
   EXPECT_EQ(reflect("relu").push_constant_bytes, 4u);
   EXPECT_EQ(reflect("prelu").push_constant_bytes, 12u);
+}
+
+TEST(SpirvReflect, SignedFloatAndVectorMembers) {
+  // conv2d: eleven ints; ball_query: uints, vec4 radii, uvec4 counts and offsets, a float.
+  const ShaderInterface conv = reflect("conv2d");
+  ASSERT_EQ(conv.push_members.size(), 11u);
+  EXPECT_EQ(conv.push_members[0].name, "Cin");
+  EXPECT_EQ(conv.push_members[0].scalar, ScalarType::kI32);
+  const ShaderInterface ball = reflect("ball_query");
+  bool saw_vec4 = false, saw_uvec4 = false, saw_float = false;
+  for (const PushMember& m : ball.push_members) {
+    saw_vec4 |= m.type_str() == "vec4";
+    saw_uvec4 |= m.type_str() == "uvec4";
+    saw_float |= m.type_str() == "float";
+  }
+  EXPECT_TRUE(saw_vec4 && saw_uvec4 && saw_float);
+}
+
+TEST(SpirvReflect, EveryPushMemberIsNamed) {
+  // The dispatch check compares names; a shader compiled without debug names would defeat it.
+  for (std::string_view name : kernels::shader_names())
+    for (const PushMember& m : reflect(std::string(name).c_str()).push_members)
+      EXPECT_FALSE(m.name.empty()) << name << " member at byte " << m.offset;
 }
 
 TEST(SpirvReflect, EveryEmbeddedShaderReflects) {
