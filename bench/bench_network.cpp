@@ -6,6 +6,7 @@
 //               [--device D] [--points N] [--size HxW] [--top 15] [--json out.json]
 //               [--sweep points|size] [--mean-shift auto|official|densest]
 //   pvn3d-bench --network-only --model M --inputs io.safetensors [--frames K] [--warmup W]
+//   pvn3d-bench --help: the options
 //
 // With --config the weights are random (speed does not depend on them) and the frame is a
 // synthetic scene of `pvn3d synth`'s objects rendered at the model's size. GPU stage times come
@@ -24,7 +25,7 @@
 
 #include "bench/bench_util.h"
 #include "bench/synthetic_frame.h"
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/model_file.h"
 #include "host/network.h"
 #include "host/safetensors.h"
@@ -64,15 +65,6 @@ void write_random_model(Setup& s, NetworkConfig config) {
   save_model(make_random_model(config, 1), s.model_path);
   s.temporary = true;
   s.label = "random " + config.name + " (" + std::to_string(config.num_classes) + " classes)";
-}
-
-std::pair<int, int> parse_size(const std::string& text) {
-  int h = 0, w = 0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> h >> x >> w) || x != 'x' || !in.eof() || h <= 0 || w <= 0)
-    throw std::runtime_error("--size must be HEIGHTxWIDTH, e.g. 480x640");
-  return {h, w};
 }
 
 struct RunStats {
@@ -178,23 +170,29 @@ void print_stats(const RunStats& s, int top) {
   }
 }
 
+struct BenchArgs {
+  std::string model, config, device, size, json, sweep, mean_shift = "auto", inputs;
+  int classes = 0, frames = 10, warmup = 2, points = 0, top = 15;
+  bool network_only = false;
+};
+
 // The network alone (no preprocessing or voting) on the inputs of a golden file.
-int network_only(const cli::Args& a) {
-  const auto model_path = a.get("--model"), inputs = a.get("--inputs");
-  if (!model_path || !inputs) throw std::runtime_error("--network-only needs --model and --inputs");
-  const int frames = static_cast<int>(a.integer("--frames", 5, 1, 100000));
-  const int warmup = static_cast<int>(a.integer("--warmup", 1, 0, 100000));
-  const Model model = load_model(*model_path);
-  const std::vector<std::byte> bytes = read_file_bytes(*inputs);
-  const SafetensorsFile io = parse_safetensors(bytes, *inputs);
+int network_only(const BenchArgs& a, bool frames_given, bool warmup_given) {
+  if (a.model.empty() || a.inputs.empty())
+    throw cli::UsageError("--network-only", "needs --model and --inputs");
+  const int frames = frames_given ? a.frames : 5;
+  const int warmup = warmup_given ? a.warmup : 1;
+  const Model model = load_model(a.model);
+  const std::vector<std::byte> bytes = read_file_bytes(a.inputs);
+  const SafetensorsFile io = parse_safetensors(bytes, a.inputs);
   auto tensor = [&](const std::string& name) -> const SafetensorsTensor& {
     const SafetensorsTensor* t = io.find(name);
-    if (!t) throw std::runtime_error(*inputs + ": no tensor '" + name + "'");
+    if (!t) throw std::runtime_error(a.inputs + ": no tensor '" + name + "'");
     return *t;
   };
   const NetworkConfig& c = model.config;
   ContextOptions co = ContextOptions::from_environment();
-  if (const auto d = a.get("--device")) co.device = *d;
+  if (!a.device.empty()) co.device = a.device;
   Context ctx(co);
   Graph g;
   const TensorId rgb = g.input("rgb", f32({3, c.height, c.width}));
@@ -234,38 +232,59 @@ int network_only(const cli::Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const cli::Args a("pvn3d-bench", argc - 1, argv + 1,
-                      {{"--model", true},
-                       {"--config", true},
-                       {"--classes", true},
-                       {"--frames", true},
-                       {"--warmup", true},
-                       {"--device", true},
-                       {"--points", true},
-                       {"--size", true},
-                       {"--top", true},
-                       {"--json", true},
-                       {"--sweep", true},
-                       {"--mean-shift", true},
-                       {"--network-only", false},
-                       {"--inputs", true}});
-    if (a.has("--network-only")) return network_only(a);
-    const int frames = static_cast<int>(a.integer("--frames", 10, 1, 100000));
-    const int warmup = static_cast<int>(a.integer("--warmup", 2, 0, 100000));
-    const int top = static_cast<int>(a.integer("--top", 15, 1, 1000));
-    const int classes = static_cast<int>(a.integer("--classes", 0, 0, 1000));
-    if (a.has("--model") == a.has("--config"))
-      throw std::runtime_error("give exactly one of --model M and --config full|tiny");
-    if (a.has("--model") && (a.has("--size") || a.has("--sweep")))
-      throw std::runtime_error("--size and --sweep need --config (a model's image size is fixed)");
+  CLI::App app{
+      "the whole pose estimator frame by frame (--config: random weights on a synthetic scene), "
+      "or the network alone on given inputs (--network-only)",
+      "pvn3d-bench"};
+  cli::configure_app(app, "exit status: 0 done; 1 an error; 2 a bad option");
+  BenchArgs a;
+  CLI::Option* model = app.add_option("--model", a.model, "a model file")->type_name("M");
+  CLI::Option* config =
+      app.add_option("--config", a.config, "full, tiny or compact: random weights")
+          ->type_name("NAME")
+          ->check(cli::one_of({"full", "tiny", "compact"}));
+  app.add_option("--classes", a.classes, "classes with --config (the configuration's)")
+      ->transform(cli::integer_in(0, 1000));
+  const CLI::Option* frames =
+      app.add_option("--frames", a.frames, "timed frames (10; --network-only 5)")
+          ->transform(cli::integer_in(1, 100000));
+  const CLI::Option* warmup =
+      app.add_option("--warmup", a.warmup, "untimed frames first (2; --network-only 1)")
+          ->transform(cli::integer_in(0, 100000));
+  app.add_option("--device", a.device, "device index or name substring (default: PVN3D_DEVICE)");
+  app.add_option("--points", a.points, "points sampled per frame (0: the model's)")
+      ->transform(cli::integer_in(0, 1 << 20));
+  const CLI::Option* size = app.add_option("--size", a.size, "image size with --config")
+                                ->type_name("HxW")
+                                ->check(cli::image_size());
+  app.add_option("--top", a.top, "nodes listed, slowest first (15)")
+      ->transform(cli::integer_in(1, 1000));
+  const CLI::Option* json_option =
+      app.add_option("--json", a.json, "write the report as JSON")->type_name("FILE");
+  const CLI::Option* sweep =
+      app.add_option("--sweep", a.sweep, "points (N = 4096 .. 24576) or size (240x320, 480x640)")
+          ->check(cli::one_of({"points", "size"}));
+  app.add_option("--mean-shift", a.mean_shift, "auto, official or densest (auto)")
+      ->check(cli::one_of({"auto", "official", "densest"}));
+  app.add_flag("--network-only", a.network_only, "time the network alone on --inputs");
+  app.add_option("--inputs", a.inputs, "safetensors with rgb, cloud, choose (a golden file)")
+      ->type_name("io.safetensors");
+  if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
+  return cli::run_tool("pvn3d-bench", [&]() -> int {
+    if (a.network_only) return network_only(a, frames->count() > 0, warmup->count() > 0);
+    if (bool(*model) == bool(*config))
+      throw cli::UsageError("--model, --config", "give exactly one of --model M and --config NAME");
+    if (*model && (*size || *sweep))
+      throw cli::UsageError("--size, --sweep", "need --config (a model's image size is fixed)");
+    const int top = a.top;
     EstimatorOptions options;
-    options.device = a.get("--device", "");
-    options.num_points = static_cast<int>(a.integer("--points", 0, 0, 1 << 20));
-    const std::string ms = a.get("--mean-shift", "auto");
+    options.device = a.device;
+    options.num_points = a.points;
+    const std::string& ms = a.mean_shift;
     options.mean_shift = ms == "official"  ? MeanShiftMode::kOfficial
                          : ms == "densest" ? MeanShiftMode::kDensest
                                            : MeanShiftMode::kAuto;
+    const int frame_count = a.frames, warmup_count = a.warmup;
 
     // The runs: one, or one per sweep value.
     struct Variant {
@@ -275,14 +294,14 @@ int main(int argc, char** argv) {
     };
     std::vector<Variant> variants;
     std::unique_ptr<Setup> fixed;
-    if (a.has("--model")) {
+    if (*model) {
       fixed = std::make_unique<Setup>();
-      fixed->model_path = *a.get("--model");
+      fixed->model_path = a.model;
       fixed->label = fixed->model_path;
     } else {
-      NetworkConfig c = NetworkConfig::named(*a.get("--config"), classes);
-      if (const auto size = a.get("--size")) std::tie(c.height, c.width) = parse_size(*size);
-      const std::string sweep = a.get("--sweep", "");
+      NetworkConfig c = NetworkConfig::named(a.config, a.classes);
+      if (*size) std::tie(c.height, c.width) = cli::parse_image_size(a.size);
+      const std::string& sweep = a.sweep;
       if (sweep.empty()) {
         variants.push_back({"", c, options.num_points});
       } else if (sweep == "points") {
@@ -295,8 +314,6 @@ int main(int argc, char** argv) {
           v.width = w;
           variants.push_back({std::to_string(h) + "x" + std::to_string(w), v, options.num_points});
         }
-      } else {
-        throw std::runtime_error("--sweep must be points or size");
       }
     }
 
@@ -314,7 +331,7 @@ int main(int argc, char** argv) {
         o.num_points = variants[i].points;
         label = variants[i].label;
       }
-      const RunStats st = run_frames(s->model_path, o, frames, warmup);
+      const RunStats st = run_frames(s->model_path, o, frame_count, warmup_count);
       device_name = st.device_name;
       if (i == 0) {
         std::printf("device   %s\nmodel    %s, %s, %.1f M parameters\n", st.device_name.c_str(),
@@ -326,19 +343,16 @@ int main(int argc, char** argv) {
       r["label"] = label.empty() ? s->label : label;
       results.push_back(r);
     }
-    if (const auto path = a.get("--json")) {
-      std::ofstream out(*path);
+    if (*json_option) {
+      std::ofstream out(a.json);
       out << json{{"device", device_name},
-                  {"frames", frames},
-                  {"warmup", warmup},
+                  {"frames", frame_count},
+                  {"warmup", warmup_count},
                   {"runs", results}}
                  .dump(2)
           << "\n";
-      if (!out) throw std::runtime_error(*path + ": cannot write");
+      if (!out) throw std::runtime_error(a.json + ": cannot write");
     }
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "pvn3d-bench: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -4,6 +4,7 @@
 //                        [--relu] [--reps 5] [--warmup 1] [--json]
 //   pvn3d-bench-ops conv2d [--cin 256] [--cout 256] [--h 60] [--w 80] [--k 3] ... (see
 //                        bench/conv2d_bench.cpp)
+//   pvn3d-bench-ops --help, pvn3d-bench-ops gemm --help: the options
 //
 // The result is checked at 256 sampled outputs against a double-precision dot product before any
 // number is printed: a fast wrong kernel is not a result.
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "bench/conv2d_bench.h"
+#include "host/cli/cli_options.h"
 #include "kernels/gemm.h"
 #include "runtime/context.h"
 #include "runtime/plan.h"
@@ -26,66 +28,13 @@ namespace {
 using namespace pvn3d;
 
 struct Args {
-  std::string op;
   int64_t m = 1024, k = 1792, n = 12288;
+  std::string variant_name = "auto";
   kernels::GemmVariant variant = kernels::GemmVariant::kAuto;
   bool relu = false;
   int reps = 5, warmup = 1;
   bool json = false;
 };
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "pvn3d-bench-ops: " << why
-            << "\nusage: pvn3d-bench-ops gemm [--m M] [--k K] [--n N] "
-               "[--variant auto|texel|tiled] [--relu] [--reps R] [--warmup W] [--json]\n"
-               "       pvn3d-bench-ops conv2d --help for the convolution's flags\n";
-  std::exit(2);
-}
-
-int64_t positive(const std::string& flag, const char* value) {
-  char* end = nullptr;
-  long long v = std::strtoll(value, &end, 10);
-  if (end == value || *end != '\0' || v <= 0)
-    usage(flag + " needs a positive integer, got '" + value + "'");
-  return v;
-}
-
-Args parse(int argc, char** argv) {
-  if (argc < 2) usage("no op given");
-  Args a;
-  a.op = argv[1];
-  if (a.op != "gemm") usage("unknown op '" + a.op + "'");
-  for (int i = 2; i < argc; ++i) {
-    std::string f = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--m")
-      a.m = positive(f, next());
-    else if (f == "--k")
-      a.k = positive(f, next());
-    else if (f == "--n")
-      a.n = positive(f, next());
-    else if (f == "--reps")
-      a.reps = static_cast<int>(positive(f, next()));
-    else if (f == "--warmup")
-      a.warmup = static_cast<int>(std::strtol(next(), nullptr, 10));
-    else if (f == "--variant") {
-      try {
-        a.variant = kernels::parse_gemm_variant(next());
-      } catch (const std::exception& e) {
-        usage(e.what());
-      }
-    } else if (f == "--relu")
-      a.relu = true;
-    else if (f == "--json")
-      a.json = true;
-    else
-      usage("unknown flag '" + f + "'");
-  }
-  return a;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -169,19 +118,33 @@ int bench_gemm(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "conv2d") {
-    try {
-      return pvn3d::bench::bench_conv2d(argc, argv);
-    } catch (const std::exception& e) {
-      std::cerr << "pvn3d-bench-ops: " << e.what() << "\n";
-      return 1;
-    }
-  }
-  Args a = parse(argc, argv);
-  try {
-    return bench_gemm(a);
-  } catch (const std::exception& e) {
-    std::cerr << "pvn3d-bench-ops: " << e.what() << "\n";
-    return 1;
-  }
+  CLI::App app{"times single ops on the device with GPU timestamps; every result is checked first",
+               "pvn3d-bench-ops"};
+  cli::configure_app(app, "exit status: 0 done; 1 an error or a wrong result; 2 a bad option");
+  app.require_subcommand(1);
+  Args a;
+  CLI::App* gemm = app.add_subcommand("gemm", "one GEMM Y = W X + b (M x K times K x N)");
+  cli::configure_app(*gemm, "exit status: 0 done; 1 an error or a wrong result; 2 a bad option");
+  gemm->add_option("--m", a.m, "rows of W and Y (1024)")->transform(cli::integer_in(1, 1 << 20));
+  gemm->add_option("--k", a.k, "columns of W, rows of X (1792)")
+      ->transform(cli::integer_in(1, 1 << 20));
+  gemm->add_option("--n", a.n, "columns of X and Y (12288)")
+      ->transform(cli::integer_in(1, 1 << 24));
+  gemm->add_option("--variant", a.variant_name, "auto, texel or tiled (auto)")
+      ->check(cli::accepted_by(kernels::parse_gemm_variant));
+  gemm->add_flag("--relu", a.relu, "fuse a ReLU");
+  gemm->add_option("--reps", a.reps, "timed repetitions (5)")
+      ->transform(cli::integer_in(1, 100000));
+  gemm->add_option("--warmup", a.warmup, "untimed runs first (1)")
+      ->transform(cli::integer_in(0, 100000));
+  gemm->add_flag("--json", a.json, "one JSON line instead of the text");
+  bench::Conv2dArgs conv;
+  CLI::App* conv2d = app.add_subcommand("conv2d", bench::kConv2dSummary);
+  cli::configure_app(*conv2d, "exit status: 0 done; 1 an error or a wrong result; 2 a bad option");
+  bench::add_conv2d_options(*conv2d, conv);
+  if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
+  if (*conv2d)
+    return cli::run_tool("pvn3d-bench-ops conv2d", [&] { return bench::bench_conv2d(conv); });
+  a.variant = kernels::parse_gemm_variant(a.variant_name);
+  return cli::run_tool("pvn3d-bench-ops gemm", [&] { return bench_gemm(a); });
 }

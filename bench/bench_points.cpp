@@ -7,11 +7,12 @@
 //   pvn3d-bench-points scaling    [--ns 4096,8192,12288,24576] [--npoint 2048] [--scales ...]
 //   pvn3d-bench-points heads      [--n 12288] [--global fold|broadcast] [--config full|tiny]
 //   pvn3d-bench-points branch     [--n 12288] [--config full|tiny]
-//   common: [--reps 5] [--warmup 1]
+//   common: [--reps 5] [--warmup 1]; pvn3d-bench-points MODE --help lists a mode's options
 //
 // The clouds are a synthetic RGB-D frame (bench/scene_cloud.h); FPS and ball query centres come
 // from the network's own sampling. Every result is checked against the CPU reference (indices
 // exactly; heads and branch at sampled points) before a number is printed.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include <string>
 
 #include "bench/bench_points.h"
+#include "host/cli/cli_options.h"
 #include "runtime/context.h"
 
 namespace {
@@ -26,24 +28,7 @@ namespace {
 using namespace pvn3d;
 using bench::Args;
 
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr
-      << "pvn3d-bench-points: " << why
-      << "\nusage: pvn3d-bench-points fps|ball_query|scaling|heads|branch [--n N] "
-         "[--ns N1,N2,...] [--npoint P] [--variant auto|loop|step] [--local L] "
-         "[--groups G] [--scales r:k,...] [--separate] [--ball-variant auto|invocation|subgroup] "
-         "[--global fold|broadcast] [--config full|tiny] "
-         "[--reps R] [--warmup W]\n";
-  std::exit(2);
-}
-
-int64_t positive(const std::string& flag, const std::string& value) {
-  char* end = nullptr;
-  long long v = std::strtoll(value.c_str(), &end, 10);
-  if (end == value.c_str() || *end != '\0' || v <= 0)
-    usage(flag + " needs a positive integer, got '" + value + "'");
-  return v;
-}
+constexpr const char* kFooter = "exit status: 0 done; 1 an error or a wrong result; 2 a bad option";
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> parts;
@@ -54,83 +39,113 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return parts;
 }
 
-Args parse(int argc, char** argv) {
-  if (argc < 2) usage("no op given");
-  Args a;
-  a.op = argv[1];
-  if (a.op != "fps" && a.op != "ball_query" && a.op != "scaling" && a.op != "heads" &&
-      a.op != "branch")
-    usage("unknown op '" + a.op + "'");
-  for (int i = 2; i < argc; ++i) {
-    std::string f = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) usage(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--n") {
-      a.n = positive(f, next());
-    } else if (f == "--ns") {
-      a.ns.clear();
-      for (const std::string& v : split(next(), ','))
-        a.ns.push_back(positive(f, v));
-    } else if (f == "--npoint") {
-      a.npoint = positive(f, next());
-    } else if (f == "--local") {
-      a.fps.local = static_cast<uint32_t>(positive(f, next()));
-    } else if (f == "--groups") {
-      a.fps.groups = static_cast<uint32_t>(positive(f, next()));
-    } else if (f == "--reps") {
-      a.reps = static_cast<int>(positive(f, next()));
-    } else if (f == "--warmup") {
-      a.warmup = static_cast<int>(std::strtol(next().c_str(), nullptr, 10));
-    } else if (f == "--ball-variant") {
-      try {
-        a.ball = kernels::parse_ball_query_variant(next());
-      } catch (const std::exception& e) {
-        usage(e.what());
-      }
-    } else if (f == "--separate") {
-      a.separate = true;
-    } else if (f == "--variant") {
-      try {
-        a.fps.variant = kernels::parse_fps_variant(next());
-      } catch (const std::exception& e) {
-        usage(e.what());
-      }
-    } else if (f == "--scales") {
-      a.scales.clear();
-      for (const std::string& s : split(next(), ',')) {
-        const auto rk = split(s, ':');
-        if (rk.size() != 2) usage("--scales takes radius:nsample,...");
-        a.scales.push_back({std::strtof(rk[0].c_str(), nullptr), positive(f, rk[1])});
-      }
-    } else if (f == "--config") {
-      const std::string v = next();
-      if (v != "full" && v != "tiny") usage("--config takes full or tiny");
-      a.tiny = v == "tiny";
-    } else if (f == "--global") {
-      const std::string v = next();
-      if (v != "fold" && v != "broadcast") usage("--global takes fold or broadcast");
-      a.global = v == "fold" ? GlobalFeature::kFoldIntoHeads : GlobalFeature::kBroadcast;
-    } else {
-      usage("unknown flag '" + f + "'");
-    }
+int64_t positive(const std::string& option, const std::string& v) {
+  long long x = 0;
+  char* end = nullptr;
+  x = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x <= 0)
+    throw cli::UsageError(option, "expected a positive integer, got '" + v + "'");
+  return x;
+}
+
+std::vector<int64_t> parse_ns(const std::string& text) {
+  std::vector<int64_t> ns;
+  for (const std::string& v : split(text, ','))
+    ns.push_back(positive("--ns", v));
+  if (ns.empty()) throw cli::UsageError("--ns", "expected N1,N2,..., got '" + text + "'");
+  return ns;
+}
+
+std::vector<kernels::BallQueryScale> parse_scales(const std::string& text) {
+  std::vector<kernels::BallQueryScale> scales;
+  for (const std::string& s : split(text, ',')) {
+    const auto rk = split(s, ':');
+    char* end = nullptr;
+    const float r = rk.size() == 2 ? std::strtof(rk[0].c_str(), &end) : 0.0f;
+    if (rk.size() != 2 || rk[0].empty() || *end != '\0' || !(r > 0) || !std::isfinite(r))
+      throw cli::UsageError("--scales", "expected radius:nsample,..., got '" + text + "'");
+    scales.push_back({r, positive("--scales", rk[1])});
   }
-  return a;
+  if (scales.empty()) throw cli::UsageError("--scales", "expected radius:nsample,..., got ''");
+  return scales;
+}
+
+// The option text of every mode, converted after parsing.
+struct Text {
+  std::string ns, scales, fps_variant = "auto", ball_variant = "auto", config = "full",
+                          global = "fold";
+};
+
+void add_common(CLI::App& m, Args& a) {
+  cli::configure_app(m, kFooter);
+  m.add_option("--reps", a.reps, "timed repetitions (5)")->transform(cli::integer_in(1, 100000));
+  m.add_option("--warmup", a.warmup, "untimed runs first (1)")
+      ->transform(cli::integer_in(0, 100000));
+}
+
+void add_points(CLI::App& m, Args& a) {
+  m.add_option("--n", a.n, "points in the cloud (12288)")->transform(cli::integer_in(1, 1 << 24));
+}
+
+void add_npoint(CLI::App& m, Args& a) {
+  m.add_option("--npoint", a.npoint, "centres picked (2048)")
+      ->transform(cli::integer_in(1, 1 << 24));
+}
+
+void add_fps(CLI::App& m, Args& a, Text& t) {
+  m.add_option("--variant", t.fps_variant, "FPS: auto, loop or step (auto)")
+      ->check(cli::accepted_by(kernels::parse_fps_variant));
+  m.add_option("--local", a.fps.local, "FPS workgroup size")->transform(cli::integer_in(1, 1024));
+  m.add_option("--groups", a.fps.groups, "FPS workgroups")->transform(cli::integer_in(1, 1 << 16));
+}
+
+void add_ball(CLI::App& m, Args& a, Text& t) {
+  m.add_option("--scales", t.scales, "ball query radius:nsample,... (SA1: 0.0175:16,0.025:32)");
+  m.add_flag("--separate", a.separate, "one op per radius instead of one shared scan");
+  m.add_option("--ball-variant", t.ball_variant, "auto, invocation or subgroup (auto)")
+      ->check(cli::accepted_by(kernels::parse_ball_query_variant));
+}
+
+void add_config(CLI::App& m, Text& t) {
+  m.add_option("--config", t.config, "full or tiny (full)")->check(cli::one_of({"full", "tiny"}));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args a = parse(argc, argv);
-  try {
+  CLI::App app{"times the point-branch ops on the device; every result is checked first",
+               "pvn3d-bench-points"};
+  cli::configure_app(app, kFooter);
+  app.require_subcommand(1);
+  Args a;
+  Text t;
+  CLI::App* fps = app.add_subcommand("fps", "furthest point sampling");
+  add_common(*fps, a), add_points(*fps, a), add_npoint(*fps, a), add_fps(*fps, a, t);
+  CLI::App* ball = app.add_subcommand("ball_query", "ball query around FPS centres");
+  add_common(*ball, a), add_points(*ball, a), add_npoint(*ball, a), add_ball(*ball, a, t);
+  CLI::App* scaling = app.add_subcommand("scaling", "FPS and ball query over several N");
+  add_common(*scaling, a), add_npoint(*scaling, a), add_fps(*scaling, a, t);
+  add_ball(*scaling, a, t);
+  scaling->add_option("--ns", t.ns, "the cloud sizes (4096,8192,12288,24576)");
+  CLI::App* heads = app.add_subcommand("heads", "DenseFusion and the three heads");
+  add_common(*heads, a), add_points(*heads, a), add_config(*heads, t);
+  heads->add_option("--global", t.global, "fold (into the heads) or broadcast (fold)")
+      ->check(cli::one_of({"fold", "broadcast"}));
+  CLI::App* branch = app.add_subcommand("branch", "the whole PointNet++ branch");
+  add_common(*branch, a), add_points(*branch, a), add_config(*branch, t), add_fps(*branch, a, t);
+  if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
+  a.op = app.get_subcommands().front()->get_name();
+  return cli::run_tool("pvn3d-bench-points " + a.op, [&] {
+    a.fps.variant = kernels::parse_fps_variant(t.fps_variant);
+    a.ball = kernels::parse_ball_query_variant(t.ball_variant);
+    if (!t.ns.empty()) a.ns = parse_ns(t.ns);
+    if (!t.scales.empty()) a.scales = parse_scales(t.scales);
+    a.tiny = t.config == "tiny";
+    a.global = t.global == "fold" ? GlobalFeature::kFoldIntoHeads : GlobalFeature::kBroadcast;
     if (a.op == "fps") return bench::bench_fps(a);
     if (a.op == "ball_query") return bench::bench_ball_query(a);
     if (a.op == "scaling") return bench::bench_scaling(a);
     if (a.op == "heads") return bench::bench_heads(a);
     return bench::bench_branch(a);
-  } catch (const std::exception& e) {
-    std::cerr << "pvn3d-bench-points: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -5,6 +5,7 @@
 //   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod]
 //                         [--densest] [--reps 3]
 //   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled] [--reps 3]
+//   pvn3d-bench-pose MODE --help: the mode's options
 //
 // post: the whole PostProcessor on synthetic head outputs (objects of ~1000-1500 points, the
 // rest background, 5 mm noise and 10 % outlier votes); poses are checked against the truth.
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "host/cli/cli_options.h"
 #include "host/pose/post_processor.h"
 #include "host/preprocess/preprocessor.h"
 #include "kernels/mean_shift.h"
@@ -43,73 +45,6 @@ struct Args {
   int objects = 6, classes = 22, height = 480, width = 640;
   bool multi = false, linemod = false, sampled = false, densest = false;
 };
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr
-      << "pvn3d-bench-pose: " << why
-      << "\nusage: pvn3d-bench-pose mean_shift [--n N] [--groups G] [--batches B] "
-         "[--iterations I] [--workgroups W] [--reps R] "
-         "[--warmup W]\n       pvn3d-bench-pose post [--n N] [--objects O] [--classes C] "
-         "[--multi] [--linemod] [--densest] [--reps R]\n       pvn3d-bench-pose pre [--height H] "
-         "[--width W] [--n N] [--sampled] [--reps R]\n";
-  std::exit(2);
-}
-
-int64_t positive(const std::string& flag, const char* value) {
-  char* end = nullptr;
-  long long v = std::strtoll(value, &end, 10);
-  if (end == value || *end != '\0' || v <= 0)
-    usage(flag + " needs a positive integer, got '" + value + "'");
-  return v;
-}
-
-Args parse(int argc, char** argv) {
-  if (argc < 2) usage("no op given");
-  Args a;
-  a.op = argv[1];
-  if (a.op != "mean_shift" && a.op != "post" && a.op != "pre") usage("unknown op '" + a.op + "'");
-  for (int i = 2; i < argc; ++i) {
-    std::string f = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--n")
-      a.n = positive(f, next());
-    else if (f == "--groups")
-      a.groups = positive(f, next());
-    else if (f == "--batches")
-      a.batches = positive(f, next());
-    else if (f == "--iterations")
-      a.iterations = static_cast<int>(positive(f, next()));
-    else if (f == "--workgroups")
-      a.workgroups = static_cast<uint32_t>(positive(f, next()));
-    else if (f == "--objects")
-      a.objects = static_cast<int>(positive(f, next()));
-    else if (f == "--classes")
-      a.classes = static_cast<int>(positive(f, next()));
-    else if (f == "--height")
-      a.height = static_cast<int>(positive(f, next()));
-    else if (f == "--width")
-      a.width = static_cast<int>(positive(f, next()));
-    else if (f == "--multi")
-      a.multi = true;
-    else if (f == "--linemod")
-      a.linemod = true;
-    else if (f == "--sampled")
-      a.sampled = true;
-    else if (f == "--densest")
-      a.densest = true;
-    else if (f == "--reps")
-      a.reps = static_cast<int>(positive(f, next()));
-    else if (f == "--warmup")
-      a.warmup = static_cast<int>(std::strtol(next(), nullptr, 10));
-    else
-      usage("unknown flag '" + f + "'");
-  }
-  if (a.groups > a.n) usage("--groups must not exceed --n");
-  return a;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -226,7 +161,8 @@ void time_plan(Plan& plan, const Args& a) {
 }
 
 int bench_post(const Args& a) {
-  if (a.objects > a.classes - 1) usage("--objects must be less than --classes (one per class)");
+  if (a.objects > a.classes - 1)
+    throw cli::UsageError("--objects", "must be less than --classes (one object per class)");
   Context ctx;
   const int keypoints = 8;
   std::vector<test::PlacedObject> objs;
@@ -342,13 +278,50 @@ int bench_pre(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args a = parse(argc, argv);
-  try {
+  constexpr const char* kFooter =
+      "exit status: 0 done; 1 an error or a wrong result; 2 a bad option";
+  CLI::App app{"times the pre- and post-processing on the device; every result is checked first",
+               "pvn3d-bench-pose"};
+  cli::configure_app(app, kFooter);
+  app.require_subcommand(1);
+  Args a;
+  auto common = [&](CLI::App& m, const char* n_help) {
+    cli::configure_app(m, kFooter);
+    m.add_option("--n", a.n, n_help)->transform(cli::integer_in(1, 1 << 24));
+    m.add_option("--reps", a.reps, "timed repetitions (3)")->transform(cli::integer_in(1, 100000));
+    m.add_option("--warmup", a.warmup, "untimed runs first (1)")
+        ->transform(cli::integer_in(0, 100000));
+  };
+  CLI::App* ms = app.add_subcommand("mean_shift", "mean-shift of PVN3D-like centre votes");
+  common(*ms, "vote slots (12288)");
+  ms->add_option("--groups", a.groups, "problems the slots are split into (1)")
+      ->transform(cli::integer_in(1, 1 << 24));
+  ms->add_option("--batches", a.batches, "batches of groups (1)")
+      ->transform(cli::integer_in(1, 1024));
+  ms->add_option("--iterations", a.iterations, "at most this many shifts (300)")
+      ->transform(cli::integer_in(1, 100000));
+  ms->add_option("--workgroups", a.workgroups, "workgroups (0: the op's choice)")
+      ->transform(cli::integer_in(1, 1 << 16));
+  CLI::App* post = app.add_subcommand("post", "the whole PostProcessor on synthetic head outputs");
+  common(*post, "points (12288)");
+  post->add_option("--objects", a.objects, "objects in the scene (6)")
+      ->transform(cli::integer_in(1, 1000));
+  post->add_option("--classes", a.classes, "classes with the background (22)")
+      ->transform(cli::integer_in(2, 2048));
+  post->add_flag("--multi", a.multi, "multi-instance voting");
+  post->add_flag("--linemod", a.linemod, "LineMOD's voting (no mask refinement)");
+  post->add_flag("--densest", a.densest, "mean-shift moves only the densest seed");
+  CLI::App* pre = app.add_subcommand("pre", "the whole Preprocessor on a synthetic depth image");
+  common(*pre, "points sampled (12288)");
+  pre->add_option("--height", a.height, "image height (480)")->transform(cli::integer_in(1, 16384));
+  pre->add_option("--width", a.width, "image width (640)")->transform(cli::integer_in(1, 16384));
+  pre->add_flag("--sampled", a.sampled, "normals on the sampled points (not the full cloud)");
+  if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
+  a.op = app.get_subcommands().front()->get_name();
+  return cli::run_tool("pvn3d-bench-pose " + a.op, [&] {
+    if (a.groups > a.n) throw cli::UsageError("--groups", "must not exceed --n");
     if (a.op == "post") return bench_post(a);
     if (a.op == "pre") return bench_pre(a);
     return bench_mean_shift(a);
-  } catch (const std::exception& e) {
-    std::cerr << "pvn3d-bench-pose: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -8,7 +8,7 @@
 //
 //   pvn3d-bench-rgb [--config full|tiny] [--reps 3] [--warmup 1] [--points N]
 //                   [--conv auto|direct|winograd2|winograd4] [--variant auto|texel|tiled]
-//                   [--gemm auto|texel|tiled] [--json]
+//                   [--gemm auto|texel|tiled] [--json]     (--help: the options)
 //
 // --conv sets PVN3D_CONV, which applies to every convolution that algorithm can compute.
 // Correctness is the tests' job (tests/conformance/rgb_branch_test.cpp); here the outputs are only
@@ -23,6 +23,7 @@
 #include <string>
 
 #include "bench/bench_util.h"
+#include "host/cli/cli_options.h"
 #include "host/rgb_branch.h"
 #include "runtime/context.h"
 #include "runtime/plan.h"
@@ -36,68 +37,11 @@ struct Args {
   int reps = 3, warmup = 1;
   int64_t points = 0;  // 0: the configuration's
   std::string conv;
+  std::string variant_name = "auto", gemm_name = "auto";
   kernels::Conv2dVariant variant = kernels::Conv2dVariant::kAuto;
   kernels::GemmVariant gemm = kernels::GemmVariant::kAuto;
   bool json = false;
 };
-
-const char* kUsage =
-    "usage: pvn3d-bench-rgb [--config full|tiny] [--reps R] [--warmup W] [--points N]\n"
-    "                       [--conv auto|direct|winograd2|winograd4] [--variant auto|texel|tiled]\n"
-    "                       [--gemm auto|texel|tiled] [--json]\n";
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "pvn3d-bench-rgb: " << why << "\n" << kUsage;
-  std::exit(2);
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(f + " needs a value");
-      return argv[++i];
-    };
-    auto positive = [&]() {
-      const char* v = next();
-      const int64_t n = bench::parse_positive(v);
-      if (n < 0) usage(f + " needs a positive integer, got '" + v + "'");
-      return n;
-    };
-    try {
-      if (f == "--config") {
-        a.config = next();
-        if (a.config != "full" && a.config != "tiny") usage("unknown config '" + a.config + "'");
-      } else if (f == "--reps") {
-        a.reps = static_cast<int>(positive());
-      } else if (f == "--warmup") {
-        const char* v = next();
-        a.warmup = static_cast<int>(bench::parse_non_negative(v));
-        if (a.warmup < 0) usage("--warmup needs a non-negative integer");
-      } else if (f == "--points") {
-        a.points = positive();
-      } else if (f == "--conv") {
-        a.conv = next();
-        kernels::parse_conv_algorithm(a.conv);
-      } else if (f == "--variant") {
-        a.variant = kernels::parse_conv2d_variant(next());
-      } else if (f == "--gemm") {
-        a.gemm = kernels::parse_gemm_variant(next());
-      } else if (f == "--json") {
-        a.json = true;
-      } else if (f == "--help") {
-        std::cout << kUsage;
-        std::exit(0);
-      } else {
-        usage("unknown flag '" + f + "'");
-      }
-    } catch (const std::invalid_argument& e) {
-      usage(e.what());
-    }
-  }
-  return a;
-}
 
 bool belongs(const std::string& node, const std::string& layer) {
   return node == layer || node.rfind(layer + "/", 0) == 0;
@@ -108,7 +52,7 @@ int run(const Args& a) {
   const NetworkConfig config = a.config == "full" ? NetworkConfig::full() : NetworkConfig::tiny();
   const int64_t h = config.height, w = config.width;
   const int64_t n = a.points ? a.points : config.num_points;
-  if (n > h * w) usage("more points than pixels");
+  if (n > h * w) throw cli::UsageError("--points", "more points than pixels");
 
   const WeightStore weights = random_weights(config, 1);
   std::mt19937 rng(1);
@@ -228,11 +172,25 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args a = parse(argc, argv);
-  try {
-    return run(a);
-  } catch (const std::exception& e) {
-    std::cerr << "pvn3d-bench-rgb: " << e.what() << "\n";
-    return 1;
-  }
+  CLI::App app{"the whole RGB branch at a configuration's image size, one row per convolution",
+               "pvn3d-bench-rgb"};
+  cli::configure_app(app, "exit status: 0 done; 1 an error or a non-finite output; 2 a bad option");
+  Args a;
+  app.add_option("--config", a.config, "full or tiny (full)")->check(cli::one_of({"full", "tiny"}));
+  app.add_option("--reps", a.reps, "timed repetitions (3)")->transform(cli::integer_in(1, 100000));
+  app.add_option("--warmup", a.warmup, "untimed runs first (1)")
+      ->transform(cli::integer_in(0, 100000));
+  app.add_option("--points", a.points, "pixels `final` runs on (the configuration's)")
+      ->transform(cli::integer_in(1, 1 << 24));
+  app.add_option("--conv", a.conv, "sets PVN3D_CONV: auto, direct, winograd2 or winograd4")
+      ->check(cli::accepted_by(kernels::parse_conv_algorithm));
+  app.add_option("--variant", a.variant_name, "conv2d variant: auto, texel or tiled (auto)")
+      ->check(cli::accepted_by(kernels::parse_conv2d_variant));
+  app.add_option("--gemm", a.gemm_name, "GEMM variant: auto, texel or tiled (auto)")
+      ->check(cli::accepted_by(kernels::parse_gemm_variant));
+  app.add_flag("--json", a.json, "one JSON line per row instead of the text");
+  if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
+  a.variant = kernels::parse_conv2d_variant(a.variant_name);
+  a.gemm = kernels::parse_gemm_variant(a.gemm_name);
+  return cli::run_tool("pvn3d-bench-rgb", [&] { return run(a); });
 }

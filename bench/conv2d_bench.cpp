@@ -13,6 +13,7 @@
 #include <random>
 
 #include "bench/bench_util.h"
+#include "host/cli/cli_options.h"
 #include "kernels/conv2d.h"
 #include "runtime/context.h"
 #include "runtime/plan.h"
@@ -23,112 +24,60 @@ namespace {
 
 using kernels::Activation;
 
-struct Conv2dArgs {
-  int64_t cin = 256, cout = 256, h = 60, w = 80, k = 3, stride = 1, pad = 1, dilation = 1;
-  Activation act = Activation::kRelu;
-  bool residual = false;
-  kernels::Conv2dOptions options;
-  int reps = 5, warmup = 1;
-  bool nodes = false, json = false;
-};
-
-const char* kUsage =
-    "usage: pvn3d-bench-ops conv2d [--cin C] [--cout C] [--h H] [--w W] [--k K] [--stride S]\n"
-    "         [--pad P] [--dilation D] [--act none|relu|prelu] [--residual]\n"
-    "         [--algorithm auto|direct|gemm|winograd2|winograd4] [--variant auto|texel|tiled]\n"
-    "         [--gemm auto|texel|tiled] [--reps R] [--warmup W] [--nodes] [--json]\n";
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "pvn3d-bench-ops: " << why << "\n" << kUsage;
-  std::exit(2);
-}
-
-Conv2dArgs parse(int argc, char** argv) {
-  Conv2dArgs a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(f + " needs a value");
-      return argv[++i];
-    };
-    auto number = [&](bool allow_zero) {
-      const char* v = next();
-      const int64_t n = allow_zero ? parse_non_negative(v) : parse_positive(v);
-      if (n < 0)
-        usage(f + " needs a " + (allow_zero ? "non-negative" : "positive") + " integer, got '" + v +
-              "'");
-      return n;
-    };
-    try {
-      if (f == "--cin")
-        a.cin = number(false);
-      else if (f == "--cout")
-        a.cout = number(false);
-      else if (f == "--h")
-        a.h = number(false);
-      else if (f == "--w")
-        a.w = number(false);
-      else if (f == "--k")
-        a.k = number(false);
-      else if (f == "--stride")
-        a.stride = number(false);
-      else if (f == "--pad")
-        a.pad = number(true);
-      else if (f == "--dilation")
-        a.dilation = number(false);
-      else if (f == "--reps")
-        a.reps = static_cast<int>(number(false));
-      else if (f == "--warmup")
-        a.warmup = static_cast<int>(number(true));
-      else if (f == "--help") {
-        std::cout << kUsage;
-        std::exit(0);
-      } else if (f == "--residual")
-        a.residual = true;
-      else if (f == "--nodes")
-        a.nodes = true;
-      else if (f == "--json")
-        a.json = true;
-      else if (f == "--act") {
-        const std::string v = next();
-        if (v == "none")
-          a.act = Activation::kNone;
-        else if (v == "relu")
-          a.act = Activation::kRelu;
-        else if (v == "prelu")
-          a.act = Activation::kPrelu;
-        else
-          usage("unknown activation '" + v + "'");
-      } else if (f == "--algorithm")
-        a.options.algorithm = kernels::parse_conv_algorithm(next());
-      else if (f == "--variant")
-        a.options.variant = kernels::parse_conv2d_variant(next());
-      else if (f == "--gemm")
-        a.options.gemm = kernels::parse_gemm_variant(next());
-      else
-        usage("unknown flag '" + f + "'");
-    } catch (const std::invalid_argument& e) {
-      usage(e.what());
-    }
-  }
-  return a;
+Activation parse_activation(const std::string& v) {
+  if (v == "none") return Activation::kNone;
+  if (v == "relu") return Activation::kRelu;
+  if (v == "prelu") return Activation::kPrelu;
+  throw std::invalid_argument("expected none, relu or prelu, got '" + v + "'");
 }
 
 }  // namespace
 
-int bench_conv2d(int argc, char** argv) {
-  const Conv2dArgs a = parse(argc, argv);
+const char* const kConv2dSummary =
+    "one convolution (default: layer3's 3x3 256 -> 256 at 60 x 80), checked, then timed";
+
+void add_conv2d_options(CLI::App& app, Conv2dArgs& a) {
+  const auto positive = cli::integer_in(1, 1 << 20);
+  app.add_option("--cin", a.cin, "input channels (256)")->transform(positive);
+  app.add_option("--cout", a.cout, "output channels (256)")->transform(positive);
+  app.add_option("--h", a.h, "input height (60)")->transform(positive);
+  app.add_option("--w", a.w, "input width (80)")->transform(positive);
+  app.add_option("--k", a.k, "kernel size (3)")->transform(positive);
+  app.add_option("--stride", a.stride, "stride (1)")->transform(positive);
+  app.add_option("--pad", a.pad, "padding (1)")->transform(cli::integer_in(0, 1 << 20));
+  app.add_option("--dilation", a.dilation, "dilation (1)")->transform(positive);
+  app.add_option("--act", a.act, "none, relu or prelu (relu)")
+      ->check(cli::accepted_by(parse_activation));
+  app.add_flag("--residual", a.residual, "add a residual input before the activation");
+  app.add_option("--algorithm", a.algorithm, "auto, direct, gemm, winograd2 or winograd4 (auto)")
+      ->check(cli::accepted_by(kernels::parse_conv_algorithm));
+  app.add_option("--variant", a.variant, "auto, texel or tiled (auto)")
+      ->check(cli::accepted_by(kernels::parse_conv2d_variant));
+  app.add_option("--gemm", a.gemm, "the GEMM variant of the gemm algorithm: auto, texel or tiled")
+      ->check(cli::accepted_by(kernels::parse_gemm_variant));
+  app.add_option("--reps", a.reps, "timed repetitions (5)")->transform(cli::integer_in(1, 100000));
+  app.add_option("--warmup", a.warmup, "untimed runs first (1)")
+      ->transform(cli::integer_in(0, 100000));
+  app.add_flag("--nodes", a.nodes, "also the time of every node type");
+  app.add_flag("--json", a.json, "one JSON line instead of the text");
+}
+
+int bench_conv2d(const Conv2dArgs& a) {
   kernels::Conv2dParams p =
       kernels::Conv2dParams::square(a.cin, a.cout, a.k, a.stride, a.pad, a.dilation);
-  p.activation = a.act;
+  p.activation = parse_activation(a.act);
   p.residual = a.residual;
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
-    usage(e.what());
+    throw cli::UsageError("--k, --stride, --pad, --dilation", e.what());
   }
   const int64_t ho = p.out_h(a.h), wo = p.out_w(a.w);
-  if (ho <= 0 || wo <= 0) usage("the image is smaller than the kernel");
+  if (ho <= 0 || wo <= 0) throw cli::UsageError("--h, --w", "the image is smaller than the kernel");
+  kernels::Conv2dOptions options;
+  options.algorithm = kernels::parse_conv_algorithm(a.algorithm);
+  options.variant = kernels::parse_conv2d_variant(a.variant);
+  options.gemm = kernels::parse_gemm_variant(a.gemm);
 
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
@@ -143,14 +92,14 @@ int bench_conv2d(int argc, char** argv) {
   for (float& v : r)
     v = dist(rng);
   const std::vector<float> slope =
-      a.act == Activation::kPrelu ? std::vector<float>{0.2f} : std::vector<float>{};
+      p.activation == Activation::kPrelu ? std::vector<float>{0.2f} : std::vector<float>{};
 
   Context ctx;
   Graph g;
   TensorId xt = g.input("x", f32({a.cin, a.h, a.w}));
   TensorId rt = a.residual ? g.input("r", f32({a.cout, ho, wo})) : TensorId{};
-  const kernels::ConvAlgorithm algorithm = kernels::choose_conv_algorithm(p, a.options);
-  TensorId y = kernels::add_conv2d(g, "conv", xt, p, {w, b, slope}, rt, {}, a.options);
+  const kernels::ConvAlgorithm algorithm = kernels::choose_conv_algorithm(p, options);
+  TensorId y = kernels::add_conv2d(g, "conv", xt, p, {w, b, slope}, rt, {}, options);
   g.output("y", y);
   const size_t node_count = g.num_nodes();
   Plan plan(ctx, std::move(g), {.profile = true});
@@ -196,7 +145,8 @@ int bench_conv2d(int argc, char** argv) {
         }
     const size_t o = (co * ho + oy) * wo + ox;
     if (a.residual) ref += r[o];
-    ref = kernels::apply_activation(a.act, static_cast<float>(ref), slope.empty() ? 0 : slope[0]);
+    ref = kernels::apply_activation(p.activation, static_cast<float>(ref),
+                                    slope.empty() ? 0 : slope[0]);
     const double err = std::fabs(out[o] - ref) / std::max(1.0, std::fabs(ref));
     worst = std::max(worst, std::isnan(out[o]) ? INFINITY : err);
   }

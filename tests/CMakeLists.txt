@@ -154,7 +154,7 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_random_model EXIT 0 REQUIRES mini_dataset EXPECT "\nALL +[1-9]"
                      COMMAND sh -c "${cli} make-random-model --classes 6 --size 128x96 --out ${mini}/random.pvn3d && ${cli} eval --dataset ${mini} --model ${mini}/random.pvn3d --out ${mini}/random_results.json")
   pvn3d_process_test(cli.eval_icp_needs_model EXIT nonzero REQUIRES mini_dataset
-                     EXPECT "--icp needs --model"
+                     EXPECT "pvn3d eval: --icp: needs --model"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --icp)
   # The shipped model on the shipped scene with ICP, as scripts/example.sh runs it without:
   # every object matched (5 instances), the confusion report printed.
@@ -165,9 +165,40 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.object_info EXIT 0 REQUIRES mini_dataset
                      EXPECT "\"radius\": 0\\.09(5|49999)"
                      COMMAND ${cli} object-info ${mini}/models/obj_000001.ply)
-  pvn3d_process_test(cli.synth_unknown_option EXIT nonzero
-                     EXPECT "synth: unknown option '--framez'"
+  # The command line (CLI11, host/cli/cli_options.h): every command prints its own usage with
+  # --help (exit 0); an option error names the option and what is wrong, points at --help and
+  # exits 2.
+  pvn3d_process_test(cli.synth_unknown_option EXIT 2
+                     EXPECT "pvn3d synth: --framez: unknown option \\(see 'pvn3d synth --help'\\)"
                      COMMAND ${cli} synth --out ${mini}/x --framez 3)
+  pvn3d_process_test(cli.help_lists_commands_and_exit_statuses EXIT 0
+                     EXPECT "estimate .*eval .*exit status.*\n  2  a bad command line.*\n  3  estimate only"
+                     COMMAND ${cli} help)
+  foreach(command IN ITEMS devices selfcheck estimate info make-random-model synth eval object-info)
+    pvn3d_process_test(cli.help_${command} EXIT 0 EXPECT "Usage: pvn3d ${command} .*exit status: 0 done"
+                       COMMAND ${cli} ${command} --help)
+  endforeach()
+  pvn3d_process_test(cli.help_of_a_command EXIT 0 EXPECT "Usage: pvn3d estimate .*--icp-models DIR"
+                     COMMAND ${cli} help estimate)
+  pvn3d_process_test(cli.unknown_command EXIT 2 EXPECT "pvn3d: 'estimat': unknown command"
+                     COMMAND ${cli} estimat)
+  pvn3d_process_test(cli.option_value_out_of_range EXIT 2
+                     EXPECT "pvn3d estimate: --points: expected an integer in \\[0, 1048576\\], got '2000000'"
+                     COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --points 2000000)
+  pvn3d_process_test(cli.option_not_a_number EXIT 2
+                     EXPECT "pvn3d estimate: --depth-scale: expected a positive number, got 'abc'"
+                     COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --depth-scale abc)
+  pvn3d_process_test(cli.option_needs_a_value EXIT 2 EXPECT "pvn3d eval: --dataset: needs a value"
+                     COMMAND ${cli} eval --dataset)
+  pvn3d_process_test(cli.option_required EXIT 2
+                     EXPECT "pvn3d make-random-model: --out: required, not given"
+                     COMMAND ${cli} make-random-model --config tiny)
+  pvn3d_process_test(cli.option_not_a_choice EXIT 2
+                     EXPECT "pvn3d estimate: --mean-shift: expected auto, official or densest, got 'fast'"
+                     COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --mean-shift fast)
+  # Integers are decimal: CLI11 alone would read 010 as octal 8.
+  pvn3d_process_test(cli.integers_are_decimal EXIT 0 EXPECT "classes +10 \\(with background\\)"
+                     COMMAND sh -c "${cli} make-random-model --classes 010 --out ${out}/cli_decimal.pvn3d && ${cli} info ${out}/cli_decimal.pvn3d")
 endif()
 
 if(PVN3D_BUILD_BENCH)
@@ -213,6 +244,41 @@ if(PVN3D_BUILD_BENCH)
                      EXPECT "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
                      COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --frames 3 --warmup 1 --json ${out}/bench_smoke.json && grep -q '\"fps_median\"' ${out}/bench_smoke.json && echo json-ok")
   set_property(TEST bench.network_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "nan|inf ms")
+  # Every bench tool and mode prints its own usage; option errors read as pvn3d's and exit 2.
+  set(help_rows
+      "ops\;$<TARGET_FILE:pvn3d-bench-ops>\;gemm"
+      "ops_gemm\;$<TARGET_FILE:pvn3d-bench-ops> gemm\;--variant"
+      "ops_conv2d\;$<TARGET_FILE:pvn3d-bench-ops> conv2d\;--algorithm"
+      "points\;${points}\;ball_query"
+      "points_fps\;${points} fps\;--npoint"
+      "points_ball_query\;${points} ball_query\;--ball-variant"
+      "points_scaling\;${points} scaling\;--ns"
+      "points_heads\;${points} heads\;--global"
+      "points_branch\;${points} branch\;--config"
+      "pose\;$<TARGET_FILE:pvn3d-bench-pose>\;mean_shift"
+      "pose_mean_shift\;$<TARGET_FILE:pvn3d-bench-pose> mean_shift\;--iterations"
+      "pose_post\;$<TARGET_FILE:pvn3d-bench-pose> post\;--objects"
+      "pose_pre\;$<TARGET_FILE:pvn3d-bench-pose> pre\;--sampled"
+      "rgb\;$<TARGET_FILE:pvn3d-bench-rgb>\;--conv"
+      "network\;$<TARGET_FILE:pvn3d-bench>\;--network-only")
+  foreach(row IN LISTS help_rows)
+    list(GET row 0 name)
+    list(GET row 1 command)
+    list(GET row 2 expect)
+    separate_arguments(command)
+    pvn3d_process_test(bench.help_${name} EXIT 0 EXPECT "Usage: .*${expect}.*exit status: 0 done"
+                       COMMAND ${command} --help)
+  endforeach()
+  pvn3d_process_test(bench.option_error EXIT 2
+                     EXPECT "pvn3d-bench-ops gemm: --m: expected an integer in \\[1, 1048576\\], got '0' \\(see 'pvn3d-bench-ops gemm --help'\\)"
+                     COMMAND ${ops} gemm --m 0)
+  pvn3d_process_test(bench.no_mode EXIT 2 EXPECT "pvn3d-bench-points: a mode is required"
+                     COMMAND ${points})
+  pvn3d_process_test(bench.unknown_option EXIT 2 EXPECT "pvn3d-bench: --framez: unknown option"
+                     COMMAND $<TARGET_FILE:pvn3d-bench> --framez 3)
+  pvn3d_process_test(bench.usage_error_after_parsing EXIT 2
+                     EXPECT "pvn3d-bench-pose mean_shift: --groups: must not exceed --n"
+                     COMMAND $<TARGET_FILE:pvn3d-bench-pose> mean_shift --n 4 --groups 5)
 endif()
 
 # The Python tools (tools/tests: reference model, point ops, converter, golden files) with Debian's

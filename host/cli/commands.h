@@ -1,26 +1,29 @@
-// The subcommands of `pvn3d`, one file each. Each takes the arguments after its name and returns
-// the process exit code; errors are thrown as std::exception and printed by main. Each file also
-// defines its usage lines, which `pvn3d help` prints in this order.
+// The subcommands of `pvn3d`, one file each. Each takes its own name and the arguments after it
+// (argv[0] = "estimate", ...), parses them with CLI11 (host/cli/cli_options.h: `pvn3d estimate
+// --help` prints its usage) and returns the process exit status; errors are thrown as
+// std::exception and printed by main. `pvn3d help` lists the commands in this order.
 #pragma once
+
+#include <string>
 
 namespace pvn3d::cli {
 
-extern const char* const kDevicesUsage;
-extern const char* const kSelfcheckUsage;
-extern const char* const kInfoUsage;
-extern const char* const kMakeRandomModelUsage;
-extern const char* const kEstimateUsage;
-extern const char* const kSynthUsage;
-extern const char* const kEvalUsage;
-extern const char* const kObjectInfoUsage;
+struct Command {
+  const char* name;
+  const char* summary;  // one line, for `pvn3d help` and the command's own --help
+  int (*run)(int argc, char** argv);
+};
 
-int devices_command(int argc, char** argv);
-int selfcheck_command(int argc, char** argv);
-int info_command(int argc, char** argv);
-int make_random_model_command(int argc, char** argv);
-int estimate_command(int argc, char** argv);
-int synth_command(int argc, char** argv);
-int eval_command(int argc, char** argv);
-int object_info_command(int argc, char** argv);
+extern const Command kDevicesCommand;
+extern const Command kSelfcheckCommand;
+extern const Command kEstimateCommand;
+extern const Command kInfoCommand;
+extern const Command kMakeRandomModelCommand;
+extern const Command kSynthCommand;
+extern const Command kEvalCommand;
+extern const Command kObjectInfoCommand;
+
+// The footer of every command's --help: its exit statuses (0, 1, 2, and `extra` lines).
+std::string exit_status_footer(const std::string& extra = "");
 
 }  // namespace pvn3d::cli

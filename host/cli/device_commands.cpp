@@ -2,7 +2,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/selfcheck.h"
 #include "runtime/context.h"
@@ -10,13 +10,13 @@
 
 namespace pvn3d::cli {
 
-const char* const kDevicesUsage =
-    "  devices\n      list the Vulkan devices and their limits; '*' marks the one pvn3d uses\n";
-const char* const kSelfcheckUsage =
-    "  selfcheck\n      run a small graph on the device and compare it with the CPU reference\n";
+namespace {
 
 int devices_command(int argc, char** argv) {
-  Args("devices", argc, argv, {});
+  CLI::App app{kDevicesCommand.summary, "pvn3d devices"};
+  configure_app(app,
+                exit_status_footer(";\n             1 also when PVN3D_DEVICE matches no device"));
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   auto list = list_devices();
   uint32_t chosen = UINT32_MAX;
   std::string why_none;
@@ -29,14 +29,17 @@ int devices_command(int argc, char** argv) {
   for (const auto& d : list)
     std::cout << (d.index == chosen ? "* " : "  ") << describe_device(d) << "\n";
   if (!why_none.empty()) {
-    std::cerr << "pvn3d: " << why_none << "\n";
-    return 1;
+    std::cerr << "pvn3d devices: " << why_none << "\n";
+    return kExitError;
   }
-  return 0;
+  return kExitOk;
 }
 
 int selfcheck_command(int argc, char** argv) {
-  Args("selfcheck", argc, argv, {});
+  CLI::App app{kSelfcheckCommand.summary, "pvn3d selfcheck"};
+  configure_app(app, exit_status_footer(
+                         ";\n             1 also when the device result differs from the CPU"));
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   Context ctx;
   std::cout << "device: " << ctx.info().name << " (" << device_type_name(ctx.info().type) << ", "
             << ctx.info().driver_info << ")\n";
@@ -47,7 +50,16 @@ int selfcheck_command(int argc, char** argv) {
             << r.details << "\n"
             << "run: " << r.run_ms << " ms\n"
             << (r.passed ? "selfcheck PASSED" : "selfcheck FAILED") << "\n";
-  return r.passed ? 0 : 1;
+  return r.passed ? kExitOk : kExitError;
 }
+
+}  // namespace
+
+const Command kDevicesCommand{
+    "devices", "list the Vulkan devices and their limits; '*' marks the one pvn3d uses",
+    devices_command};
+const Command kSelfcheckCommand{
+    "selfcheck", "run a small graph on the device and compare it with the CPU reference",
+    selfcheck_command};
 
 }  // namespace pvn3d::cli

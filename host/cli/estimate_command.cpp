@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/icp_models.h"
 #include "host/cli/overlay.h"
@@ -19,22 +19,12 @@
 
 namespace pvn3d::cli {
 
-const char* const kEstimateUsage =
-    "  estimate --model M --rgb R.png --depth D.png --camera cam.json [options]\n"
-    "      the 6DoF poses of the model's objects in one frame (depth: 16-bit PNG)\n"
-    "      --depth-scale S (raw depth units per metre; default: 1000 / the camera file's BOP\n"
-    "        depth_scale)  --out poses.json  --overlay out.png (boxes and axes over the image)\n"
-    "      --multi-instance  --min-votes N (30)  --points N  --seed S  --device D\n"
-    "      --icp-models DIR (BOP models: obj_NNNNNN.ply in mm, one per class; enables ICP)\n"
-    "      --mean-shift auto|official|densest (auto: densest on CPU devices)\n";
-
 namespace {
 
 MeanShiftMode parse_mean_shift(const std::string& s) {
-  if (s == "auto") return MeanShiftMode::kAuto;
   if (s == "official") return MeanShiftMode::kOfficial;
   if (s == "densest") return MeanShiftMode::kDensest;
-  throw std::runtime_error("estimate: --mean-shift must be auto, official or densest");
+  return MeanShiftMode::kAuto;
 }
 
 nlohmann::json pose_json(const ObjectPose& o) {
@@ -44,62 +34,96 @@ nlohmann::json pose_json(const ObjectPose& o) {
           {"keypoints", o.keypoints}, {"fit_rmse", o.fit_rmse}};
 }
 
-}  // namespace
+struct EstimateArgs {
+  std::string model, rgb, depth, camera, out, overlay, device, icp_models;
+  double depth_scale = 0;
+  bool multi_instance = false;
+  long long min_votes = 30, points = 0, seed = 0;
+  std::string mean_shift = "auto";
+};
 
 int estimate_command(int argc, char** argv) {
-  const Args a("estimate", argc, argv,
-               {{"--model", true},
-                {"--rgb", true},
-                {"--depth", true},
-                {"--camera", true},
-                {"--depth-scale", true},
-                {"--out", true},
-                {"--overlay", true},
-                {"--multi-instance", false},
-                {"--min-votes", true},
-                {"--points", true},
-                {"--seed", true},
-                {"--device", true},
-                {"--icp-models", true},
-                {"--mean-shift", true}});
-  for (const char* required : {"--model", "--rgb", "--depth", "--camera"})
-    if (!a.has(required))
-      throw std::runtime_error(std::string("estimate: ") + required + " is required");
-  if (!a.positional().empty())
-    throw std::runtime_error("estimate: unexpected argument '" + a.positional()[0] + "'");
+  CLI::App app{kEstimateCommand.summary, "pvn3d estimate"};
+  configure_app(app, exit_status_footer(",\n             3 the frame holds too little to "
+                                        "estimate (the reason is printed, --out written)"));
+  EstimateArgs e;
+  app.add_option("--model", e.model, "the model file (.pvn3d)")->type_name("M")->required();
+  app.add_option("--rgb", e.rgb, "the colour image (PNG or JPEG, 8-bit RGB, the model's size)")
+      ->type_name("R.png")
+      ->required();
+  app.add_option("--depth", e.depth, "the depth image (16-bit single-channel PNG)")
+      ->type_name("D.png")
+      ->required();
+  app.add_option("--camera", e.camera,
+                 "BOP camera file: fx, fy, cx, cy (or cam_K), optional depth_scale, width, height")
+      ->type_name("cam.json")
+      ->required();
+  const CLI::Option* depth_scale =
+      app.add_option("--depth-scale", e.depth_scale,
+                     "raw depth units per metre (default: 1000 / the camera file's BOP "
+                     "depth_scale)")
+          ->type_name("S")
+          ->check(positive_number());
+  const CLI::Option* out =
+      app.add_option("--out", e.out, "write the poses as JSON")->type_name("poses.json");
+  const CLI::Option* overlay =
+      app.add_option("--overlay", e.overlay, "draw each object's box and axes over the image")
+          ->type_name("out.png");
+  app.add_flag("--multi-instance", e.multi_instance,
+               "every centre cluster with enough votes is an instance (official: one per class)");
+  app.add_option("--min-votes", e.min_votes, "votes a cluster needs with --multi-instance (30)")
+      ->type_name("N")
+      ->transform(integer_in(1, 1 << 20));
+  app.add_option("--points", e.points, "points sampled per frame (0: the model's)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1 << 20));
+  app.add_option("--seed", e.seed, "seed of the random choice of sampled pixels (0)")
+      ->type_name("S")
+      ->transform(integer_in(0, UINT32_MAX));
+  app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
+      ->type_name("D");
+  const CLI::Option* icp_models =
+      app.add_option("--icp-models", e.icp_models,
+                     "refine every pose by ICP against BOP models DIR/obj_NNNNNN.ply (mm), one "
+                     "per class")
+          ->type_name("DIR");
+  app.add_option("--mean-shift", e.mean_shift, "auto (densest on CPU devices), official or densest")
+      ->type_name("MODE")
+      ->check(one_of({"auto", "official", "densest"}));
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  const std::string model_path = e.model;
 
-  const Image8 rgb = read_image8(*a.get("--rgb"), 3);
-  const Image16 depth = read_png16(*a.get("--depth"));
-  const CameraFile camera = read_camera_json(*a.get("--camera"));
+  const Image8 rgb = read_image8(e.rgb, 3);
+  const Image16 depth = read_png16(e.depth);
+  const CameraFile camera = read_camera_json(e.camera);
   float units_per_metre = 0;
-  if (a.has("--depth-scale")) {
-    units_per_metre = static_cast<float>(a.number("--depth-scale", 0));
-    if (!(units_per_metre > 0))
-      throw std::runtime_error("estimate: --depth-scale must be positive");
+  if (*depth_scale) {
+    units_per_metre = static_cast<float>(e.depth_scale);
   } else if (camera.units_per_metre) {
     units_per_metre = *camera.units_per_metre;
   } else {
-    throw std::runtime_error(
-        "estimate: the camera file has no depth_scale; pass --depth-scale "
-        "(raw depth units per metre, e.g. 1000 for millimetres)");
+    throw UsageError("--depth-scale", e.camera +
+                                          " has no depth_scale: pass --depth-scale (raw depth "
+                                          "units per metre, e.g. 1000 for millimetres)");
   }
   if (camera.width && (*camera.width != rgb.width || *camera.height != rgb.height))
-    throw std::runtime_error("estimate: the camera file is for " + std::to_string(*camera.width) +
-                             " x " + std::to_string(*camera.height) + " images, the RGB image is " +
+    throw std::runtime_error(e.camera + ": the camera file is for " +
+                             std::to_string(*camera.width) + " x " +
+                             std::to_string(*camera.height) + " images, the RGB image is " +
                              std::to_string(rgb.width) + " x " + std::to_string(rgb.height));
 
   EstimatorOptions options;
-  options.device = a.get("--device", "");
-  options.multi_instance = a.has("--multi-instance");
-  options.min_instance_votes = static_cast<int>(a.integer("--min-votes", 30, 1, 1 << 20));
-  options.num_points = static_cast<int>(a.integer("--points", 0, 0, 1 << 20));
-  options.sample_seed = static_cast<uint32_t>(a.integer("--seed", 0, 0, UINT32_MAX));
-  options.mean_shift = parse_mean_shift(a.get("--mean-shift", "auto"));
-  if (const auto dir = a.get("--icp-models")) {
+  options.device = e.device;
+  options.multi_instance = e.multi_instance;
+  options.min_instance_votes = static_cast<int>(e.min_votes);
+  options.num_points = static_cast<int>(e.points);
+  options.sample_seed = static_cast<uint32_t>(e.seed);
+  options.mean_shift = parse_mean_shift(e.mean_shift);
+  if (*icp_models) {
     options.icp = true;
-    options.icp_model_points = load_icp_models(*dir);
+    options.icp_model_points = load_icp_models(e.icp_models);
   }
-  PoseEstimator estimator(*a.get("--model"), options);
+  PoseEstimator estimator(model_path, options);
 
   const CameraIntrinsics k{camera.fx, camera.fy, camera.cx, camera.cy};
   const RgbImage rgb_view{rgb.width, rgb.height, rgb.data};
@@ -107,7 +131,7 @@ int estimate_command(int argc, char** argv) {
   const FrameResult r = estimator.estimate(rgb_view, depth_view, k, units_per_metre);
 
   std::cout << "device   " << estimator.device_name() << "\n"
-            << "model    " << *a.get("--model") << " (" << estimator.model().config << ", "
+            << "model    " << model_path << " (" << estimator.model().config << ", "
             << estimator.model().classes.size() - 1 << " objects)\n"
             << "frame    " << r.valid_points << " valid depth points"
             << (r.usable ? "" : ": not usable, " + r.reason) << "\n";
@@ -122,29 +146,34 @@ int estimate_command(int argc, char** argv) {
   std::printf("time     %.1f ms (upload %.1f, device %.1f, fit %.1f, icp %.1f)\n", r.times.total_ms,
               r.times.upload_ms, r.times.device_ms, r.times.fitting_ms, r.times.icp_ms);
 
-  if (const auto out = a.get("--out")) {
+  if (*out) {
     nlohmann::json objects = nlohmann::json::array();
     for (const ObjectPose& o : r.objects)
       objects.push_back(pose_json(o));
-    write_json_file(*out, {{"model", *a.get("--model")},
-                           {"device", estimator.device_name()},
-                           {"usable", r.usable},
-                           {"reason", r.reason},
-                           {"valid_points", r.valid_points},
-                           {"objects", objects},
-                           {"times_ms",
-                            {{"total", r.times.total_ms},
-                             {"upload", r.times.upload_ms},
-                             {"device", r.times.device_ms},
-                             {"fit", r.times.fitting_ms},
-                             {"icp", r.times.icp_ms}}}});
-    std::cout << "wrote    " << *out << "\n";
+    write_json_file(e.out, {{"model", model_path},
+                            {"device", estimator.device_name()},
+                            {"usable", r.usable},
+                            {"reason", r.reason},
+                            {"valid_points", r.valid_points},
+                            {"objects", objects},
+                            {"times_ms",
+                             {{"total", r.times.total_ms},
+                              {"upload", r.times.upload_ms},
+                              {"device", r.times.device_ms},
+                              {"fit", r.times.fitting_ms},
+                              {"icp", r.times.icp_ms}}}});
+    std::cout << "wrote    " << e.out << "\n";
   }
-  if (const auto overlay = a.get("--overlay")) {
-    write_overlay(*overlay, rgb_view, k, r.objects, estimator.model().objects);
-    std::cout << "wrote    " << *overlay << "\n";
+  if (*overlay) {
+    write_overlay(e.overlay, rgb_view, k, r.objects, estimator.model().objects);
+    std::cout << "wrote    " << e.overlay << "\n";
   }
-  return r.usable ? 0 : 3;
+  return r.usable ? kExitOk : kExitUnusable;
 }
+
+}  // namespace
+
+const Command kEstimateCommand{
+    "estimate", "the 6DoF poses of the model's objects in one RGB-D frame", estimate_command};
 
 }  // namespace pvn3d::cli

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/icp_models.h"
 #include "host/cli/progress.h"
@@ -16,17 +16,6 @@
 namespace fs = std::filesystem;
 
 namespace pvn3d::cli {
-
-const char* const kEvalUsage =
-    "  eval --dataset DIR (--model M | --predictor gt) [options]   evaluate poses on a BOP "
-    "dataset\n"
-    "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
-    "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
-    "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
-    "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n"
-    "      --multi-instance (--model: every centre cluster an instance)  --device D\n"
-    "      --icp (--model: refine every pose by ICP against the dataset's models)\n"
-    "      the model's class c is the dataset's object id c\n";
 
 namespace {
 
@@ -42,7 +31,8 @@ std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
   } else if (spec != "none") {
     for (double v : parse_number_list("--symmetric", spec)) {
       if (v < 0 || v != static_cast<int>(v)) {
-        throw std::runtime_error("eval: --symmetric " + spec + ": expected object ids");
+        throw UsageError("--symmetric",
+                         "expected models_info, ycbv, lm, none or object ids, got '" + spec + "'");
       }
       ids.insert(static_cast<int>(v));
     }
@@ -57,68 +47,92 @@ std::string dataset_name(const std::string& dir) {
   return n.empty() ? "dataset" : n;
 }
 
-}  // namespace
+struct EvalArgs {
+  std::string dataset, model, predictor, split = "test", models, out = "results.json", csv,
+                                         symmetric = "models_info", device;
+  double min_visib = 0;
+  long long max_frames = 0;
+  bool multi_instance = false, icp = false;
+};
 
 int eval_command(int argc, char** argv) {
-  const Args a("eval", argc, argv,
-               {{"--dataset", true},
-                {"--model", true},
-                {"--predictor", true},
-                {"--split", true},
-                {"--models", true},
-                {"--out", true},
-                {"--csv", true},
-                {"--symmetric", true},
-                {"--min-visib", true},
-                {"--max-frames", true},
-                {"--multi-instance", false},
-                {"--icp", false},
-                {"--device", true}});
-  if (!a.positional().empty())
-    throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
-  if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
+  CLI::App app{kEvalCommand.summary, "pvn3d eval"};
+  configure_app(app,
+                "--model M or --predictor gt is required; the model's class c is the "
+                "dataset's object id c\n" +
+                    exit_status_footer());
+  EvalArgs e;
+  app.add_option("--dataset", e.dataset, "the BOP dataset folder")->type_name("DIR")->required();
+  CLI::Option* model_option =
+      app.add_option("--model", e.model, "run this model file")->type_name("M");
+  CLI::Option* predictor_option =
+      app.add_option("--predictor", e.predictor,
+                     "gt: the ground truth fed back as predictions (scores 100)")
+          ->type_name("gt")
+          ->check(one_of({"gt", "model"}));
+  app.add_option("--split", e.split, "the split to read (test)")->type_name("NAME");
+  app.add_option("--models", e.models, "the models folder (models_eval if present, else models)")
+      ->type_name("FOLDER");
+  app.add_option("--out", e.out, "the results JSON (results.json)")->type_name("FILE");
+  CLI::Option* csv =
+      app.add_option("--csv", e.csv, "the BOP results CSV (pvn3dvk_DATASET-SPLIT.csv beside --out)")
+          ->type_name("FILE");
+  app.add_option("--symmetric", e.symmetric,
+                 "models_info (objects with symmetries), ycbv (PVN3D's 13,16,19,20,21), lm "
+                 "(10,11), none or ID,ID,...")
+      ->type_name("SPEC");
+  app.add_option("--min-visib", e.min_visib, "skip instances less visible than this (0)")
+      ->type_name("F")
+      ->check(number_in(0, 1));
+  app.add_option("--max-frames", e.max_frames, "evaluate at most N frames (0: all)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1LL << 40));
+  app.add_flag("--multi-instance", e.multi_instance,
+               "with --model: every centre cluster an instance");
+  app.add_flag("--icp", e.icp,
+               "with --model: refine every pose by ICP against the dataset's models");
+  app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
+      ->type_name("D");
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   PredictorOptions p;
-  if (a.has("--model")) {
+  if (*model_option) {
     p.kind = "model";
-    p.model_path = *a.get("--model");
-    if (a.has("--predictor") && *a.get("--predictor") != "model") {
-      throw std::runtime_error("eval: give either --model or --predictor, not both");
-    }
-  } else if (a.has("--predictor")) {
-    p.kind = *a.get("--predictor");
+    p.model_path = e.model;
+    if (*predictor_option && e.predictor != "model")
+      throw UsageError("--model", "give either --model or --predictor, not both");
+  } else if (*predictor_option) {
+    p.kind = e.predictor;
+    if (p.kind == "model") throw UsageError("--predictor", "model needs --model M");
   } else {
-    throw std::runtime_error("eval: --model M or --predictor gt is required");
+    throw UsageError("--model", "--model M or --predictor gt is required");
   }
-  p.multi_instance = a.has("--multi-instance");
-  p.device = a.get("--device", "");
-  const std::string dir = *a.get("--dataset");
-  const std::string split = a.get("--split", "test");
-  const bop::Dataset dataset = bop::Dataset::open(dir, split, a.get("--models", ""));
-  if (a.has("--icp")) {
-    if (p.kind != "model") throw std::runtime_error("eval: --icp needs --model");
-    if (dataset.models_dir().empty())
-      throw std::runtime_error("eval: --icp: " + dir + " has no models");
+  if (e.icp && p.kind != "model") throw UsageError("--icp", "needs --model");
+  p.multi_instance = e.multi_instance;
+  p.device = e.device;
+  const std::string dir = e.dataset;
+  const std::string split = e.split;
+  const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
+  if (e.icp) {
+    if (dataset.models_dir().empty()) throw std::runtime_error(dir + ": no models folder (--icp)");
     p.icp_model_points = load_icp_models(dataset.models_dir());
   }
   auto predictor = make_predictor(p, dataset);
 
   EvalOptions o;
-  o.symmetric_obj_ids = symmetric_ids(a.get("--symmetric", "models_info"), dataset);
-  o.min_visib_fract = a.number("--min-visib", 0.0);
-  if (o.min_visib_fract < 0 || o.min_visib_fract > 1) {
-    throw std::runtime_error("eval: --min-visib must be in [0, 1]");
-  }
-  o.max_frames = static_cast<size_t>(a.integer("--max-frames", 0, 0, 1LL << 40));
+  o.symmetric_obj_ids = symmetric_ids(e.symmetric, dataset);
+  o.min_visib_fract = e.min_visib;
+  o.max_frames = static_cast<size_t>(e.max_frames);
 
-  const std::string out = a.get("--out", "results.json");
+  const std::string out = e.out;
   ReportInfo info;
   info.dataset = dataset_name(dir);
   info.split = split;
   info.predictor = predictor->name();
   info.names = dataset.object_names();
-  info.csv_path = a.get(
-      "--csv",
-      (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv")).string());
+  info.csv_path =
+      *csv ? e.csv
+           : (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
+                 .string();
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;
@@ -139,7 +153,12 @@ int eval_command(int argc, char** argv) {
   write_json_file(out, j);
   std::cout << report_table(report, o, info) << confusions_table(confusions, info, kConfusionReach)
             << "eval: wrote " << out << " and " << info.csv_path << "\n";
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
+
+const Command kEvalCommand{
+    "eval", "evaluate poses on a BOP dataset: ADD(S) and ADD-S per class, BOP CSV", eval_command};
 
 }  // namespace pvn3d::cli

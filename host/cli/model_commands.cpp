@@ -3,7 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/model_file.h"
 
@@ -17,21 +17,12 @@ std::string vec(const Vec3& v) {
   return buf;
 }
 
-}  // namespace
-
-const char* const kInfoUsage =
-    "  info MODEL\n      print a model file's configuration, classes, keypoints and parameter "
-    "count\n";
-const char* const kMakeRandomModelUsage =
-    "  make-random-model --out M.pvn3d [--config tiny|full|compact (tiny)] [--classes N] [--seed S "
-    "(1)]\n"
-    "      [--size WxH (the configuration's image size)]\n"
-    "      write a model file with random weights and made-up cube objects (tests, pipelines)\n";
-
 int info_command(int argc, char** argv) {
-  const Args a("info", argc, argv, {});
-  if (a.positional().size() != 1) throw std::runtime_error("info: expected one MODEL file");
-  const std::string path = a.positional()[0];
+  CLI::App app{kInfoCommand.summary, "pvn3d info"};
+  configure_app(app, exit_status_footer());
+  std::string path;
+  app.add_option("MODEL", path, "the model file (.pvn3d)")->required();
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   const Model m = load_model(path);
   const NetworkConfig& c = m.config;
   std::cout << "model        " << path << "\n"
@@ -59,37 +50,48 @@ int info_command(int argc, char** argv) {
     for (size_t k = 0; k < o.keypoints.size(); ++k)
       std::cout << "      keypoint " << k << " " << vec(o.keypoints[k]) << "\n";
   }
-  return 0;
+  return kExitOk;
 }
 
 int make_random_model_command(int argc, char** argv) {
-  const Args a("make-random-model", argc, argv,
-               {{"--out", true},
-                {"--config", true},
-                {"--classes", true},
-                {"--seed", true},
-                {"--size", true}});
-  const auto out_path = a.get("--out");
-  if (!out_path) throw std::runtime_error("make-random-model: --out is required");
-  const std::string out = *out_path;
-  const std::string config = a.get("--config", "tiny");
-  const int classes = static_cast<int>(a.integer("--classes", 0, 0, 1000));
-  const uint32_t seed = static_cast<uint32_t>(a.integer("--seed", 1, 0, UINT32_MAX));
+  CLI::App app{kMakeRandomModelCommand.summary, "pvn3d make-random-model"};
+  configure_app(app, exit_status_footer());
+  std::string out, config = "tiny", size;
+  long long classes_option = 0, seed_option = 1;
+  app.add_option("--out", out, "the model file to write")->type_name("M.pvn3d")->required();
+  app.add_option("--config", config, "tiny, full or compact (tiny)")
+      ->type_name("NAME")
+      ->check(one_of({"tiny", "full", "compact"}));
+  app.add_option("--classes", classes_option,
+                 "classes with the background (0: the configuration's)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1000));
+  app.add_option("--seed", seed_option, "seed of the random weights (1)")
+      ->type_name("S")
+      ->transform(integer_in(0, UINT32_MAX));
+  const CLI::Option* size_option =
+      app.add_option("--size", size, "the image size (the configuration's)")
+          ->type_name("WxH")
+          ->check(image_size());
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  const int classes = static_cast<int>(classes_option);
+  const uint32_t seed = static_cast<uint32_t>(seed_option);
   NetworkConfig c = NetworkConfig::named(config, classes);
-  if (const auto size = a.get("--size")) {
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream in(*size);
-    if (!(in >> w >> x >> h) || x != 'x' || !in.eof())
-      throw std::runtime_error("make-random-model: --size must be WIDTHxHEIGHT, e.g. 128x96");
-    c.width = w;
-    c.height = h;
-  }
+  if (*size_option) std::tie(c.width, c.height) = parse_image_size(size);
   c.validate();
   save_model(make_random_model(c, seed), out);
   std::cout << "wrote " << out << " (" << config << ", " << c.num_classes
             << " classes, random weights, seed " << seed << ")\n";
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
+
+const Command kInfoCommand{
+    "info", "print a model file's configuration, classes, keypoints and parameter count",
+    info_command};
+const Command kMakeRandomModelCommand{
+    "make-random-model", "write a model file with random weights and made-up cube objects (tests)",
+    make_random_model_command};
 
 }  // namespace pvn3d::cli

@@ -4,42 +4,52 @@
 #include <fstream>
 #include <iostream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/object_info.h"
 
 namespace pvn3d::cli {
 
-const char* const kObjectInfoUsage =
-    "  object-info MESH.ply|.off [--units mm|m (mm)] [--name NAME] [--symmetric]\n"
-    "      [--keypoints N (8)] [--out FILE]   keypoints (FPS), bbox corners and centre, radius "
-    "and\n"
-    "      diameter in metres, as the model file's `objects` entry (JSON)\n";
+namespace {
 
 int object_info_command(int argc, char** argv) {
-  const Args a("object-info", argc, argv,
-               {{"--units", true},
-                {"--name", true},
-                {"--symmetric", false},
-                {"--keypoints", true},
-                {"--out", true}});
-  if (a.positional().size() != 1) throw std::runtime_error("object-info: expected one MESH file");
-  const std::string path = a.positional()[0];
-  const std::string units = a.get("--units", "mm");
-  if (units != "mm" && units != "m")
-    throw std::runtime_error("object-info: --units must be mm or m");
+  CLI::App app{kObjectInfoCommand.summary, "pvn3d object-info"};
+  configure_app(app, exit_status_footer());
+  std::string path, units = "mm", name, out;
+  bool symmetric = false;
+  long long keypoints = 8;
+  app.add_option("MESH", path, "the object's mesh (.ply or .off)")->required();
+  app.add_option("--units", units, "the mesh's unit: mm or m (mm)")
+      ->type_name("U")
+      ->check(one_of({"mm", "m"}));
+  const CLI::Option* name_option =
+      app.add_option("--name", name, "the object's name (the file's stem)")->type_name("NAME");
+  app.add_flag("--symmetric", symmetric, "mark the object symmetric (ADD-S, no keypoint sign)");
+  app.add_option("--keypoints", keypoints, "keypoints picked by FPS (8)")
+      ->type_name("N")
+      ->transform(integer_in(1, 1024));
+  const CLI::Option* out_option =
+      app.add_option("--out", out, "write the entry here instead of stdout")->type_name("FILE");
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   const Mesh mesh = read_mesh(path);
-  const auto k = static_cast<size_t>(a.integer("--keypoints", 8, 1, 1024));
+  const auto k = static_cast<size_t>(keypoints);
   const ObjectGeometry g = object_geometry(mesh, units == "mm" ? 0.001 : 1.0, k);
-  const std::string name = a.get("--name", std::filesystem::path(path).stem().string());
-  const std::string text = object_entry_json(g, name, a.has("--symmetric")).dump(2) + "\n";
-  if (const auto out = a.get("--out")) {
-    std::ofstream f(*out);
-    if (!(f << text)) throw std::runtime_error(*out + ": cannot write");
+  if (!*name_option) name = std::filesystem::path(path).stem().string();
+  const std::string text = object_entry_json(g, name, symmetric).dump(2) + "\n";
+  if (*out_option) {
+    std::ofstream f(out);
+    if (!(f << text)) throw std::runtime_error(out + ": cannot write");
   } else {
     std::cout << text;
   }
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
+
+const Command kObjectInfoCommand{
+    "object-info",
+    "a mesh's keypoints, box, centre, radius, diameter: a model file's `objects` entry",
+    object_info_command};
 
 }  // namespace pvn3d::cli

@@ -2,73 +2,101 @@
 #include <cstdio>
 #include <iostream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/progress.h"
 #include "host/synth/generator.h"
 
 namespace pvn3d::cli {
 
-const char* const kSynthUsage =
-    "  synth --out DIR [options]   generate a synthetic RGB-D dataset in BOP format\n"
-    "      --frames N (1000)  --seed S (0)  --split NAME (test)  --frames-per-scene N (100)\n"
-    "      --width W --height H (640 480)  --K fx,fy,cx,cy (YCB-Video K1, scaled to the size)\n"
-    "      --objects LIST (default: box,can,mug,clamp,clamp_xl; 'all' adds the installed meshes\n"
-    "        bunny and parasaurolophus from opencv-doc; or name them)\n"
-    "      --mesh PATH[@DIAMETER_MM] (repeatable: any PLY/OFF mesh, rescaled, default 150 mm)\n"
-    "      --min-objects N (3) --max-objects N (6)  --min-distance M --max-distance M (0.5 1.2)\n"
-    "      --threads N (all cores)  --no-depth-noise  --no-full-masks\n"
-    "      --overwrite (replace OUT/SPLIT and OUT/models)\n";
+namespace {
+
+struct SynthArgs {
+  std::string out, split = "test", k, objects = "default";
+  std::vector<std::string> meshes;
+  long long frames = 1000, seed = 0, frames_per_scene = 100, width = 640, height = 480;
+  long long min_objects = 3, max_objects = 6, threads = 0;
+  double min_distance = 0.5, max_distance = 1.2;
+  bool no_depth_noise = false, no_full_masks = false, overwrite = false;
+};
 
 int synth_command(int argc, char** argv) {
-  const Args a("synth", argc, argv,
-               {{"--out", true},
-                {"--frames", true},
-                {"--seed", true},
-                {"--split", true},
-                {"--frames-per-scene", true},
-                {"--width", true},
-                {"--height", true},
-                {"--K", true},
-                {"--objects", true},
-                {"--mesh", true},
-                {"--min-objects", true},
-                {"--max-objects", true},
-                {"--min-distance", true},
-                {"--max-distance", true},
-                {"--threads", true},
-                {"--no-depth-noise", false},
-                {"--no-full-masks", false},
-                {"--overwrite", false}});
-  if (!a.positional().empty())
-    throw std::runtime_error("synth: unexpected '" + a.positional()[0] + "'");
-  if (!a.has("--out")) throw std::runtime_error("synth: --out DIR is required");
+  CLI::App app{kSynthCommand.summary, "pvn3d synth"};
+  configure_app(app, exit_status_footer());
+  SynthArgs a;
+  app.add_option("--out", a.out, "the dataset folder to write")->type_name("DIR")->required();
+  app.add_option("--frames", a.frames, "frames to render (1000)")
+      ->type_name("N")
+      ->transform(integer_in(1, 10'000'000));
+  app.add_option("--seed", a.seed, "the same seed gives the same dataset (0)")
+      ->type_name("S")
+      ->transform(integer_in(0, 1LL << 62));
+  app.add_option("--split", a.split, "the split folder (test)")->type_name("NAME");
+  app.add_option("--frames-per-scene", a.frames_per_scene, "frames per scene folder (100)")
+      ->type_name("N")
+      ->transform(integer_in(1, 1'000'000));
+  app.add_option("--width", a.width, "image width (640)")
+      ->type_name("W")
+      ->transform(integer_in(8, 8192));
+  app.add_option("--height", a.height, "image height (480)")
+      ->type_name("H")
+      ->transform(integer_in(8, 8192));
+  const CLI::Option* k =
+      app.add_option("--K", a.k, "intrinsics (default: YCB-Video K1, scaled to the size)")
+          ->type_name("fx,fy,cx,cy");
+  app.add_option("--objects", a.objects,
+                 "default (box,can,mug,clamp,clamp_xl), all (adds the meshes of opencv-doc: "
+                 "bunny, parasaurolophus) or a list of names")
+      ->type_name("LIST");
+  app.add_option("--mesh", a.meshes, "any PLY/OFF mesh, rescaled to DIAMETER_MM (150); repeatable")
+      ->type_name("PATH[@DIAMETER_MM]")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  app.add_option("--min-objects", a.min_objects, "objects per scene, at least (3)")
+      ->type_name("N")
+      ->transform(integer_in(1, 1000));
+  app.add_option("--max-objects", a.max_objects, "objects per scene, at most (6)")
+      ->type_name("N")
+      ->transform(integer_in(1, 1000));
+  app.add_option("--min-distance", a.min_distance, "nearest object distance in metres (0.5)")
+      ->type_name("M")
+      ->check(finite_number());
+  app.add_option("--max-distance", a.max_distance, "farthest object distance in metres (1.2)")
+      ->type_name("M")
+      ->check(finite_number());
+  app.add_option("--threads", a.threads, "rendering threads (0: all cores)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1024));
+  app.add_flag("--no-depth-noise", a.no_depth_noise, "exact depth (no Kinect-like noise)");
+  app.add_flag("--no-full-masks", a.no_full_masks, "skip the unoccluded masks (mask/)");
+  app.add_flag("--overwrite", a.overwrite, "replace OUT/SPLIT and OUT/models");
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
   synth::SynthOptions o;
-  o.out_dir = *a.get("--out");
-  o.frames = static_cast<int>(a.integer("--frames", 1000, 1, 10'000'000));
-  o.seed = static_cast<uint64_t>(a.integer("--seed", 0, 0, (1LL << 62)));
-  o.split = a.get("--split", "test");
-  o.frames_per_scene = static_cast<int>(a.integer("--frames-per-scene", 100, 1, 1'000'000));
-  const int w = static_cast<int>(a.integer("--width", 640, 8, 8192));
-  const int h = static_cast<int>(a.integer("--height", 480, 8, 8192));
+  o.out_dir = a.out;
+  o.frames = static_cast<int>(a.frames);
+  o.seed = static_cast<uint64_t>(a.seed);
+  o.split = a.split;
+  o.frames_per_scene = static_cast<int>(a.frames_per_scene);
+  const int w = static_cast<int>(a.width);
+  const int h = static_cast<int>(a.height);
   o.camera = synth::ycb_k1_camera(w, h);
-  if (const auto k = a.get("--K")) {
-    const auto v = parse_number_list("--K", *k);
-    if (v.size() != 4) throw std::runtime_error("synth: --K needs fx,fy,cx,cy");
+  if (*k) {
+    const auto v = parse_number_list("--K", a.k);
+    if (v.size() != 4) throw UsageError("--K", "expected 4 numbers fx,fy,cx,cy, got '" + a.k + "'");
     o.camera.fx = v[0], o.camera.fy = v[1], o.camera.cx = v[2], o.camera.cy = v[3];
   }
   std::vector<synth::MeshSpec> meshes;
-  for (const auto& m : a.all("--mesh"))
+  for (const auto& m : a.meshes)
     meshes.push_back(synth::parse_mesh_spec(m));
-  o.objects = synth::resolve_objects(a.get("--objects", "default"), meshes);
-  o.scene.min_objects = static_cast<int>(a.integer("--min-objects", 3, 1, 1000));
-  o.scene.max_objects = static_cast<int>(a.integer("--max-objects", 6, 1, 1000));
-  o.scene.min_distance = a.number("--min-distance", 0.5);
-  o.scene.max_distance = a.number("--max-distance", 1.2);
-  o.threads = static_cast<int>(a.integer("--threads", 0, 0, 1024));
-  o.render.depth_noise.enabled = !a.has("--no-depth-noise");
-  o.render.full_masks = !a.has("--no-full-masks");
-  o.overwrite = a.has("--overwrite");
+  o.objects = synth::resolve_objects(a.objects, meshes);
+  o.scene.min_objects = static_cast<int>(a.min_objects);
+  o.scene.max_objects = static_cast<int>(a.max_objects);
+  o.scene.min_distance = a.min_distance;
+  o.scene.max_distance = a.max_distance;
+  o.threads = static_cast<int>(a.threads);
+  o.render.depth_noise.enabled = !a.no_depth_noise;
+  o.render.full_masks = !a.no_full_masks;
+  o.overwrite = a.overwrite;
 
   std::cout << "synth: " << o.frames << " frames " << w << "x" << h << ", seed " << o.seed
             << ", objects:";
@@ -83,7 +111,12 @@ int synth_command(int argc, char** argv) {
       "frames/s)\n",
       s.frames, s.scenes, s.instances, o.out_dir.c_str(), o.split.c_str(), s.seconds,
       s.frames / s.seconds);
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
+
+const Command kSynthCommand{"synth", "generate a synthetic RGB-D dataset in BOP format",
+                            synth_command};
 
 }  // namespace pvn3d::cli
