@@ -1,11 +1,14 @@
 #include "host/model_file.h"
 
+#include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
+#include "host/io/files.h"
 #include "host/safetensors.h"
 
 namespace pvn3d {
@@ -37,6 +40,22 @@ T field(const json& j, const std::string& key, const std::string& path, const st
   } catch (const json::exception&) {
     fail(file, "metadata field '" + path + key + "' has the wrong type");
   }
+}
+
+// An int field, refused by name when it is not an integer or does not fit an int (nlohmann's
+// get<int> would silently truncate 10^12 to a negative number).
+int int_field(const json& j, const std::string& key, const std::string& path,
+              const std::string& file) {
+  if (!j.is_object() || !j.contains(key))
+    fail(file, "metadata field '" + path + key + "' is missing");
+  const json& v = j.at(key);
+  if (!v.is_number_integer())
+    fail(file, "metadata field '" + path + key + "' must be an integer, got " + v.dump());
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<uint64_t>() <= INT_MAX
+                        : v.get<int64_t>() >= INT_MIN && v.get<int64_t>() <= INT_MAX;
+  if (!fits) fail(file, "metadata field '" + path + key + "' = " + v.dump() + " is out of range");
+  return static_cast<int>(v.get<int64_t>());
 }
 
 Vec3 vec3(const json& j, const std::string& path, const std::string& file) {
@@ -75,6 +94,12 @@ std::vector<ObjectInfo> parse_objects(const json& j, const std::string& file) {
   return objects;
 }
 
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 json objects_json(const std::vector<ObjectInfo>& objects) {
   json list = json::array();
   for (const auto& o : objects) {
@@ -103,6 +128,59 @@ int64_t Model::parameter_count() const {
   return n;
 }
 
+bool is_running_statistic(const std::string& key) {
+  for (const char* suffix : {".running_mean", ".running_var", ".num_batches_tracked"}) {
+    const std::string s = suffix;
+    if (key.size() > s.size() && key.compare(key.size() - s.size(), s.size(), s) == 0) return true;
+  }
+  return false;
+}
+
+int64_t Model::learned_parameter_count() const {
+  int64_t n = 0;
+  for (const auto& [key, t] : weights.tensors())
+    if (!is_running_statistic(key)) n += static_cast<int64_t>(t.data.size());
+  return n;
+}
+
+int max_points(const InputSpec& input) {
+  return input.normals == NormalsMode::kSampled ? NetworkLimits::kMaxPointsSampledNormals
+                                                : NetworkLimits::kMaxPoints;
+}
+
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > kMaxNameBytes)
+    return "is " + std::to_string(name.size()) + " bytes long, more than " +
+           std::to_string(kMaxNameBytes);
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7F) {
+      char code[16];
+      std::snprintf(code, sizeof code, "U+%04X", c);
+      return std::string("holds a control character (") + code + ")";
+    }
+    if (c == '"' || c == '\\') return std::string("holds a ") + (c == '"' ? "quote" : "backslash");
+  }
+  return "";
+}
+
+std::string escaped_name(const std::string& name) {
+  std::string out = "\"";
+  for (unsigned char c : name) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7F) {
+      char code[8];
+      std::snprintf(code, sizeof code, "\\x%02X", c);
+      out += code;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
 std::vector<std::string> Model::problems() const {
   std::vector<std::string> p;
   try {
@@ -118,18 +196,57 @@ std::vector<std::string> Model::problems() const {
   if (objects.size() + 1 != n_cls)
     p.push_back("objects lists " + std::to_string(objects.size()) +
                 " objects but the network has " + std::to_string(n_cls - 1) + " object classes");
+  for (size_t i = 0; i < classes.size(); ++i) {
+    const std::string why = name_problem(classes[i]);
+    if (!why.empty())
+      p.push_back("classes[" + std::to_string(i) + "] " + escaped_name(classes[i]) + " " + why +
+                  " (names are printable text without quotes or backslashes)");
+  }
   for (size_t i = 0; i < objects.size(); ++i) {
     const ObjectInfo& o = objects[i];
-    const std::string w = "objects[" + std::to_string(i) + "] (" + o.name + ")";
+    const std::string w = "objects[" + std::to_string(i) + "] (" + escaped_name(o.name) + ")";
+    const std::string why = name_problem(o.name);
+    if (!why.empty()) p.push_back(w + " name " + why);
     if (o.keypoints.size() != static_cast<size_t>(config.num_keypoints))
       p.push_back(w + " has " + std::to_string(o.keypoints.size()) +
                   " keypoints, the network votes for " + std::to_string(config.num_keypoints));
     if (!(o.radius > 0) || !std::isfinite(o.radius)) p.push_back(w + " radius must be positive");
     if (!(o.diameter > 0) || !std::isfinite(o.diameter))
       p.push_back(w + " diameter must be positive");
+    if (o.radius > kMaxObjectSize || o.diameter > 2 * kMaxObjectSize)
+      p.push_back(w + " radius " + number_text(o.radius) + " m, diameter " +
+                  number_text(o.diameter) + " m: larger than a " +
+                  std::to_string(static_cast<int>(kMaxObjectSize)) +
+                  " m object (millimetres given as metres?)");
+    // Keypoints and corners lie on or around the object: a keypoint of 1e30 m made the pose fit
+    // return t = -3.6e28 m. Allow twice the diameter from the centre.
+    const double reach = 2.0 * o.diameter;
+    auto check_point = [&](const Vec3& v, const std::string& what) {
+      double d2 = 0;  // in double: a float square of 1e30 would overflow
+      for (int a = 0; a < 3; ++a)
+        d2 += (double{v[a]} - o.center[a]) * (double{v[a]} - o.center[a]);
+      const double d = std::sqrt(d2);
+      if (!(d <= reach))
+        p.push_back(w + " " + what + " lies " + number_text(d) +
+                    " m from the centre, more than twice the diameter (" + number_text(o.diameter) +
+                    " m): not a point of this object");
+    };
+    for (size_t k = 0; k < o.keypoints.size(); ++k)
+      check_point(o.keypoints[k], "keypoint " + std::to_string(k));
+    for (size_t k = 0; k < o.corners.size(); ++k)
+      check_point(o.corners[k], "corner " + std::to_string(k));
   }
-  if (!(voting.bandwidth > 0)) p.push_back("voting.bandwidth must be positive");
-  if (input.min_points < 1) p.push_back("input.min_points must be at least 1");
+  if (!(voting.bandwidth > 0) || !(voting.bandwidth <= kMaxObjectSize))
+    p.push_back("voting.bandwidth must be positive and at most " +
+                std::to_string(static_cast<int>(kMaxObjectSize)) + " m");
+  const int64_t pixels = static_cast<int64_t>(config.width) * config.height;
+  if (input.min_points < 1 || input.min_points > pixels)
+    p.push_back("input.min_points = " + std::to_string(input.min_points) + " must be 1 to the " +
+                std::to_string(pixels) + " pixels of the image");
+  if (config.num_points > max_points(input))
+    p.push_back("config.num_points = " + std::to_string(config.num_points) + " is more than the " +
+                std::to_string(max_points(input)) +
+                " points the sampled-points normals support (input.normals = sampled)");
   for (const std::string& m : weights.mismatches(expected_weights(config)))
     p.push_back("weights: " + m);
   return p;
@@ -176,7 +293,7 @@ Model parse_model(std::span<const std::byte> bytes, const std::string& file) {
   if (normals != "full_cloud" && normals != "sampled")
     fail(file, "input.normals must be full_cloud or sampled");
   m.input.normals = normals == "full_cloud" ? NormalsMode::kFullCloud : NormalsMode::kSampled;
-  m.input.min_points = field<int>(input, "min_points", "input.", file);
+  m.input.min_points = int_field(input, "min_points", "input.", file);
   const json voting = metadata_json(st, "voting", file);
   m.voting.bandwidth = field<float>(voting, "bandwidth", "voting.", file);
   m.voting.use_center_filter = field<bool>(voting, "use_center_filter", "voting.", file);
@@ -244,11 +361,12 @@ std::vector<std::byte> serialize_model(const Model& m) {
 
 void save_model(const Model& m, const std::string& path) {
   const std::vector<std::byte> bytes = serialize_model(m);
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw ModelError(path + ": cannot open for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw ModelError(path + ": write failed");
+  try {
+    write_file_atomically(path, std::span<const uint8_t>(
+                                    reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
+  } catch (const FileError& e) {
+    throw ModelError(e.what());
+  }
 }
 
 Model make_random_model(const NetworkConfig& config, uint32_t seed) {

@@ -59,10 +59,28 @@ struct Model {
   std::string source;
   WeightStore weights;
 
+  // Every value the weights hold, BatchNorm running statistics included (what the file stores).
   int64_t parameter_count() const;
+  // The learned parameters alone (PyTorch's parameters(): no running_mean / running_var).
+  int64_t learned_parameter_count() const;
   // Every inconsistency between the parts (config, classes, objects, weights), one line each.
   std::vector<std::string> problems() const;
 };
+
+// Whether a weight key is a BatchNorm running statistic (a buffer, not a learned parameter).
+bool is_running_statistic(const std::string& key);
+// The most points per frame the model's input spec supports (NetworkLimits).
+int max_points(const InputSpec& input);
+
+// Class and object names: printable text without quotes or backslashes, at most this long.
+constexpr size_t kMaxNameBytes = 256;
+// Objects larger than this radius (metres) are refused: such a value is millimetres given as
+// metres, and it would scale every pose it takes part in.
+constexpr float kMaxObjectSize = 10.0f;
+// "" when `name` is a valid class or object name, else what is wrong with it.
+std::string name_problem(const std::string& name);
+// `name` in double quotes with quotes, backslashes and control characters escaped, for messages.
+std::string escaped_name(const std::string& name);
 
 constexpr const char* kModelFormat = "pvn3d-vk-model";
 constexpr const char* kModelFormatVersion = "1";

@@ -1,8 +1,12 @@
 #include "host/network_config.h"
 
+#include <algorithm>
+#include <climits>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
 namespace pvn3d {
 
@@ -14,20 +18,79 @@ void require(bool ok, const std::string& what) {
 
 void require_widths(const std::vector<int>& widths, const std::string& field) {
   require(!widths.empty(), field + " is empty");
-  for (size_t i = 0; i < widths.size(); ++i)
+  require(widths.size() <= static_cast<size_t>(NetworkLimits::kMaxListLength),
+          field + " has " + std::to_string(widths.size()) + " entries, more than the " +
+              std::to_string(NetworkLimits::kMaxListLength) + " pvn3d supports");
+  for (size_t i = 0; i < widths.size(); ++i) {
     require(widths[i] > 0, field + "[" + std::to_string(i) + "] = " + std::to_string(widths[i]) +
                                " is not a positive width");
+    require(widths[i] <= NetworkLimits::kMaxWidth,
+            field + "[" + std::to_string(i) + "] = " + std::to_string(widths[i]) +
+                " is wider than the " + std::to_string(NetworkLimits::kMaxWidth) +
+                " channels pvn3d supports");
+  }
+}
+
+// An int, refused by name when the JSON value is not an integer or does not fit an int
+// (nlohmann's get<int> would silently truncate 10^12).
+int checked_int(const nlohmann::json& v, const std::string& field) {
+  if (!v.is_number_integer())
+    throw std::invalid_argument("network config: field '" + field + "' must be an integer, got " +
+                                v.dump());
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<uint64_t>() <= static_cast<uint64_t>(INT_MAX)
+                        : v.get<int64_t>() >= INT_MIN && v.get<int64_t>() <= INT_MAX;
+  if (!fits)
+    throw std::invalid_argument("network config: field '" + field + "' = " + v.dump() +
+                                " is out of range");
+  return static_cast<int>(v.get<int64_t>());
+}
+
+template <typename T>
+T convert(const nlohmann::json& v, const std::string& field) {
+  if constexpr (std::is_same_v<T, int>) {
+    return checked_int(v, field);
+  } else if constexpr (std::is_same_v<T, std::vector<int>> ||
+                       std::is_same_v<T, std::array<int, 3>> ||
+                       std::is_same_v<T, std::array<int, 4>>) {
+    if (!v.is_array())
+      throw std::invalid_argument("network config: field '" + field + "' must be a list");
+    T out{};
+    if constexpr (std::is_same_v<T, std::vector<int>>) {
+      out.resize(v.size());
+    } else if (v.size() != out.size()) {
+      throw std::invalid_argument("network config: field '" + field + "' must hold " +
+                                  std::to_string(out.size()) + " integers");
+    }
+    for (size_t i = 0; i < v.size(); ++i)
+      out[i] = checked_int(v[i], field + "[" + std::to_string(i) + "]");
+    return out;
+  } else if constexpr (std::is_same_v<T, std::vector<std::vector<int>>>) {
+    if (!v.is_array())
+      throw std::invalid_argument("network config: field '" + field + "' must be a list");
+    T out;
+    for (size_t i = 0; i < v.size(); ++i)
+      out.push_back(convert<std::vector<int>>(v[i], field + "[" + std::to_string(i) + "]"));
+    return out;
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const nlohmann::json::exception&) {
+      throw std::invalid_argument("network config: field '" + field + "' has the wrong type");
+    }
+  }
 }
 
 template <typename T>
 T get(const nlohmann::json& j, const std::string& key, const std::string& path) {
   if (!j.is_object() || !j.contains(key))
     throw std::invalid_argument("network config: missing field '" + path + key + "'");
-  try {
-    return j.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw std::invalid_argument("network config: field '" + path + key + "' has the wrong type");
-  }
+  return convert<T>(j.at(key), path + key);
+}
+
+void require_at_most(int v, int limit, const std::string& field) {
+  require(v <= limit, field + " = " + std::to_string(v) + " is more than the " +
+                          std::to_string(limit) + " pvn3d supports");
 }
 
 }  // namespace
@@ -137,24 +200,46 @@ NetworkConfig NetworkConfig::named(const std::string& name, int num_classes) {
 }
 
 void NetworkConfig::validate() const {
+  using L = NetworkLimits;
   require(!name.empty(), "name is empty");
-  require(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0,
+  require(name.size() <= 64, "name is longer than 64 characters");
+  // Checked first: everything else may be sized by the image (the width x height sampling order).
+  require(height > 0 && width > 0 && height <= L::kMaxImageSide && width <= L::kMaxImageSide,
+          "image " + std::to_string(width) + " x " + std::to_string(height) +
+              " (width x height) must be 1 to " + std::to_string(L::kMaxImageSide) +
+              " pixels per side");
+  require(height % 8 == 0 && width % 8 == 0,
           "image " + std::to_string(height) + " x " + std::to_string(width) +
               " must be positive multiples of 8 (the RGB branch has output stride 8)");
   require(num_classes >= 2, "num_classes = " + std::to_string(num_classes) +
                                 " must count the background and at least one object");
+  require_at_most(num_classes, L::kMaxClasses, "num_classes");
   require(num_keypoints >= 1, "num_keypoints must be at least 1");
+  require_at_most(num_keypoints, L::kMaxKeypoints, "num_keypoints");
   require(num_points >= 1, "num_points must be at least 1");
+  require_at_most(num_points, L::kMaxPoints, "num_points");
   require(resnet.stem > 0, "resnet.stem must be positive");
+  require_at_most(resnet.stem, L::kMaxWidth, "resnet.stem");
   for (int i = 0; i < 4; ++i) {
-    require(resnet.widths[i] > 0, "resnet.widths[" + std::to_string(i) + "] must be positive");
-    require(resnet.blocks[i] > 0, "resnet.blocks[" + std::to_string(i) + "] must be positive");
+    const std::string k = "[" + std::to_string(i) + "]";
+    require(resnet.widths[i] > 0, "resnet.widths" + k + " must be positive");
+    require(resnet.blocks[i] > 0, "resnet.blocks" + k + " must be positive");
+    require_at_most(resnet.widths[i], L::kMaxWidth, "resnet.widths" + k);
+    require_at_most(resnet.blocks[i], L::kMaxBlocks, "resnet.blocks" + k);
   }
   require_widths(psp.pool_sizes, "psp.pool_sizes");
+  for (size_t i = 0; i < psp.pool_sizes.size(); ++i)
+    require_at_most(psp.pool_sizes[i], L::kMaxPoolSize,
+                    "psp.pool_sizes[" + std::to_string(i) + "]");
   require(psp.bottleneck > 0 && psp.embedding > 0, "psp widths must be positive");
-  for (int i = 0; i < 3; ++i)
+  require_at_most(psp.bottleneck, L::kMaxWidth, "psp.bottleneck");
+  require_at_most(psp.embedding, L::kMaxWidth, "psp.embedding");
+  for (int i = 0; i < 3; ++i) {
     require(psp.up[i] > 0, "psp.up must be positive");
+    require_at_most(psp.up[i], L::kMaxWidth, "psp.up[" + std::to_string(i) + "]");
+  }
   require(pointnet.input_features >= 0, "pointnet.input_features must not be negative");
+  require_at_most(pointnet.input_features, L::kMaxWidth, "pointnet.input_features");
   require(pointnet.sa.size() == 4, "pointnet.sa must have 4 levels");
   require(pointnet.fp.size() == 4, "pointnet.fp must have 4 levels");
   int prev = num_points;
@@ -165,10 +250,14 @@ void NetworkConfig::validate() const {
                                                      " must be in 1.." + std::to_string(prev));
     prev = sa.npoint;
     require(!sa.scales.empty(), f + ".scales is empty");
+    require(sa.scales.size() <= static_cast<size_t>(L::kMaxListLength),
+            f + ".scales has more than " + std::to_string(L::kMaxListLength) + " entries");
     for (size_t s = 0; s < sa.scales.size(); ++s) {
       const std::string fs = f + ".scales[" + std::to_string(s) + "]";
-      require(sa.scales[s].radius > 0, fs + ".radius must be positive");
+      require(sa.scales[s].radius > 0 && sa.scales[s].radius <= L::kMaxRadius,
+              fs + ".radius must be positive and at most 100 m");
       require(sa.scales[s].nsample >= 1, fs + ".nsample must be at least 1");
+      require_at_most(sa.scales[s].nsample, L::kMaxNeighbours, fs + ".nsample");
       require_widths(sa.scales[s].mlp, fs + ".mlp");
     }
   }
@@ -176,6 +265,8 @@ void NetworkConfig::validate() const {
     require_widths(pointnet.fp[i], "pointnet.fp[" + std::to_string(i) + "]");
   require(fusion.conv2 > 0 && fusion.conv3 > 0 && fusion.conv4 > 0,
           "fusion widths must be positive");
+  require_at_most(std::max({fusion.conv2, fusion.conv3, fusion.conv4}), L::kMaxWidth,
+                  "the widest fusion layer");
   require_widths(heads.seg, "heads.seg");
   require_widths(heads.kp, "heads.kp");
   require_widths(heads.ctr, "heads.ctr");
@@ -239,7 +330,8 @@ NetworkConfig NetworkConfig::from_json(const nlohmann::json& j) {
       throw std::invalid_argument("network config: " + path + "scales must be a list");
     for (size_t s = 0; s < scales.size(); ++s) {
       const std::string sp = path + "scales[" + std::to_string(s) + "].";
-      level.scales.push_back({get<float>(scales[s], "radius", sp),
+      const float radius = get<float>(scales[s], "radius", sp);
+      level.scales.push_back({std::isfinite(radius) ? radius : -1.0f,
                               get<int>(scales[s], "nsample", sp),
                               get<std::vector<int>>(scales[s], "mlp", sp)});
     }

@@ -1,6 +1,6 @@
 // The sizes of one PVN3D network. The architecture is fixed (ResNet34-PSPNet RGB branch,
-// PointNet++ MSG point branch, DenseFusion, three heads; ../shared/reference/pvn3d-spec.md
-// section 2); a configuration says how wide and how big each part is.
+// PointNet++ MSG point branch, DenseFusion, three heads, as in the official code,
+// github.com/ethnhe/PVN3D); a configuration says how wide and how big each part is.
 //
 // Three configurations are defined here and in tools/pvn3d_ref/config.py (a test keeps them
 // equal): `full` (the official sizes), `tiny` (the same structure with a 48 x 64 image, 512 points
@@ -16,6 +16,33 @@
 #include <nlohmann/json_fwd.hpp>
 
 namespace pvn3d {
+
+// The bounds of every size a configuration may claim. validate() checks them, and model files
+// are validated when they are parsed, before anything is allocated for the sizes they claim: a
+// model whose metadata claimed a 65536 x 65536 image used to make the estimator allocate tens of
+// GB on the host (the sampling order of every pixel) before any check refused it.
+struct NetworkLimits {
+  // The image: the official model runs 640 x 480; at 4096 x 4096 its activations alone would be
+  // far beyond any device's memory, and the host's per-pixel arrays 64 MiB each.
+  static constexpr int kMaxImageSide = 4096;
+  // Points per frame: group_by_label and mean_shift run one workgroup over all points and are
+  // built for at most 49152 (kernels/group_by_label.cpp, kernels/mean_shift.cpp); the normals
+  // of the sampled points mode (knn_normals) take at most 30000 (kernels/knn_normals.cpp).
+  static constexpr int kMaxPoints = 49152;
+  static constexpr int kMaxPointsSampledNormals = 30000;
+  // Classes (with the background): group_by_label sorts into at most 2048 groups, and voting
+  // with several instances per class uses classes x 4 of them by default.
+  static constexpr int kMaxClasses = 512;
+  // Keypoints per object (the official models use 8; every one is a mean-shift per instance).
+  static constexpr int kMaxKeypoints = 64;
+  // Any layer's width, any list's length, ResNet blocks per stage, pooling sizes, neighbours.
+  static constexpr int kMaxWidth = 16384;
+  static constexpr int kMaxListLength = 16;
+  static constexpr int kMaxBlocks = 64;
+  static constexpr int kMaxPoolSize = 64;
+  static constexpr int kMaxNeighbours = 1024;
+  static constexpr float kMaxRadius = 100.0f;  // metres, for a ball query
+};
 
 struct ResNetConfig {
   int stem = 64;                                    // conv1 7x7 s2 output channels
@@ -91,10 +118,12 @@ struct NetworkConfig {
   int fused_channels() const;
 
   // Throws std::invalid_argument naming the field when the sizes are inconsistent (image not a
-  // multiple of 8, empty lists, non-positive widths, more SA centres than points, ...).
+  // multiple of 8, empty lists, non-positive widths, more SA centres than points, ...) or beyond
+  // NetworkLimits.
   void validate() const;
   nlohmann::json to_json() const;
-  // Reads and validates; throws std::invalid_argument naming the missing or malformed field.
+  // Reads and validates; throws std::invalid_argument naming the missing or malformed field
+  // (an integer field that is not an integer, or does not fit an int, is named too).
   static NetworkConfig from_json(const nlohmann::json& j);
 };
 

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "host/io/files.h"
+
 namespace pvn3d {
 
 static_assert(std::endian::native == std::endian::little,
@@ -187,15 +189,12 @@ std::vector<std::byte> write_safetensors(const std::map<std::string, std::string
 }
 
 std::vector<std::byte> read_file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw SafetensorsError(path + ": cannot open the file");
-  const std::streamsize size = in.tellg();
-  if (size < 0) throw SafetensorsError(path + ": cannot read the file size");
-  std::vector<std::byte> bytes(static_cast<size_t>(size));
-  in.seekg(0);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw SafetensorsError(path + ": read failed");
-  return bytes;
+  // Regular files only: a directory, FIFO or device is refused by name (host/io/files.h).
+  try {
+    return read_regular_file<std::byte>(path);
+  } catch (const FileError& e) {
+    throw SafetensorsError(e.what());
+  }
 }
 
 }  // namespace pvn3d

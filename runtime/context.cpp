@@ -198,7 +198,8 @@ void Context::create_device(const ContextOptions& options) {
   for (uint32_t i = 0; i < devices.size(); ++i)
     infos.push_back(query_device_info(devices[i], i));
   std::string selector = options.device.empty() ? env("PVN3D_DEVICE") : options.device;
-  uint32_t chosen = select_device(infos, selector);
+  uint32_t chosen = select_device(infos, selector,
+                                  options.device.empty() ? "PVN3D_DEVICE" : options.device_origin);
   physical_device_ = devices[chosen];
   info_ = infos[chosen];
   queue_family_ = static_cast<uint32_t>(info_.compute_queue_family);

@@ -24,6 +24,8 @@ struct ContextOptions {
   bool sync_validation = true;
   // Index or name substring; empty means the environment's PVN3D_DEVICE, else the best device.
   std::string device;
+  // Where `device` came from, as errors name it ("EstimatorOptions::device", "--device").
+  std::string device_origin = "PVN3D_DEVICE";
   // Use VK_KHR_push_descriptor where the device has it. Off forces the descriptor-pool path
   // (tests run both).
   bool push_descriptors = true;

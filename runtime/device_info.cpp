@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cstring>
 #include <sstream>
 
@@ -178,7 +179,8 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   return info;
 }
 
-uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector) {
+uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector,
+                       const std::string& origin) {
   if (devices.empty()) {
     throw Error(
         "no Vulkan device found: the loader sees no driver. Install mesa-vulkan-drivers "
@@ -191,9 +193,13 @@ uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string
     });
     const DeviceInfo* match = nullptr;
     if (numeric) {
-      const unsigned long wanted = std::stoul(selector);
-      for (const auto& d : devices)
-        if (d.index == wanted) match = &d;
+      // from_chars, not stoul: an index too large for any integer is simply no device.
+      unsigned long long wanted = 0;
+      const auto [end, error] =
+          std::from_chars(selector.data(), selector.data() + selector.size(), wanted);
+      if (error == std::errc() && end == selector.data() + selector.size())
+        for (const auto& d : devices)
+          if (d.index == wanted) match = &d;
     } else {
       for (const auto& d : devices) {
         if (lower(d.name).find(lower(selector)) != std::string::npos) {
@@ -203,11 +209,13 @@ uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string
       }
     }
     if (match == nullptr)
-      throw Error("PVN3D_DEVICE='" + selector +
-                  "' matches no Vulkan device; the devices are:" + device_list(devices));
+      throw Error(
+          origin + "='" + selector + "' matches no Vulkan device" +
+          (numeric ? " (an index is 0 to " + std::to_string(devices.size() - 1) + ")" : "") +
+          "; the devices are:" + device_list(devices));
     std::string why = match->unusable_reason();
     if (!why.empty())
-      throw Error("PVN3D_DEVICE='" + selector + "' selects '" + match->name +
+      throw Error(origin + "='" + selector + "' selects '" + match->name +
                   "', which cannot be used: " + why);
     return match->index;
   }

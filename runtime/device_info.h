@@ -62,7 +62,9 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index);
 // Picks the device to use. `selector` empty: the best usable one, discrete > integrated > virtual
 // > CPU, ties to the lower index. Otherwise a decimal index or a case-insensitive substring of the
 // name. Throws pvn3d::Error listing the devices when nothing fits.
-uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector);
+// `origin` names where the selector came from in the errors ("PVN3D_DEVICE", "--device").
+uint32_t select_device(const std::vector<DeviceInfo>& devices, const std::string& selector,
+                       const std::string& origin = "PVN3D_DEVICE");
 
 // One block of text per device, the way `pvn3d devices` prints them.
 std::string describe_device(const DeviceInfo& info);

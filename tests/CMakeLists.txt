@@ -7,13 +7,28 @@ add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cp
 target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
 pvn3d_warnings(pvn3d_test_support)
 
+# The device the tests use, opened once before the conformance and slow tests (the ctest fixture
+# vulkan_device): it prints the device and driver, and a PVN3D_DEVICE naming no device fails here,
+# once, while the cases that need it are reported "not run" instead of failing one by one.
+add_executable(pvn3d_device_check support/device_check.cpp)
+target_link_libraries(pvn3d_device_check PRIVATE pvn3d_test_support)
+pvn3d_warnings(pvn3d_device_check)
+add_test(NAME device.check COMMAND pvn3d_device_check)
+set_tests_properties(device.check PROPERTIES LABELS "conformance;slow" FIXTURES_SETUP vulkan_device
+                     PASS_REGULAR_EXPRESSION "device check: OK"
+                     FAIL_REGULAR_EXPRESSION "validation (error|warning)")
+
 # One binary per label; every test runs in its own process (gtest_discover_tests), on the device
 # pvn3d would choose (lavapipe in CI), with the validation layer on (tests/support).
 function(pvn3d_test_binary target label)
   add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE pvn3d_test_support GTest::gtest_main)
   pvn3d_warnings(${target})
-  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label}
+  set(fixture "")
+  if(NOT label STREQUAL "unit")
+    set(fixture FIXTURES_REQUIRED vulkan_device)
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label} ${fixture}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -79,6 +94,7 @@ set(data "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(out "${CMAKE_CURRENT_BINARY_DIR}")
 # One string, for the `sh -c` command lines.
 set(tiny_frame "--rgb ${data}/frame_tiny/rgb.png --depth ${data}/frame_tiny/depth.png --camera ${data}/frame_tiny/camera.json")
+set(tiny_frame_args --rgb ${data}/frame_tiny/rgb.png --depth ${data}/frame_tiny/depth.png --camera ${data}/frame_tiny/camera.json)
 set(shipped_model "${PROJECT_SOURCE_DIR}/models/compact.pvn3d")
 set(sample_scene "${PROJECT_SOURCE_DIR}/models/sample_scene")
 set(mini "${out}/cli_mini_dataset")
@@ -106,7 +122,7 @@ if(PVN3D_BUILD_CLI)
                      ENV "PVN3D_VALIDATION=1" "VK_LAYER_PATH=/nonexistent" COMMAND ${cli} selfcheck)
 
   # Model files written and read back.
-  pvn3d_process_test(cli.model_info EXIT 0 EXPECT "config +tiny: image 48 x 64, 512 points"
+  pvn3d_process_test(cli.model_info EXIT 0 EXPECT "config +tiny: image 64 x 48 \\(width x height\\), 512 points"
                      COMMAND sh -c "${cli} make-random-model --config tiny --out ${out}/cli_tiny.pvn3d && ${cli} info ${out}/cli_tiny.pvn3d")
   pvn3d_process_test(cli.info_missing_file EXIT nonzero
                      EXPECT "/nonexistent/model.pvn3d: cannot open"
@@ -183,7 +199,7 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.unknown_command EXIT 2 EXPECT "pvn3d: 'estimat': unknown command"
                      COMMAND ${cli} estimat)
   pvn3d_process_test(cli.option_value_out_of_range EXIT 2
-                     EXPECT "pvn3d estimate: --points: expected an integer in \\[0, 1048576\\], got '2000000'"
+                     EXPECT "pvn3d estimate: --points: expected an integer in \\[0, 49152\\], got '2000000'"
                      COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --points 2000000)
   pvn3d_process_test(cli.option_not_a_number EXIT 2
                      EXPECT "pvn3d estimate: --depth-scale: expected a positive number, got 'abc'"
@@ -196,6 +212,122 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.option_not_a_choice EXIT 2
                      EXPECT "pvn3d estimate: --mean-shift: expected auto, official or densest, got 'fast'"
                      COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --mean-shift fast)
+  # Untrusted inputs and outputs of estimate, info, eval and run-model (docs/inputs.md): each bad
+  # one refused by name, before the work it would spoil. The malformed files are made at test
+  # time from the committed tiny frame and golden model (tests/support/make_bad_inputs.py).
+  set(bad "${out}/bad_inputs")
+  set(golden_model "${data}/golden_tiny/model.pvn3d")
+  set(frame "${data}/frame_tiny")
+  pvn3d_process_test(cli.make_bad_inputs EXIT 0 SETUP bad_inputs EXPECT "make_bad_inputs: wrote"
+                     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/make_bad_inputs.py
+                             ${data} ${bad})
+  # Sizes: a model claiming 65536 x 65536 is refused when read; an image bigger than the model is
+  # refused from its header (this one has no pixel data to decode).
+  pvn3d_process_test(cli.model_claiming_a_huge_image EXIT 1 REQUIRES bad_inputs TIMEOUT 30
+                     EXPECT "model_65536.pvn3d: network config: image 65536 x 65536 \\(width x height\\) must be 1 to 4096 pixels per side"
+                     COMMAND ${cli} info ${bad}/model_65536.pvn3d)
+  pvn3d_process_test(cli.estimate_image_bigger_than_the_model EXIT 1 REQUIRES bad_inputs TIMEOUT 60
+                     EXPECT "rgb_16384.png: the image is 16384 x 16384 but the model takes 64 x 48"
+                     COMMAND ${cli} estimate --model ${golden_model} --rgb ${bad}/rgb_16384.png
+                             --depth ${bad}/depth_16384.png --camera ${bad}/camera_16384.json)
+  pvn3d_process_test(cli.estimate_depth_with_a_flipped_byte EXIT 1 REQUIRES bad_inputs
+                     EXPECT "depth_flipped.png: corrupt PNG: chunk 'IDAT' at byte [0-9]+ fails its CRC check"
+                     COMMAND ${cli} estimate --model ${golden_model} --rgb ${frame}/rgb.png
+                             --depth ${bad}/depth_flipped.png --camera ${frame}/camera.json)
+  # Silent conversions: a depth image or a grey one as --rgb; absurd intrinsics and depth scales
+  # (refused before the model is read: the model named here does not exist).
+  pvn3d_process_test(cli.estimate_depth_given_as_rgb EXIT 1
+                     EXPECT "depth.png: 16-bit greyscale PNG \\(a depth image\\?\\): the colour input needs an 8-bit RGB image"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb ${frame}/depth.png
+                             --depth ${frame}/depth.png --camera ${frame}/camera.json)
+  pvn3d_process_test(cli.estimate_grey_rgb EXIT 1 REQUIRES bad_inputs
+                     EXPECT "grey.png: 8-bit greyscale PNG: the colour input needs an RGB image \\(3 channels\\), not grey"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb ${bad}/grey.png
+                             --depth ${frame}/depth.png --camera ${frame}/camera.json)
+  set(camera_rows "fx\;fx = 1e-30 pixels is implausible for a 64 x 48 image"
+                  "cx\;cx = 1e\\+30 is far outside the image"
+                  "depth_scale\;'depth_scale' = 1e-300 millimetres per depth unit is implausible"
+                  "width_only\;'width' without 'height': give both or neither")
+  foreach(row IN LISTS camera_rows)
+    list(GET row 0 name)
+    list(GET row 1 expect)
+    pvn3d_process_test(cli.estimate_camera_${name} EXIT 1 REQUIRES bad_inputs
+                       EXPECT "camera_${name}.json: ${expect}"
+                       COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb ${frame}/rgb.png
+                               --depth ${frame}/depth.png --camera ${bad}/camera_${name}.json)
+  endforeach()
+  pvn3d_process_test(cli.estimate_depth_scale_option EXIT 2
+                     EXPECT "--depth-scale: expected 1 to 1000000 raw depth units per metre"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d --rgb ${frame}/rgb.png
+                             --depth ${frame}/depth.png --camera ${frame}/camera.json
+                             --depth-scale 1e-30)
+  pvn3d_process_test(cli.model_with_a_far_keypoint EXIT 1 REQUIRES bad_inputs
+                     EXPECT "keypoint 0 lies 1e\\+30 m from the centre"
+                     COMMAND ${cli} info ${bad}/model_keypoint.pvn3d)
+  pvn3d_process_test(cli.model_with_a_newline_in_a_name EXIT 1 REQUIRES bad_inputs
+                     EXPECT "classes\\[1\\] \"evil\\\\x0Aname\" holds a control character \\(U\\+000A\\)"
+                     COMMAND ${cli} info ${bad}/model_name.pvn3d)
+  # Only regular files are read: a FIFO, a directory, a device.
+  pvn3d_process_test(cli.estimate_fifo_rgb EXIT 1 TIMEOUT 30
+                     EXPECT "cli_fifo: is a FIFO \\(named pipe\\), not a regular file"
+                     COMMAND sh -c "rm -f ${out}/cli_fifo && mkfifo ${out}/cli_fifo && ${cli} estimate --model ${golden_model} --rgb ${out}/cli_fifo --depth ${frame}/depth.png --camera ${frame}/camera.json")
+  pvn3d_process_test(cli.info_directory EXIT 1 EXPECT "${data}: is a directory, not a file"
+                     COMMAND ${cli} info ${data})
+  pvn3d_process_test(cli.info_dev_zero EXIT 1
+                     EXPECT "/dev/zero: is a character device, not a regular file"
+                     COMMAND ${cli} info /dev/zero)
+  # Outputs are checked before the work and never left half-written.
+  pvn3d_process_test(cli.estimate_same_output_twice EXIT 2
+                     EXPECT "--overlay: '${out}/./cli_same.png' names the same file as --out"
+                     COMMAND ${cli} estimate --model ${golden_model} ${tiny_frame_args}
+                             --out ${out}/cli_same.png --overlay ${out}/./cli_same.png)
+  pvn3d_process_test(cli.estimate_output_over_an_input EXIT 2
+                     EXPECT "--out: '${frame}/rgb.png' names the input file of --rgb"
+                     COMMAND ${cli} estimate --model ${golden_model} ${tiny_frame_args}
+                             --out ${frame}/rgb.png)
+  pvn3d_process_test(cli.estimate_overlay_without_extension EXIT 2
+                     EXPECT "--overlay: '${out}/cli_ov': no extension; name a .png or .jpg file"
+                     COMMAND ${cli} estimate --model ${golden_model} ${tiny_frame_args}
+                             --overlay ${out}/cli_ov)
+  pvn3d_process_test(cli.estimate_overlay_in_a_missing_folder EXIT 1
+                     EXPECT "nodir/ov.png: its folder .*nodir does not exist \\(--overlay\\).*no-partial-output"
+                     COMMAND sh -c "rm -f ${out}/cli_partial.json; ${cli} estimate --model ${golden_model} ${tiny_frame} --out ${out}/cli_partial.json --overlay ${out}/nodir/ov.png; s=$?; test ! -e ${out}/cli_partial.json && echo no-partial-output; exit $s")
+  pvn3d_process_test(cli.eval_out_in_a_missing_folder EXIT 1 REQUIRES mini_dataset
+                     EXPECT "nodir/results.json: its folder .*nodir does not exist \\(--out\\)"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/nodir/results.json)
+  set_property(TEST cli.eval_out_in_a_missing_folder APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
+  # An unusable frame exits 3 and still writes its poses file, saying why.
+  pvn3d_process_test(cli.estimate_unusable_frame_exits_3 EXIT 3 REQUIRES bad_inputs
+                     EXPECT "not usable, .*wrote .*cli_unusable.json.*\"usable\": false"
+                     COMMAND sh -c "${cli} estimate --model ${golden_model} --rgb ${frame}/rgb.png --depth ${bad}/depth_zero.png --camera ${frame}/camera.json --out ${out}/cli_unusable.json; s=$?; cat ${out}/cli_unusable.json; exit $s")
+  # Messages that name the input and the problem.
+  pvn3d_process_test(cli.unknown_device_index EXIT nonzero
+                     EXPECT "PVN3D_DEVICE='99999999999999999999' matches no Vulkan device \\(an index is 0 to"
+                     ENV "PVN3D_DEVICE=99999999999999999999" COMMAND ${cli} selfcheck)
+  pvn3d_process_test(cli.estimate_unknown_device_option EXIT 1
+                     EXPECT "--device='no-such-gpu' matches no Vulkan device"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d ${tiny_frame_args} --device no-such-gpu)
+  pvn3d_process_test(cli.estimate_missing_icp_models EXIT 1
+                     EXPECT "/nonexistent/models: cannot open a folder of ICP models \\(--icp-models\\)"
+                     COMMAND ${cli} estimate --model /nonexistent.pvn3d ${tiny_frame_args} --icp-models /nonexistent/models)
+  pvn3d_process_test(cli.estimate_points_beyond_the_limit EXIT 2
+                     EXPECT "--points: expected an integer in \\[0, 49152\\], got '1048576'"
+                     COMMAND ${cli} estimate --model m --rgb r --depth d --camera c --points 1048576)
+  pvn3d_process_test(cli.estimate_help_says_the_points_limit EXIT 0
+                     EXPECT "at most 49152, 30000 with normals on the sampled points"
+                     COMMAND ${cli} estimate --help)
+  # run-model: the network alone on the golden inputs, compared by the command itself with the
+  # PyTorch reference's outputs stored beside them (tools/tests/test_run_model.py runs PVN3D's
+  # layout against a live PyTorch forward).
+  pvn3d_process_test(cli.run_model_golden EXIT 0
+                     EXPECT "512 points, channel-major.*compare +seg .*PASS.*compare +kp .*PASS.*compare +ctr .*PASS.*wrote .*run_model_out.safetensors"
+                     COMMAND ${cli} run-model --model ${golden_model} --inputs ${data}/golden_tiny/io.safetensors
+                             --out ${out}/run_model_out.safetensors)
+  pvn3d_process_test(cli.run_model_bad_inputs EXIT 1
+                     EXPECT "model.pvn3d: no tensor 'cloud' \\(inputs are rgb, cloud, choose"
+                     COMMAND ${cli} run-model --model ${golden_model} --inputs ${golden_model}
+                             --out ${out}/run_model_bad.safetensors)
+
   # Integers are decimal: CLI11 alone would read 010 as octal 8.
   pvn3d_process_test(cli.integers_are_decimal EXIT 0 EXPECT "classes +10 \\(with background\\)"
                      COMMAND sh -c "${cli} make-random-model --classes 010 --out ${out}/cli_decimal.pvn3d && ${cli} info ${out}/cli_decimal.pvn3d")
@@ -290,11 +422,41 @@ pvn3d_warnings(pvn3d_config_dump)
 add_executable(pvn3d_sample_order tools/sample_order.cpp)
 target_link_libraries(pvn3d_sample_order PRIVATE pvn3d_kernels)
 pvn3d_warnings(pvn3d_sample_order)
+# PVN3D_CLI and PVN3D_CONFORMANCE_TESTS: the binaries test_run_model.py, test_info.py and
+# test_conformance_report.py run (unset when run by hand without a build: those tests skip).
+set(python_env PVN3D_CONFIG_DUMP=$<TARGET_FILE:pvn3d_config_dump>
+    PVN3D_CONFORMANCE_TESTS=$<TARGET_FILE:pvn3d_conformance_tests>)
+if(PVN3D_BUILD_CLI)
+  list(APPEND python_env PVN3D_CLI=$<TARGET_FILE:pvn3d_cli>)
+endif()
 add_test(NAME tools.python
-         COMMAND ${CMAKE_COMMAND} -E env PVN3D_CONFIG_DUMP=$<TARGET_FILE:pvn3d_config_dump>
+         COMMAND ${CMAKE_COMMAND} -E env ${python_env}
                  /usr/bin/python3 -m unittest discover -s tools/tests -t tools
          WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools.python PROPERTIES LABELS unit TIMEOUT 600)
+
+# The conformance suite as a driver vendor runs it: the device and driver printed, an unknown
+# device stopping the run once (no case runs), validation off on request, and the per-op table.
+set(conformance $<TARGET_FILE:pvn3d_conformance_tests>)
+pvn3d_process_test(conformance.prints_the_device_and_driver EXIT 0
+                   EXPECT "\\[device\\] .* \\(.*\\), driver .*, Vulkan [0-9.]+, validation on.*PASSED"
+                   COMMAND ${conformance} --gtest_filter=table/ArgmaxConformance.*)
+pvn3d_process_test(conformance.unknown_device_stops_the_run_once EXIT nonzero
+                   EXPECT "cannot open the device PVN3D_DEVICE='no-such-gpu' selects: PVN3D_DEVICE='no-such-gpu' matches no Vulkan device.*no test was run"
+                   ENV "PVN3D_DEVICE=no-such-gpu" COMMAND ${conformance})
+set_property(TEST conformance.unknown_device_stops_the_run_once APPEND PROPERTY
+             FAIL_REGULAR_EXPRESSION "\\[ RUN")
+pvn3d_process_test(conformance.device_check_fails_once EXIT 1
+                   EXPECT "device check: PVN3D_DEVICE='no-such-gpu' matches no Vulkan device"
+                   ENV "PVN3D_DEVICE=no-such-gpu" COMMAND $<TARGET_FILE:pvn3d_device_check>)
+pvn3d_process_test(conformance.validation_off_for_a_bare_driver EXIT 0 NO_VALIDATION
+                   EXPECT "\\[device\\] .*validation off \\(PVN3D_VALIDATION=0\\).*PASSED"
+                   ENV "PVN3D_VALIDATION=0" COMMAND ${conformance} --gtest_filter=table/ArgmaxConformance.*)
+pvn3d_process_test(conformance.report_table_and_json EXIT 0
+                   EXPECT "device: .*\\| op \\| cases \\| passed \\|.*\\| Argmax \\| 6 \\| 6 \\|.*\\| Gemm \\| [0-9]+ \\| [0-9]+ \\| [0-9.e+-]+ \\|.*wrote .*conformance_report.json"
+                   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/conformance_report.py
+                           --binary ${conformance} --json ${out}/conformance_report.json --
+                           --gtest_filter=table/ArgmaxConformance.*:table/GemmConformance.*)
 
 # The sanitizer stage's own check (scripts/test-sanitizers.sh): a leak of ours in a binary that
 # uses the device must still be reported by LeakSanitizer and fail, now that the drivers stay

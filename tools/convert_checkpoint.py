@@ -5,8 +5,14 @@
       --classes dataset_config/classes.txt --keypoints-dir ycb_object_kps \
       --radius dataset_config/radius.txt --symmetric 13,16,19,20,21 --out ycb.pvn3d
 
-The class count is the number of names in --classes plus the background. Every key or shape that
-does not fit the configuration is listed in one error, and nothing is written.
+The official object files are in github.com/ethnhe/PVN3D: YCB-Video's under
+pvn3d/datasets/ycb/ (dataset_config/classes.txt and radius.txt, ycb_object_kps/{class}/), LineMOD's
+under pvn3d/datasets/linemod/ (lm_obj_kps/{class}/, dataset_config/models_info.yml for diameters).
+
+The class count is the number of names in --classes plus the background. Every value the converter
+makes up (a radius or diameter from the corner box) is named in a note; a checkpoint that does not
+fit the configuration is refused with its first problems and the configuration it does fit, and
+nothing is written.
 """
 
 import argparse
@@ -30,8 +36,12 @@ def parse_args(argv):
                    help="keypoint file name in each class folder (default farthest.txt)")
     p.add_argument("--radius", help="radius per object, metres, one a line (YCB radius.txt); "
                                     "default: half the diagonal of corners.txt's box")
-    p.add_argument("--diameters", help="diameter per object, metres, one a line (LineMOD "
-                                       "models_info.yml /1000); default: the box diagonal")
+    p.add_argument("--diameters", help="diameter per object, metres, one a line; default: "
+                                       "--models-info, else the box diagonal")
+    p.add_argument("--models-info", help="LineMOD's dataset_config/models_info.yml or a BOP "
+                                         "models_info.json (diameters in mm)")
+    p.add_argument("--object-ids", help="comma-separated --models-info id of each class (default: "
+                                        "LineMOD's ids for LineMOD names, else 1, 2, ...)")
     p.add_argument("--symmetric", default="",
                    help="comma-separated symmetric class ids, 1-based (YCB 13,16,19,20,21)")
     p.add_argument("--dataset", choices=["auto", "ycb", "linemod"], default="auto",
@@ -46,13 +56,26 @@ def parse_args(argv):
 def convert(args):
     names = checkpoint.read_classes(args.classes)
     c = cfg.load(args.config, num_classes=len(names) + 1)
-    try:
-        symmetric = [int(s) for s in args.symmetric.split(",") if s.strip()]
-    except ValueError:
-        raise checkpoint.CheckpointError(f"--symmetric '{args.symmetric}' is not a list of ids")
-    objects = checkpoint.read_objects(names, args.keypoints_dir, c["num_keypoints"],
-                                      args.keypoints_file, args.radius, args.diameters, symmetric)
+    symmetric = checkpoint.parse_symmetric(args.symmetric, names)
+    if args.diameters and args.models_info:
+        raise checkpoint.CheckpointError("give --diameters or --models-info, not both")
+    diameters, object_notes = None, []
+    if args.models_info:
+        ids = None
+        if args.object_ids:
+            try:
+                ids = [int(i) for i in args.object_ids.split(",")]
+            except ValueError:
+                raise checkpoint.CheckpointError(
+                    f"--object-ids '{args.object_ids}' is not a list of ids") from None
+        diameters, note = checkpoint.diameters_from_models_info(args.models_info, names, ids)
+        object_notes.append(note)
+    objects, notes = checkpoint.read_objects(
+        names, args.keypoints_dir, c["num_keypoints"], args.keypoints_file, args.radius,
+        args.diameters, symmetric, diameters)
+    object_notes += notes
     state, notes = checkpoint.load_model_state(args.checkpoint)
+    notes = object_notes + notes
     checkpoint.check_state(c, state, args.checkpoint)
     dataset = args.dataset if args.dataset != "auto" else ("linemod" if len(names) == 1 else "ycb")
     overrides = {"channel_order": args.channel_order} if args.channel_order else None
@@ -71,7 +94,7 @@ def main(argv=None):
         print(f"convert_checkpoint: {e}", file=sys.stderr)
         return 1
     for n in notes:
-        print(f"convert_checkpoint: {n}")
+        print(f"convert_checkpoint: {n}", file=sys.stderr if n.startswith("warning") else sys.stdout)
     print(f"convert_checkpoint: wrote {args.out} ({c['name']}, {c['num_classes']} classes, "
           f"{dataset} conventions)")
     return 0

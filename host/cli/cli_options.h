@@ -2,7 +2,7 @@
 // file decides how a value is validated and how an option error reads, so that every tool says
 // the same kind of thing the same way:
 //
-//   pvn3d estimate: --points: expected an integer in [0, 1048576], got '2000000'
+//   pvn3d estimate: --points: expected an integer in [0, 49152], got '2000000'
 //   (see 'pvn3d estimate --help')
 //
 // and exits with kExitUsage. Values are checked by the validators below before CLI11 converts

@@ -22,6 +22,7 @@ extern const Command kMakeRandomModelCommand;
 extern const Command kSynthCommand;
 extern const Command kEvalCommand;
 extern const Command kObjectInfoCommand;
+extern const Command kRunModelCommand;
 
 // The footer of every command's --help: its exit statuses (0, 1, 2, and `extra` lines).
 std::string exit_status_footer(const std::string& extra = "");

@@ -2,20 +2,26 @@
 // as JSON, and optionally drawn over the image.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <tuple>
 
 #include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/icp_models.h"
+#include "host/cli/output_paths.h"
 #include "host/cli/overlay.h"
 #include "host/io/camera_json.h"
+#include "host/io/file_error.h"
+#include "host/io/files.h"
+#include "host/io/image_header.h"
 #include "host/io/image_io.h"
-#include "host/io/json_fields.h"
 #include "host/mesh/mesh.h"
+#include "host/network_config.h"
 #include "pvn3d/pose_estimator.h"
+#include "runtime/context.h"
+#include "runtime/device_info.h"
 
 namespace pvn3d::cli {
 
@@ -74,9 +80,13 @@ int estimate_command(int argc, char** argv) {
   app.add_option("--min-votes", e.min_votes, "votes a cluster needs with --multi-instance (30)")
       ->type_name("N")
       ->transform(integer_in(1, 1 << 20));
-  app.add_option("--points", e.points, "points sampled per frame (0: the model's)")
+  app.add_option("--points", e.points,
+                 "points sampled per frame (0: the model's; at most " +
+                     std::to_string(NetworkLimits::kMaxPoints) + ", " +
+                     std::to_string(NetworkLimits::kMaxPointsSampledNormals) +
+                     " with normals on the sampled points)")
       ->type_name("N")
-      ->transform(integer_in(0, 1 << 20));
+      ->transform(integer_in(0, NetworkLimits::kMaxPoints));
   app.add_option("--seed", e.seed, "seed of the random choice of sampled pixels (0)")
       ->type_name("S")
       ->transform(integer_in(0, UINT32_MAX));
@@ -93,12 +103,44 @@ int estimate_command(int argc, char** argv) {
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
   const std::string model_path = e.model;
 
-  const Image8 rgb = read_image8(e.rgb, 3);
-  const Image16 depth = read_png16(e.depth);
+  // Everything that can be checked before the work is checked first, cheapest first: the
+  // outputs, the inputs' headers and the camera, the device; then the model, which the images'
+  // sizes are compared with before they are decoded.
+  std::vector<NamedPath> outputs;
+  if (*out) outputs.push_back({"--out", e.out});
+  if (*overlay) {
+    check_overlay_path(e.overlay);
+    outputs.push_back({"--overlay", e.overlay});
+  }
+  check_outputs(
+      outputs,
+      {{"--model", e.model}, {"--rgb", e.rgb}, {"--depth", e.depth}, {"--camera", e.camera}});
+
+  const std::vector<uint8_t> rgb_bytes = read_regular_file(e.rgb);
+  const ImageHeader rgb_header = decode_image_header(rgb_bytes, e.rgb);
+  for (const std::string& note : check_colour_input(rgb_header, e.rgb))
+    std::cerr << "pvn3d estimate: warning: " << note << "\n";
+  const std::vector<uint8_t> depth_bytes = read_regular_file(e.depth);
+  const ImageHeader depth_header = decode_image_header(depth_bytes, e.depth);
+  if (depth_header.format != ImageFormat::kPng || depth_header.bit_depth != 16 ||
+      depth_header.channels != 1 || depth_header.palette)
+    throw FileError(e.depth,
+                    "expected a 16-bit single-channel PNG, got a " + depth_header.describe());
+  if (depth_header.width != rgb_header.width || depth_header.height != rgb_header.height)
+    throw FileError(e.depth, "the depth image is " + std::to_string(depth_header.width) + " x " +
+                                 std::to_string(depth_header.height) + ", the RGB image " +
+                                 std::to_string(rgb_header.width) + " x " +
+                                 std::to_string(rgb_header.height));
+
   const CameraFile camera = read_camera_json(e.camera);
   float units_per_metre = 0;
   if (*depth_scale) {
     units_per_metre = static_cast<float>(e.depth_scale);
+    if (!(e.depth_scale >= kMinUnitsPerMetre && e.depth_scale <= kMaxUnitsPerMetre))
+      throw UsageError("--depth-scale", "expected " + std::to_string(int(kMinUnitsPerMetre)) +
+                                            " to " + std::to_string(int(kMaxUnitsPerMetre)) +
+                                            " raw depth units per metre (millimetres: 1000), got " +
+                                            std::to_string(e.depth_scale));
   } else if (camera.units_per_metre) {
     units_per_metre = *camera.units_per_metre;
   } else {
@@ -106,11 +148,17 @@ int estimate_command(int argc, char** argv) {
                                           " has no depth_scale: pass --depth-scale (raw depth "
                                           "units per metre, e.g. 1000 for millimetres)");
   }
-  if (camera.width && (*camera.width != rgb.width || *camera.height != rgb.height))
-    throw std::runtime_error(e.camera + ": the camera file is for " +
-                             std::to_string(*camera.width) + " x " +
-                             std::to_string(*camera.height) + " images, the RGB image is " +
-                             std::to_string(rgb.width) + " x " + std::to_string(rgb.height));
+  if (camera.width && (*camera.width != rgb_header.width || *camera.height != rgb_header.height))
+    throw FileError(e.camera, "the camera file is for " + std::to_string(*camera.width) + " x " +
+                                  std::to_string(*camera.height) + " images, the RGB image is " +
+                                  std::to_string(rgb_header.width) + " x " +
+                                  std::to_string(rgb_header.height));
+  const std::string implausible =
+      implausible_camera(camera.fx, camera.fy, camera.cx, camera.cy, units_per_metre,
+                         rgb_header.width, rgb_header.height);
+  if (!implausible.empty()) throw FileError(e.camera, implausible);
+  // The device selector, before the model is loaded and its graph built.
+  if (!e.device.empty()) select_device(list_devices(), e.device, "--device");
 
   EstimatorOptions options;
   options.device = e.device;
@@ -121,9 +169,24 @@ int estimate_command(int argc, char** argv) {
   options.mean_shift = parse_mean_shift(e.mean_shift);
   if (*icp_models) {
     options.icp = true;
-    options.icp_model_points = load_icp_models(e.icp_models);
+    options.icp_model_points = load_icp_models(e.icp_models, "--icp-models");
   }
   PoseEstimator estimator(model_path, options);
+  const ModelSummary& model = estimator.model();
+  if (*icp_models && options.icp_model_points.size() < model.classes.size())
+    std::cerr << "pvn3d estimate: warning: " << e.icp_models << " holds models for classes 1 to "
+              << options.icp_model_points.size() - 1 << " of the model's "
+              << model.classes.size() - 1 << "; the others are not refined\n";
+  // Compared before decoding: a small file can inflate to gigabytes.
+  for (const auto& [option, path, h] :
+       {std::tuple{"--rgb", e.rgb, rgb_header}, std::tuple{"--depth", e.depth, depth_header}})
+    if (h.width != model.width || h.height != model.height)
+      throw FileError(path, "the image is " + std::to_string(h.width) + " x " +
+                                std::to_string(h.height) + " but the model takes " +
+                                std::to_string(model.width) + " x " + std::to_string(model.height) +
+                                " (" + option + ")");
+  const Image8 rgb = decode_image8(rgb_bytes, 3, e.rgb);
+  const Image16 depth = decode_png16(depth_bytes, e.depth);
 
   const CameraIntrinsics k{camera.fx, camera.fy, camera.cx, camera.cy};
   const RgbImage rgb_view{rgb.width, rgb.height, rgb.data};
@@ -131,8 +194,8 @@ int estimate_command(int argc, char** argv) {
   const FrameResult r = estimator.estimate(rgb_view, depth_view, k, units_per_metre);
 
   std::cout << "device   " << estimator.device_name() << "\n"
-            << "model    " << model_path << " (" << estimator.model().config << ", "
-            << estimator.model().classes.size() - 1 << " objects)\n"
+            << "model    " << model_path << " (" << model.config << ", " << model.classes.size() - 1
+            << " objects)\n"
             << "frame    " << r.valid_points << " valid depth points"
             << (r.usable ? "" : ": not usable, " + r.reason) << "\n";
   for (const ObjectPose& o : r.objects) {
@@ -146,26 +209,35 @@ int estimate_command(int argc, char** argv) {
   std::printf("time     %.1f ms (upload %.1f, device %.1f, fit %.1f, icp %.1f)\n", r.times.total_ms,
               r.times.upload_ms, r.times.device_ms, r.times.fitting_ms, r.times.icp_ms);
 
+  // Every output is made in memory before the first is written.
+  std::string poses_text;
   if (*out) {
     nlohmann::json objects = nlohmann::json::array();
     for (const ObjectPose& o : r.objects)
       objects.push_back(pose_json(o));
-    write_json_file(e.out, {{"model", model_path},
-                            {"device", estimator.device_name()},
-                            {"usable", r.usable},
-                            {"reason", r.reason},
-                            {"valid_points", r.valid_points},
-                            {"objects", objects},
-                            {"times_ms",
-                             {{"total", r.times.total_ms},
-                              {"upload", r.times.upload_ms},
-                              {"device", r.times.device_ms},
-                              {"fit", r.times.fitting_ms},
-                              {"icp", r.times.icp_ms}}}});
+    poses_text = nlohmann::json{{"model", model_path},
+                                {"device", estimator.device_name()},
+                                {"usable", r.usable},
+                                {"reason", r.reason},
+                                {"valid_points", r.valid_points},
+                                {"objects", objects},
+                                {"times_ms",
+                                 {{"total", r.times.total_ms},
+                                  {"upload", r.times.upload_ms},
+                                  {"device", r.times.device_ms},
+                                  {"fit", r.times.fitting_ms},
+                                  {"icp", r.times.icp_ms}}}}
+                     .dump(2) +
+                 "\n";
+  }
+  std::vector<uint8_t> overlay_bytes;
+  if (*overlay) overlay_bytes = encode_overlay(e.overlay, rgb_view, k, r.objects, model.objects);
+  if (*out) {
+    write_file_atomically(e.out, poses_text);
     std::cout << "wrote    " << e.out << "\n";
   }
   if (*overlay) {
-    write_overlay(e.overlay, rgb_view, k, r.objects, estimator.model().objects);
+    write_file_atomically(e.overlay, overlay_bytes);
     std::cout << "wrote    " << e.overlay << "\n";
   }
   return r.usable ? kExitOk : kExitUnusable;

@@ -8,10 +8,13 @@
 #include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/icp_models.h"
+#include "host/cli/output_paths.h"
 #include "host/cli/progress.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
 #include "host/io/json_fields.h"
+#include "runtime/context.h"
+#include "runtime/device_info.h"
 
 namespace fs = std::filesystem;
 
@@ -109,12 +112,13 @@ int eval_command(int argc, char** argv) {
   if (e.icp && p.kind != "model") throw UsageError("--icp", "needs --model");
   p.multi_instance = e.multi_instance;
   p.device = e.device;
+  if (!e.device.empty()) select_device(list_devices(), e.device, "--device");
   const std::string dir = e.dataset;
   const std::string split = e.split;
   const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
   if (e.icp) {
     if (dataset.models_dir().empty()) throw std::runtime_error(dir + ": no models folder (--icp)");
-    p.icp_model_points = load_icp_models(dataset.models_dir());
+    p.icp_model_points = load_icp_models(dataset.models_dir(), "--icp");
   }
   auto predictor = make_predictor(p, dataset);
 
@@ -133,6 +137,9 @@ int eval_command(int argc, char** argv) {
       *csv ? e.csv
            : (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
                  .string();
+
+  // Before any frame is evaluated: a missing output folder used to surface after the last one.
+  check_outputs({{"--out", out}, {*csv ? "--csv" : "--csv (default)", info.csv_path}});
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;

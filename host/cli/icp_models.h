@@ -9,6 +9,9 @@
 
 namespace pvn3d::cli {
 
-std::vector<std::vector<std::array<float, 3>>> load_icp_models(const std::string& dir);
+// Throws FileError naming `dir` and `option` (the option it came from) when it is not a folder or
+// holds no obj_000001.ply.
+std::vector<std::vector<std::array<float, 3>>> load_icp_models(const std::string& dir,
+                                                               const std::string& option);
 
 }  // namespace pvn3d::cli

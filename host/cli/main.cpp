@@ -25,8 +25,9 @@ using pvn3d::cli::Command;
 const std::vector<const Command*>& all_commands() {
   using namespace pvn3d::cli;
   static const std::vector<const Command*> list = {
-      &kDevicesCommand,         &kSelfcheckCommand, &kEstimateCommand, &kInfoCommand,
-      &kMakeRandomModelCommand, &kSynthCommand,     &kEvalCommand,     &kObjectInfoCommand};
+      &kDevicesCommand, &kSelfcheckCommand,       &kEstimateCommand,
+      &kInfoCommand,    &kMakeRandomModelCommand, &kSynthCommand,
+      &kEvalCommand,    &kObjectInfoCommand,      &kRunModelCommand};
   return list;
 }
 

@@ -5,6 +5,7 @@
 
 #include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
+#include "host/cli/output_paths.h"
 #include "host/model_file.h"
 
 namespace pvn3d::cli {
@@ -27,11 +28,13 @@ int info_command(int argc, char** argv) {
   const NetworkConfig& c = m.config;
   std::cout << "model        " << path << "\n"
             << "source       " << (m.source.empty() ? "(not recorded)" : m.source) << "\n"
-            << "config       " << c.name << ": image " << c.height << " x " << c.width << ", "
-            << c.num_points << " points, " << c.num_keypoints << " keypoints, fused width "
-            << c.fused_channels() << "\n"
-            << "parameters   " << m.parameter_count() << " (" << m.weights.tensors().size()
-            << " tensors)\n"
+            << "config       " << c.name << ": image " << c.width << " x " << c.height
+            << " (width x height), " << c.num_points << " points, " << c.num_keypoints
+            << " keypoints, fused width " << c.fused_channels() << "\n"
+            << "parameters   " << m.learned_parameter_count() << " learned, plus "
+            << m.parameter_count() - m.learned_parameter_count()
+            << " BatchNorm running statistics (" << m.parameter_count() << " values in "
+            << m.weights.tensors().size() << " tensors)\n"
             << "input        " << (m.input.channel_order == ChannelOrder::kRgb ? "RGB" : "BGR")
             << ", depth hole filling " << (m.input.fill_depth_holes ? "on" : "off")
             << ", normals on "
@@ -74,6 +77,7 @@ int make_random_model_command(int argc, char** argv) {
           ->type_name("WxH")
           ->check(image_size());
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  check_outputs({{"--out", out}});
   const int classes = static_cast<int>(classes_option);
   const uint32_t seed = static_cast<uint32_t>(seed_option);
   NetworkConfig c = NetworkConfig::named(config, classes);

@@ -1,11 +1,13 @@
 // pvn3d object-info: a custom object's keypoints, corners, centre, radius and diameter, as the
 // `objects` entry of the model file needs them (host/object_info.h).
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
+#include "host/cli/output_paths.h"
+#include "host/io/files.h"
+#include "host/model_file.h"
 #include "host/object_info.h"
 
 namespace pvn3d::cli {
@@ -31,14 +33,19 @@ int object_info_command(int argc, char** argv) {
   const CLI::Option* out_option =
       app.add_option("--out", out, "write the entry here instead of stdout")->type_name("FILE");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  if (*out_option) check_outputs({{"--out", out}}, {{"MESH", path}});
+  require_regular_file(path);
   const Mesh mesh = read_mesh(path);
   const auto k = static_cast<size_t>(keypoints);
   const ObjectGeometry g = object_geometry(mesh, units == "mm" ? 0.001 : 1.0, k);
   if (!*name_option) name = std::filesystem::path(path).stem().string();
+  const std::string why = name_problem(name);
+  if (!why.empty())
+    throw UsageError("--name", escaped_name(name) + " " + why +
+                                   " (names are printable text without quotes or backslashes)");
   const std::string text = object_entry_json(g, name, symmetric).dump(2) + "\n";
   if (*out_option) {
-    std::ofstream f(out);
-    if (!(f << text)) throw std::runtime_error(out + ": cannot write");
+    write_file_atomically(out, text);
   } else {
     std::cout << text;
   }

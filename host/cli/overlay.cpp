@@ -1,9 +1,12 @@
 #include "host/cli/overlay.h"
 
 #include <array>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <stdexcept>
+
+#include "host/cli/cli_options.h"
+#include "host/io/file_error.h"
 
 namespace pvn3d::cli {
 
@@ -36,8 +39,10 @@ struct Projector {
 
 }  // namespace
 
-void write_overlay(const std::string& path, const RgbImage& rgb, const CameraIntrinsics& k,
-                   const std::vector<ObjectPose>& objects, const std::vector<ObjectSummary>& info) {
+std::vector<uint8_t> encode_overlay(const std::string& path, const RgbImage& rgb,
+                                    const CameraIntrinsics& k,
+                                    const std::vector<ObjectPose>& objects,
+                                    const std::vector<ObjectSummary>& info) {
   cv::Mat rgb_mat(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.pixels.data()));
   cv::Mat img;
   cv::cvtColor(rgb_mat, img, cv::COLOR_RGB2BGR);
@@ -75,7 +80,20 @@ void write_overlay(const std::string& path, const RgbImage& rgb, const CameraInt
                   0.4 * thick, colour, thick, cv::LINE_AA);
     }
   }
-  if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the overlay image");
+  std::vector<uchar> encoded;
+  if (!cv::imencode(std::filesystem::path(path).extension().string(), img, encoded))
+    throw FileError(path, "OpenCV cannot encode the overlay image");
+  return encoded;
+}
+
+void check_overlay_path(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.empty() || !cv::haveImageWriter(path))
+    throw UsageError(
+        "--overlay",
+        "'" + path + "': " +
+            (ext.empty() ? "no extension" : "'" + ext + "' is not an image type OpenCV writes") +
+            "; name a .png or .jpg file");
 }
 
 }  // namespace pvn3d::cli

@@ -3,6 +3,7 @@
 // does not need it).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,7 +11,13 @@
 
 namespace pvn3d::cli {
 
-void write_overlay(const std::string& path, const RgbImage& rgb, const CameraIntrinsics& k,
-                   const std::vector<ObjectPose>& objects, const std::vector<ObjectSummary>& info);
+// The image file's bytes, of the type `path`'s extension names (written by the caller, after
+// every output is ready, with host/io/files.h write_file_atomically).
+std::vector<uint8_t> encode_overlay(const std::string& path, const RgbImage& rgb,
+                                    const CameraIntrinsics& k,
+                                    const std::vector<ObjectPose>& objects,
+                                    const std::vector<ObjectSummary>& info);
+// Before the work: throws UsageError when `path` has no extension OpenCV can write.
+void check_overlay_path(const std::string& path);
 
 }  // namespace pvn3d::cli

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "host/io/camera_json.h"
 #include "host/model_file.h"
 #include "host/network.h"
 #include "host/pose/icp_refiner.h"
@@ -25,7 +26,10 @@ double ms_since(Clock::time_point t0) {
 
 ContextOptions context_options(const std::string& device, bool validation) {
   ContextOptions o = ContextOptions::from_environment();
-  if (!device.empty()) o.device = device;
+  if (!device.empty()) {
+    o.device = device;
+    o.device_origin = "EstimatorOptions::device";
+  }
   o.validation = o.validation || validation;
   return o;
 }
@@ -38,6 +42,11 @@ NetworkConfig effective_config(const Model& model, const EstimatorOptions& optio
       throw std::invalid_argument("num_points = " + std::to_string(options.num_points) +
                                   " is fewer than the network's first " +
                                   std::to_string(c.pointnet.sa.front().npoint) + " centres");
+    if (options.num_points > max_points(model.input))
+      throw std::invalid_argument(
+          "num_points = " + std::to_string(options.num_points) + " is more than the " +
+          std::to_string(max_points(model.input)) + " this model supports" +
+          (model.input.normals == NormalsMode::kSampled ? " (normals on the sampled points)" : ""));
     c.num_points = options.num_points;
   }
   c.validate();
@@ -141,6 +150,10 @@ struct PoseEstimator::Impl {
                        float depth_scale) {
     const auto t_start = Clock::now();
     check_sizes(rgb, depth);
+    // Finite, positive but absurd intrinsics or depth scales gave a "usable" frame with no object.
+    const std::string implausible =
+        implausible_camera(k.fx, k.fy, k.cx, k.cy, depth_scale, config.width, config.height);
+    if (!implausible.empty()) throw std::invalid_argument("camera: " + implausible);
     FrameResult r;
     auto t = Clock::now();
     pre->set_frame(*plan, rgb.pixels, depth.pixels, {k.fx, k.fy, k.cx, k.cy}, depth_scale);

@@ -1,10 +1,12 @@
 #include "host/io/image_io.h"
 
+#include "host/io/crc32.h"
+#include "host/io/file_error.h"
+#include "host/io/files.h"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 // stb is compiled here with static linkage, so another file of the project may compile its own
@@ -30,123 +32,23 @@ constexpr int kZlibQuality = 5;
 // stbi_write_png_to_mem reads a global of this file's stb copy: set once, before any thread.
 [[maybe_unused]] const bool kLevelSet = (stbi_write_png_compression_level = kZlibQuality, true);
 
-std::vector<uint8_t> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+// The file's checks before stb_image decodes anything: its structure (chunk CRCs, Huffman tables,
+// ...) and its size (image_header.h).
+ImageHeader checked_header(std::span<const uint8_t> bytes, const std::string& name) {
+  if (bytes.size() > static_cast<size_t>(INT32_MAX))
+    throw FileError(name, "file too large for an image");
+  return decode_checked_header(bytes, name);
 }
 
 void write_file(const std::string& path, const uint8_t* data, size_t size) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot create");
-  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+  write_file_atomically(path, std::span<const uint8_t>(data, size));
 }
 
 void check_size(const std::string& path, int w, int h) {
-  if (w <= 0 || h <= 0) throw std::runtime_error(path + ": image has no pixels");
-  if (w > kMaxImageSide || h > kMaxImageSide)
-    throw std::runtime_error(path + ": image is " + std::to_string(w) + " x " + std::to_string(h) +
-                             ", larger than the " + std::to_string(kMaxImageSide) +
-                             " pixels per side pvn3d reads");
-}
-
-// stb_image's JPEG reader (Debian's libstb 0.0~git20230129) builds each Huffman table without
-// checking that its 16 code counts sum to at most 256, and then writes past the table's arrays
-// (found by fuzz_image: tests/unit/image_io_test.cpp). Refuse such a table before stb sees it.
-// Walking the markers the way stb does proved fragile (stb skips fill bytes before SOI and reads
-// a truncated table's missing bytes as 0; fuzz_image found both), so every FF C4 (DHT) byte pair
-// of a file that starts like a JPEG is checked: entropy-coded data never contains one (FF is
-// always followed by 00 or a restart marker there), so only an odd byte pair inside some other
-// segment's payload could be refused needlessly.
-void check_jpeg_huffman_tables(std::span<const uint8_t> b, const std::string& name) {
-  size_t start = 0;
-  while (start < b.size() && b[start] == 0xFF)
-    ++start;
-  if (start == 0 || start >= b.size() || b[start] != 0xD8) return;           // not a JPEG
-  auto at = [&](size_t k) -> unsigned { return k < b.size() ? b[k] : 0u; };  // stb reads 0 past
-  bool defined[2][4] = {};  // [DC = 0 / AC = 1][table id] defined by a DHT so far
-  for (size_t i = start; i + 1 < b.size(); ++i) {
-    if (b[i] != 0xFF) continue;
-    const size_t length = (static_cast<size_t>(at(i + 2)) << 8) | at(i + 3);
-    if (b[i + 1] == 0xC4) {
-      // Tables one after another inside the segment.
-      for (size_t p = i + 4; p < b.size() && p < i + 2 + length;) {
-        size_t codes = 0;
-        for (size_t k = 1; k <= 16; ++k)
-          codes += at(p + k);
-        if (codes > 256)
-          throw std::runtime_error(name + ": malformed JPEG: a Huffman table with " +
-                                   std::to_string(codes) + " codes (at most 256)");
-        if ((at(p) >> 4) < 2 && (at(p) & 15) < 4) defined[at(p) >> 4][at(p) & 15] = true;
-        p += 17 + codes;
-      }
-    } else if (b[i + 1] == 0xDA) {
-      // A scan decoding with a table no DHT defined reads stb's zeroed table past its end
-      // (found by fuzz_image: tests/data/regression/jpeg_undefined_huffman_table.jpg). A scan
-      // uses its DC table when it starts at coefficient 0 (and is not a DC refinement), its AC
-      // table when it reaches past coefficient 0.
-      const size_t n = at(i + 4);
-      const size_t after = i + 5 + 2 * n;
-      const unsigned ss = at(after), se = at(after + 1), ah = at(after + 2) >> 4;
-      for (size_t c = 0; c < n; ++c) {
-        const unsigned sel = at(i + 6 + 2 * c), dc = sel >> 4, ac = sel & 15;
-        const bool needs_dc = ss == 0 && ah == 0, needs_ac = se > 0;
-        if ((needs_dc && (dc > 3 || !defined[0][dc])) || (needs_ac && (ac > 3 || !defined[1][ac])))
-          throw std::runtime_error(name +
-                                   ": malformed JPEG: a scan uses a Huffman table that "
-                                   "no DHT segment defines");
-      }
-    }
-  }
-}
-
-// stb_image copies each IDAT chunk into its buffer with memcpy before it has allocated one, so a
-// PNG whose first IDAT chunk is empty passes a null pointer to memcpy: undefined behaviour (found
-// by fuzz_image under UBSan: tests/data/regression/png_empty_idat.png). No encoder writes an empty
-// IDAT; refuse one before stb sees it.
-void check_png_chunks(std::span<const uint8_t> b, const std::string& name) {
-  static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
-  if (b.size() < 8 || !std::equal(kSignature, kSignature + 8, b.begin())) return;
-  for (size_t i = 8; i + 8 <= b.size();) {
-    const size_t length = (static_cast<size_t>(b[i]) << 24) |
-                          (static_cast<size_t>(b[i + 1]) << 16) |
-                          (static_cast<size_t>(b[i + 2]) << 8) | b[i + 3];
-    const bool idat = b[i + 4] == 'I' && b[i + 5] == 'D' && b[i + 6] == 'A' && b[i + 7] == 'T';
-    if (idat && length == 0)
-      throw std::runtime_error(name + ": malformed PNG: an empty IDAT chunk");
-    if (b[i + 4] == 'I' && b[i + 5] == 'E' && b[i + 6] == 'N' && b[i + 7] == 'D') return;
-    i += 12 + length;
-  }
-}
-
-// The header's size, checked before anything is decoded: a few bytes of PNG can claim a
-// 30000 x 30000 image, and decoding it first would allocate gigabytes.
-void check_header(std::span<const uint8_t> bytes, const std::string& name) {
-  int w = 0, h = 0, c = 0;
-  check_jpeg_huffman_tables(bytes, name);
-  check_png_chunks(bytes, name);
-  if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c))
-    throw std::runtime_error(name + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
-  check_size(name, w, h);
-}
-
-// The CRC of PNG chunks (ISO 3309, polynomial 0xEDB88320), table built once.
-uint32_t crc32(const uint8_t* data, size_t n, uint32_t crc = 0) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k)
-        c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i)
-    crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
-  return ~crc;
+  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide)
+    throw FileError(path, "cannot write an image of " + std::to_string(w) + " x " +
+                              std::to_string(h) + " pixels (1 to " + std::to_string(kMaxImageSide) +
+                              " per side)");
 }
 
 void put_be32(std::vector<uint8_t>& out, uint32_t v) {
@@ -266,57 +168,58 @@ std::vector<uint8_t> png_file(int width, int height, int bit_depth, const uint8_
 }  // namespace
 
 Image8 read_image8(const std::string& path, int channels) {
-  return decode_image8(read_file(path), channels, path);
+  return decode_image8(read_regular_file(path), channels, path);
 }
 
 Image16 read_png16(const std::string& path) {
-  return decode_png16(read_file(path), path);
+  return decode_png16(read_regular_file(path), path);
 }
 
 Image8 decode_image8(std::span<const uint8_t> bytes, int channels, const std::string& path) {
   if (channels != 1 && channels != 3) {
     throw std::invalid_argument("read_image8: channels must be 1 or 3");
   }
-  if (bytes.size() > static_cast<size_t>(INT32_MAX))
-    throw std::runtime_error(path + ": file too large for an image");
-  check_header(bytes, path);
-  int w = 0, h = 0, c = 0;
+  const ImageHeader h = checked_header(bytes, path);
+  int w = 0, ht = 0, c = 0;
   uint8_t* px =
-      stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c, channels);
+      stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &ht, &c, channels);
   if (!px)
-    throw std::runtime_error(path + ": not a readable PNG/JPEG (" + stbi_failure_reason() + ")");
+    throw FileError(path, "not a readable PNG/JPEG (" + std::string(stbi_failure_reason()) + ")");
   Image8 img;
   img.width = w;
-  img.height = h;
+  img.height = ht;
   img.channels = channels;
-  img.data.assign(px, px + static_cast<size_t>(w) * h * channels);
+  img.data.assign(px, px + static_cast<size_t>(w) * ht * channels);
   stbi_image_free(px);
-  check_size(path, w, h);
+  if (w != h.width || ht != h.height)
+    throw FileError(path, "decoded " + std::to_string(w) + " x " + std::to_string(ht) +
+                              " pixels, the header says " + std::to_string(h.width) + " x " +
+                              std::to_string(h.height));
   return img;
 }
 
 Image16 decode_png16(std::span<const uint8_t> bytes, const std::string& path) {
-  if (bytes.size() > static_cast<size_t>(INT32_MAX))
-    throw std::runtime_error(path + ": file too large for an image");
-  check_header(bytes, path);
+  const ImageHeader h = checked_header(bytes, path);
+  if (h.format != ImageFormat::kPng || h.bit_depth != 16 || h.channels != 1 || h.palette) {
+    throw FileError(
+        path, "expected a 16-bit single-channel PNG, got " +
+                  (h.format == ImageFormat::kJpeg ? std::string("a JPEG")
+                                                  : std::to_string(h.channels) + " channel(s) of " +
+                                                        std::to_string(h.bit_depth) + " bits"));
+  }
   const int n = static_cast<int>(bytes.size());
-  int w = 0, h = 0, c = 0;
-  if (!stbi_info_from_memory(bytes.data(), n, &w, &h, &c)) {
-    throw std::runtime_error(path + ": not a readable PNG (" + stbi_failure_reason() + ")");
-  }
-  if (!stbi_is_16_bit_from_memory(bytes.data(), n) || c != 1) {
-    throw std::runtime_error(path + ": expected a 16-bit single-channel PNG, got " +
-                             std::to_string(c) + " channel(s) of " +
-                             (stbi_is_16_bit_from_memory(bytes.data(), n) ? "16" : "8") + " bits");
-  }
-  stbi_us* px = stbi_load_16_from_memory(bytes.data(), n, &w, &h, &c, 1);
-  if (!px) throw std::runtime_error(path + ": not a readable PNG (" + stbi_failure_reason() + ")");
+  int w = 0, ht = 0, c = 0;
+  stbi_us* px = stbi_load_16_from_memory(bytes.data(), n, &w, &ht, &c, 1);
+  if (!px) throw FileError(path, "not a readable PNG (" + std::string(stbi_failure_reason()) + ")");
   Image16 img;
   img.width = w;
-  img.height = h;
-  img.data.assign(px, px + static_cast<size_t>(w) * h);
+  img.height = ht;
+  img.data.assign(px, px + static_cast<size_t>(w) * ht);
   stbi_image_free(px);
-  check_size(path, w, h);
+  if (w != h.width || ht != h.height)
+    throw FileError(path, "decoded " + std::to_string(w) + " x " + std::to_string(ht) +
+                              " pixels, the header says " + std::to_string(h.width) + " x " +
+                              std::to_string(h.height));
   return img;
 }
 
@@ -325,7 +228,7 @@ void write_png8(const std::string& path, const Image8& image) {
   int len = 0;
   uint8_t* png = stbi_write_png_to_mem(image.data.data(), image.width * image.channels, image.width,
                                        image.height, image.channels, &len);
-  if (!png) throw std::runtime_error(path + ": PNG encoding failed");
+  if (!png) throw FileError(path, "PNG encoding failed");
   try {
     write_file(path, png, static_cast<size_t>(len));
   } catch (...) {
@@ -356,7 +259,7 @@ void write_png16(const std::string& path, const Image16& image) {
   }
   int zlen = 0;
   uint8_t* z = stbi_zlib_compress(raw.data(), static_cast<int>(raw.size()), &zlen, kZlibQuality);
-  if (!z) throw std::runtime_error(path + ": zlib compression failed");
+  if (!z) throw FileError(path, "zlib compression failed");
   const std::vector<uint8_t> png =
       png_file(image.width, image.height, 16, z, static_cast<size_t>(zlen));
   STBIW_FREE(z);

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "host/io/image_header.h"
+
 namespace pvn3d {
 
 struct Image8 {
@@ -33,12 +35,10 @@ struct Image16 {
   uint16_t at(int x, int y) const { return data[static_cast<size_t>(y) * width + x]; }
 };
 
-// Images larger than this per side are refused before decoding (a small file can claim a huge
-// image; decoding it first would allocate gigabytes).
-constexpr int kMaxImageSide = 16384;
-
-// A PNG or JPEG converted to `channels` (1 grey, 3 RGB); throws std::runtime_error naming the
-// path when the file is missing, not a readable image, or larger than kMaxImageSide.
+// A PNG or JPEG converted to `channels` (1 grey, 3 RGB); throws FileError naming the path when
+// the file is missing or not a regular file, not a readable image, damaged (a PNG chunk CRC, a
+// missing IEND or end-of-image marker), or larger than kMaxImageSide (checked on the header,
+// before decoding: image_header.h). Images are written atomically (host/io/files.h).
 Image8 read_image8(const std::string& path, int channels);
 // A single-channel 16-bit PNG (a BOP depth image). An 8-bit or multi-channel file is refused:
 // promoting it would silently scale the values.

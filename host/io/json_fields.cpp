@@ -1,8 +1,8 @@
 #include "host/io/json_fields.h"
 
+#include "host/io/files.h"
+
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace pvn3d {
@@ -20,16 +20,14 @@ std::string type_of(const nlohmann::json& v) {
 }  // namespace
 
 nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // Regular files only (a FIFO would block, a device never end); JSON files are small.
+  const std::vector<char> text = read_regular_file<char>(path, kMaxJsonFileBytes);
   try {
-    return nlohmann::json::parse(ss.str());
+    return nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::exception& e) {
     // Not only parse errors: a number too large for a double is out_of_range (found by
     // fuzz_bop_scene; tests/unit/json_fields_test.cpp).
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    throw FileError(path, std::string("not valid JSON: ") + e.what());
   }
 }
 
@@ -108,10 +106,7 @@ int json_id_key(const std::string& key, const std::string& where) {
 }
 
 void write_json_file(const std::string& path, const nlohmann::json& value) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot create");
-  out << value.dump(2) << "\n";
-  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+  write_file_atomically(path, value.dump(2) + "\n");
 }
 
 }  // namespace pvn3d

@@ -3,6 +3,7 @@
 // so a malformed dataset is reported, never crashed on or silently misread.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,7 +12,12 @@
 
 namespace pvn3d {
 
-// The parsed file; throws std::runtime_error "PATH: cannot open" or "PATH: not valid JSON: ...".
+// JSON files larger than this are refused before they are read (a BOP scene_gt.json of 1000
+// frames is a few MB).
+constexpr uint64_t kMaxJsonFileBytes = uint64_t{1} << 30;
+
+// The parsed file; throws FileError "PATH: cannot open the file: ...", "PATH: is a FIFO (named
+// pipe), not a regular file" or "PATH: not valid JSON: ...".
 nlohmann::json read_json_file(const std::string& path);
 
 // `where` is the context printed before the field ("FILE: image 3, instance 0").
@@ -32,7 +38,8 @@ Eigen::Vector3d json_vector3(const nlohmann::json& value, const std::string& whe
 // A BOP object key ("12") or image key: a non-negative decimal integer, nothing else.
 int json_id_key(const std::string& key, const std::string& where);
 
-// Writes `value` with 2-space indentation; throws naming the path when the file cannot be written.
+// Writes `value` with 2-space indentation, atomically (host/io/files.h); throws FileError naming
+// the path when the file cannot be written.
 void write_json_file(const std::string& path, const nlohmann::json& value);
 
 }  // namespace pvn3d

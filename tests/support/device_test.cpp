@@ -1,6 +1,9 @@
 #include "tests/support/device_test.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "runtime/plan.h"
 
@@ -17,12 +20,18 @@ Context& make(bool push) {
   auto& slot = shared(push);
   if (!slot) {
     ContextOptions options = ContextOptions::from_environment();
-    options.validation = true;
-    options.sync_validation = true;
+    options.validation = validation_enabled();
+    options.sync_validation = validation_enabled();
     options.push_descriptors = push;
     // Sanitizer builds keep the drivers and the layer mapped (options.keep_drivers_loaded), so
     // that LeakSanitizer can attribute their leaks to them (tests/lsan.supp).
     slot = std::make_shared<Context>(options);
+    static bool printed = false;
+    if (!printed) {
+      std::printf("[device] %s\n", device_line(*slot).c_str());
+      std::fflush(stdout);
+      printed = true;
+    }
   }
   return *slot;
 }
@@ -31,10 +40,24 @@ Context& make(bool push) {
 // objects are gone by the time static destructors run, and destroying an instance then crashes.
 class ContextEnvironment : public ::testing::Environment {
  public:
-  void TearDown() override {
-    shared(false).reset();
-    shared(true).reset();
+  // A device chosen by PVN3D_DEVICE is opened before any test: when it does not exist (or the
+  // validation layer is missing), the run stops here, once, with exit status 1, instead of
+  // failing every test with the same message. Without PVN3D_DEVICE
+  // nothing is opened here, so the tests that need no device run on a machine without one.
+  void SetUp() override {
+    const char* selector = std::getenv("PVN3D_DEVICE");
+    if (!selector || !*selector) return;
+    try {
+      context();
+    } catch (const std::exception& e) {
+      // Exit rather than fail: gtest would still list every test as skipped, one by one.
+      std::fprintf(stderr,
+                   "cannot open the device PVN3D_DEVICE='%s' selects: %s\nno test was run\n",
+                   selector, e.what());
+      std::exit(1);
+    }
   }
+  void TearDown() override { release_contexts(); }
 };
 [[maybe_unused]] ::testing::Environment* const context_environment =
     ::testing::AddGlobalTestEnvironment(new ContextEnvironment);
@@ -47,6 +70,23 @@ void drain(std::shared_ptr<Context>& c) {
 }
 
 }  // namespace
+
+void release_contexts() {
+  shared(false).reset();
+  shared(true).reset();
+}
+
+bool validation_enabled() {
+  const char* v = std::getenv("PVN3D_VALIDATION");
+  return !(v && std::string(v) == "0");
+}
+
+std::string device_line(const Context& ctx) {
+  const DeviceInfo& d = ctx.info();
+  return d.name + " (" + device_type_name(d.type) + "), driver " + d.driver_name + " " +
+         d.driver_info + ", Vulkan " + api_version_string(d.api_version) + ", validation " +
+         (validation_enabled() ? "on" : "off (PVN3D_VALIDATION=0)");
+}
 
 Context& context() {
   return make(true);

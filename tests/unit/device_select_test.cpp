@@ -75,3 +75,31 @@ TEST(DeviceSelect, NoDevicesNamesThePackages) {
 
 }  // namespace
 }  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// An index too large for any integer is no device (it used to escape as std::out_of_range
+// "stoul"), and the message names where the selector came from.
+TEST(DeviceSelect, AHugeIndexIsNoDeviceAndTheOriginIsNamed) {
+  const std::vector<DeviceInfo> list = {
+      device(0, "llvmpipe", VK_PHYSICAL_DEVICE_TYPE_CPU),
+      device(1, "NVIDIA H100", VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU)};
+  const std::string m = message_of(list, "99999999999999999999");
+  EXPECT_NE(m.find("PVN3D_DEVICE='99999999999999999999' matches no Vulkan device (an index is 0 "
+                   "to 1)"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(select_device(list, "1", "--device"), 1u);
+  try {
+    select_device(list, "radeon", "--device");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--device='radeon' matches no Vulkan device"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace pvn3d

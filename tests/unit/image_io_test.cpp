@@ -198,3 +198,156 @@ TEST(ImageIo, JpegScanWithAnUndefinedHuffmanTableIsRefused) {
 
 }  // namespace
 }  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+std::vector<uint8_t> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// A PNG signature and a valid IHDR (its CRC computed here by zlib's rule, bit by bit) of the
+// given colour type and bit depth, and nothing after it.
+std::vector<uint8_t> png_with_header(uint32_t w, uint32_t h, uint8_t depth, uint8_t type) {
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n', 0, 0, 0, 13};
+  std::vector<uint8_t> chunk = {'I', 'H', 'D', 'R'};
+  for (uint32_t v : {w, h})
+    for (int s = 24; s >= 0; s -= 8)
+      chunk.push_back(static_cast<uint8_t>(v >> s));
+  chunk.insert(chunk.end(), {depth, type, 0, 0, 0});
+  uint32_t crc = 0xFFFFFFFFu;
+  for (uint8_t byte : chunk) {
+    crc ^= byte;
+    for (int k = 0; k < 8; ++k)
+      crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  crc ^= 0xFFFFFFFFu;
+  png.insert(png.end(), chunk.begin(), chunk.end());
+  for (int s = 24; s >= 0; s -= 8)
+    png.push_back(static_cast<uint8_t>(crc >> s));
+  return png;
+}
+
+// stb_image ignores PNG chunk CRCs: a flipped bit in the compressed depth decoded to wrong depth
+// (and poses) without a word. Every chunk's CRC is verified; the byte at fault is named.
+TEST(ImageIo, AFlippedByteInAnyChunkFailsItsCrc) {
+  test::TempDir dir;
+  Image16 depth(64, 48);
+  for (size_t i = 0; i < depth.data.size(); ++i)
+    depth.data[i] = static_cast<uint16_t>(700 + i % 97);
+  write_png16(dir.file("d.png"), depth);
+  std::vector<uint8_t> good = file_bytes(dir.file("d.png"));
+  ASSERT_EQ(decode_png16(good, "d.png").data, depth.data);
+  // IDAT starts after the signature (8) and IHDR (25): its data at 33 + 8.
+  ASSERT_EQ(std::string(good.begin() + 37, good.begin() + 41), "IDAT");
+  for (size_t at : {size_t{41}, size_t{41 + 50}, size_t{27}}) {
+    std::vector<uint8_t> bad = good;
+    bad[at] ^= 0x10;
+    const std::string chunk = at < 33 ? "'IHDR' at byte 8" : "'IDAT' at byte 33";
+    EXPECT_NE(error_of([&] {
+                decode_png16(bad, "d.png");
+              }).find("d.png: corrupt PNG: chunk " + chunk + " fails its CRC check"),
+              std::string::npos)
+        << at << ": " << error_of([&] { decode_png16(bad, "d.png"); });
+  }
+  // The CLI's own depth file too (stb_image decodes the flipped one happily).
+  std::vector<uint8_t> frame =
+      file_bytes(test::test_data_dir("frame_tiny").string() + "/depth.png");
+  ASSERT_FALSE(frame.empty());
+  EXPECT_EQ(error_of([&] { decode_png16(frame, "depth.png"); }), "(accepted)");
+  frame[frame.size() / 2] ^= 0x01;
+  EXPECT_NE(error_of([&] { decode_png16(frame, "depth.png"); }).find("fails its CRC check"),
+            std::string::npos);
+}
+
+TEST(ImageIo, TruncatedFilesAreNamedAsTruncated) {
+  test::TempDir dir;
+  write_png8(dir.file("c.png"), Image8(8, 8, 3, 90));
+  std::vector<uint8_t> png = file_bytes(dir.file("c.png"));
+  png.resize(png.size() - 12);  // without IEND: used to be "not a readable PNG/JPEG ()"
+  EXPECT_NE(error_of([&] {
+              decode_image8(png, 3, "c.png");
+            }).find("c.png: truncated PNG: no IEND chunk (the file ends after"),
+            std::string::npos)
+      << error_of([&] { decode_image8(png, 3, "c.png"); });
+  png.resize(png.size() - 5);  // inside the last IDAT
+  EXPECT_NE(error_of([&] {
+              decode_image8(png, 3, "c.png");
+            }).find("truncated PNG: chunk 'IDAT' at byte 33 runs past the end of the file"),
+            std::string::npos);
+  // A JPEG cut in its image data: stb_image decoded it, the missing part grey.
+  std::vector<uint8_t> jpeg =
+      file_bytes(test::test_data_dir("jpeg").string() + "/sample_scene_rgb.jpg");
+  ASSERT_GT(jpeg.size(), 1000u);
+  EXPECT_EQ(error_of([&] { decode_image8(jpeg, 3, "s.jpg"); }), "(accepted)");
+  jpeg.resize(jpeg.size() / 2);
+  EXPECT_NE(error_of([&] {
+              decode_image8(jpeg, 3, "s.jpg");
+            }).find("s.jpg: truncated JPEG: no end-of-image marker"),
+            std::string::npos);
+}
+
+// A header claiming 100000 x 100000 got stb_image's "unknown image type" (stb refuses it
+// itself, then tries the other formats); it gets the documented size error, from the header.
+TEST(ImageIo, AHugeHeaderGetsTheSizeErrorNotUnknownType) {
+  const std::vector<uint8_t> bomb = png_with_header(100000, 100000, 8, 2);
+  for (const std::string& m : {error_of([&] { decode_image8(bomb, 3, "bomb.png"); }),
+                               error_of([&] { decode_png16(bomb, "bomb.png"); }),
+                               error_of([&] { decode_image_header(bomb, "bomb.png"); })})
+    EXPECT_NE(m.find("bomb.png: image is 100000 x 100000, larger than the 16384 pixels per side"),
+              std::string::npos)
+        << m;
+  const ImageHeader h = decode_image_header(png_with_header(640, 480, 16, 0), "d.png");
+  EXPECT_EQ(h.width, 640);
+  EXPECT_EQ(h.height, 480);
+  EXPECT_EQ(h.channels, 1);
+  EXPECT_EQ(h.bit_depth, 16);
+  EXPECT_EQ(h.describe(), "16-bit greyscale PNG");
+}
+
+// The colour input: greyscale and depth images are refused, with the reason; conversions that
+// lose something are noted.
+TEST(ImageIo, ColourInputRefusesGreyAndDepthAndNotesConversions) {
+  auto header = [](uint8_t depth, uint8_t type) {
+    return decode_image_header(png_with_header(64, 48, depth, type), "x.png");
+  };
+  EXPECT_NE(error_of([&] { check_colour_input(header(16, 0), "d.png"); })
+                .find("d.png: 16-bit greyscale PNG (a depth image?): the colour input needs an "
+                      "8-bit RGB image"),
+            std::string::npos);
+  for (uint8_t type : {0, 4})
+    EXPECT_NE(error_of([&] {
+                check_colour_input(header(8, type), "g.png");
+              }).find("the colour input needs an RGB image (3 channels), not grey"),
+              std::string::npos);
+  EXPECT_TRUE(check_colour_input(header(8, 2), "c.png").empty());
+  EXPECT_TRUE(check_colour_input(header(8, 3), "p.png").empty()) << "a palette is colour";
+  const auto rgba = check_colour_input(header(8, 6), "a.png");
+  ASSERT_EQ(rgba.size(), 1u);
+  EXPECT_EQ(rgba[0], "a.png: 8-bit RGBA PNG: the alpha channel is ignored");
+  const auto rgb16 = check_colour_input(header(16, 2), "w.png");
+  ASSERT_EQ(rgb16.size(), 1u);
+  EXPECT_EQ(rgb16[0], "w.png: 16-bit RGB PNG: reduced to 8 bits per channel");
+  // Real files: the shipped scene's JPEG is colour; a written grey PNG is refused.
+  const std::vector<uint8_t> jpeg =
+      file_bytes(test::test_data_dir("jpeg").string() + "/sample_scene_rgb.jpg");
+  const ImageHeader jh = decode_image_header(jpeg, "s.jpg");
+  EXPECT_EQ(jh.format, ImageFormat::kJpeg);
+  EXPECT_EQ(jh.channels, 3);
+  EXPECT_EQ(jh.width, 160);
+  EXPECT_EQ(jh.height, 120);
+  EXPECT_TRUE(check_colour_input(jh, "s.jpg").empty());
+}
+
+}  // namespace
+}  // namespace pvn3d

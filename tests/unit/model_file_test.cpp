@@ -211,3 +211,84 @@ TEST(ModelFile, MissingFileIsNamed) {
 
 }  // namespace
 }  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+// A model claiming a 65536 x 65536 image (or any size beyond NetworkLimits) is refused when it is
+// parsed: nothing of that size is ever allocated (it used to allocate tens of GB in the
+// estimator before anything said no).
+TEST(ModelFile, AModelClaimingAHugeImageIsRefusedWhenParsed) {
+  Parts p = Parts::of(tiny_model());
+  nlohmann::json config = nlohmann::json::parse(p.metadata["config"]);
+  config["height"] = config["width"] = 65536;
+  p.metadata["config"] = config.dump();
+  expect_error(p.write(), "image 65536 x 65536 (width x height) must be 1 to 4096 pixels per side");
+  config = nlohmann::json::parse(Parts::of(tiny_model()).metadata["config"]);
+  config["num_points"] = 1 << 20;
+  p.metadata["config"] = config.dump();
+  expect_error(p.write(), "num_points = 1048576 is more than the 49152 pvn3d supports");
+}
+
+TEST(ModelFile, AbsurdObjectsAndNamesAreRefused) {
+  auto with = [](const std::string& field, const std::string& value) {
+    Parts p = Parts::of(tiny_model());
+    p.metadata[field] = value;
+    return p.write();
+  };
+  const std::string objects_text = Parts::of(tiny_model()).metadata["objects"];
+  // A keypoint of 1e30 m made the fit return t = -3.6e28 m.
+  nlohmann::json objects = nlohmann::json::parse(objects_text);
+  objects[1]["keypoints"][3] = {1e30, 0, 0};
+  expect_error(with("objects", objects.dump()),
+               "objects[1] (\"cube_2\") keypoint 3 lies 1e+30 m from the centre, more than twice "
+               "the diameter");
+  objects = nlohmann::json::parse(objects_text);
+  objects[0]["radius"] = 60;  // millimetres
+  objects[0]["diameter"] = 120;
+  expect_error(with("objects", objects.dump()), "larger than a 10 m object (millimetres given");
+  // Names with control characters or quotes: refused, the name escaped in the message.
+  nlohmann::json classes = nlohmann::json::parse(Parts::of(tiny_model()).metadata["classes"]);
+  for (const auto& [name, why] : std::vector<std::pair<std::string, std::string>>{
+           {"line\nbreak", "\"line\\x0Abreak\" holds a control character (U+000A)"},
+           {std::string("nul\0byte", 8), "\"nul\\x00byte\" holds a control character (U+0000)"},
+           {"say \"hi\"", "\"say \\\"hi\\\"\" holds a quote"},
+           {"", "\"\" is empty"}}) {
+    classes[1] = name;
+    expect_error(with("classes", classes.dump()), "classes[1] " + why);
+  }
+  objects = nlohmann::json::parse(objects_text);
+  objects[2]["name"] = "tab\there";
+  expect_error(with("objects", objects.dump()),
+               "objects[2] (\"tab\\x09here\") name holds a control");
+}
+
+TEST(ModelFile, IntegerFieldsOutOfRangeAreNamed) {
+  Parts p = Parts::of(tiny_model());
+  // 10^12 used to be truncated to a negative int and reported as "must be at least 1".
+  p.metadata["input"] = R"({"channel_order": "rgb", "fill_depth_holes": false,
+      "normals": "sampled", "min_points": 1000000000000})";
+  expect_error(p.write(), "metadata field 'input.min_points' = 1000000000000 is out of range");
+  p.metadata["input"] = R"({"channel_order": "rgb", "fill_depth_holes": false,
+      "normals": "sampled", "min_points": 5000})";
+  expect_error(p.write(), "input.min_points = 5000 must be 1 to the 3072 pixels of the image");
+  p.metadata["input"] = R"({"channel_order": "rgb", "fill_depth_holes": false,
+      "normals": "sampled", "min_points": 400.5})";
+  expect_error(p.write(), "'input.min_points' must be an integer, got 400.5");
+}
+
+// pvn3d info prints both counts; the learned one is what PyTorch's parameters() counts. The full
+// configuration's is the spec's 38,599,924 (section 2.6, from the official layer shapes).
+TEST(ModelFile, LearnedParametersExcludeTheRunningStatistics) {
+  const Model m = parse_model(serialize_model(make_random_model(NetworkConfig::full(), 1)), "f");
+  EXPECT_EQ(m.learned_parameter_count(), 38599924);
+  int64_t statistics = 0;
+  for (const auto& [key, t] : m.weights.tensors())
+    if (key.ends_with(".running_mean") || key.ends_with(".running_var"))
+      statistics += static_cast<int64_t>(t.data.size());
+  EXPECT_GT(statistics, 0);
+  EXPECT_EQ(m.parameter_count(), m.learned_parameter_count() + statistics);
+}
+
+}  // namespace
+}  // namespace pvn3d

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "host/weights.h"
+#include "kernels/group_by_label.h"
+#include "runtime/graph.h"
 
 namespace pvn3d {
 namespace {
@@ -101,6 +104,73 @@ TEST(WeightStore, RandomWeightsFitTheSpecsAndMismatchesAreListed) {
             std::string::npos)
       << problems[0];
   EXPECT_NE(problems[1].find("unexpected bogus.weight"), std::string::npos) << problems[1];
+}
+
+}  // namespace
+}  // namespace pvn3d
+
+namespace pvn3d {
+namespace {
+
+std::string config_error(const nlohmann::json& j) {
+  try {
+    NetworkConfig::from_json(j);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+// Every size a model file may claim is bounded before anything is allocated for it: a model
+// claiming a 65536 x 65536 image made the estimator allocate tens of GB for the sampling order.
+TEST(NetworkConfig, SizesBeyondTheLimitsAreRefusedByName) {
+  const nlohmann::json tiny = NetworkConfig::tiny().to_json();
+  auto with = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = tiny;
+    edit(j);
+    return config_error(j);
+  };
+  const std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>> cases = {
+      {[](auto& j) { j["height"] = j["width"] = 65536; },
+       "image 65536 x 65536 (width x height) must be 1 to 4096 pixels per side"},
+      {[](auto& j) { j["width"] = 4104; }, "image 4104 x 48"},
+      {[](auto& j) { j["num_points"] = 49153; }, "num_points = 49153 is more than the 49152"},
+      {[](auto& j) { j["num_classes"] = 513; }, "num_classes = 513 is more than the 512"},
+      {[](auto& j) { j["num_keypoints"] = 65; }, "num_keypoints = 65 is more than the 64"},
+      {[](auto& j) { j["resnet"]["widths"][2] = 16385; }, "resnet.widths[2] = 16385"},
+      {[](auto& j) { j["resnet"]["blocks"][0] = 65; }, "resnet.blocks[0] = 65"},
+      {[](auto& j) { j["psp"]["pool_sizes"][0] = 65; }, "psp.pool_sizes[0] = 65"},
+      {[](auto& j) { j["heads"]["seg"][1] = 100000; }, "heads.seg[1] = 100000 is wider"},
+      {[](auto& j) { j["pointnet"]["sa"][0]["scales"][0]["nsample"] = 1025; },
+       "pointnet.sa[0].scales[0].nsample = 1025"},
+      {[](auto& j) { j["pointnet"]["sa"][0]["scales"][0]["radius"] = 1e300; },
+       "pointnet.sa[0].scales[0].radius must be positive and at most 100 m"},
+      {[](auto& j) { j["heads"]["kp"] = std::vector<int>(17, 8); }, "has 17 entries"},
+      // Integers that do not fit an int were truncated by nlohmann's get<int>.
+      {[](auto& j) { j["height"] = 1000000000000; }, "'height' = 1000000000000 is out of range"},
+      {[](auto& j) { j["width"] = 64.5; }, "'width' must be an integer, got 64.5"},
+      {[](auto& j) { j["fusion"]["conv3"] = -2147483649LL; }, "'fusion.conv3' = -2147483649"},
+  };
+  for (const auto& [edit, fragment] : cases) {
+    const std::string m = with(edit);
+    EXPECT_NE(m.find(fragment), std::string::npos) << "expected '" << fragment << "', got " << m;
+  }
+  // The limits themselves are accepted (an image of 4096 x 4096, 49152 points).
+  EXPECT_EQ(with([](auto& j) { j["height"] = j["width"] = 4096; }), "(accepted)");
+  EXPECT_EQ(with([](auto& j) { j["num_points"] = 49152; }), "(accepted)");
+}
+
+// The point and class limits are the kernels' own: group_by_label takes at most 49152 points and
+// 2048 groups (the default multi-instance voting uses classes x 4).
+TEST(NetworkConfig, PointAndClassLimitsAreTheKernels) {
+  auto group = [](int64_t points, int64_t groups) {
+    Graph g;
+    kernels::add_group_by_label(g, "g", g.input("labels", i32({points})), groups, 1);
+    g.infer_all();
+  };
+  EXPECT_NO_THROW(group(NetworkLimits::kMaxPoints, NetworkLimits::kMaxClasses * 4));
+  EXPECT_THROW(group(NetworkLimits::kMaxPoints + 1, 4), std::exception);
+  EXPECT_THROW(group(16, NetworkLimits::kMaxClasses * 4 + 1), std::exception);
 }
 
 }  // namespace

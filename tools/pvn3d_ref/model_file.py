@@ -64,6 +64,9 @@ def _points(rows, n, what):
     return a
 
 
+MAX_OBJECT_SIZE = 10.0  # metres (host/model_file.h kMaxObjectSize)
+
+
 def object_problems(c, classes, objects):
     problems = []
     if (not isinstance(classes, list) or len(classes) != c["num_classes"]
@@ -87,6 +90,17 @@ def object_problems(c, classes, objects):
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                         or v <= 0:
                     raise ValueError(f"{k} must be a positive number")
+            # The C++ reader's limits (host/model_file.h): objects of at most 10 m radius, their
+            # keypoints and corners within twice the diameter of the centre.
+            if o["radius"] > MAX_OBJECT_SIZE or o["diameter"] > 2 * MAX_OBJECT_SIZE:
+                raise ValueError(f"radius {o['radius']} m / diameter {o['diameter']} m: larger "
+                                 f"than a {MAX_OBJECT_SIZE:g} m object (millimetres given as "
+                                 "metres?)")
+            far = max(float(np.linalg.norm(np.asarray(p) - center))
+                      for p in list(o["keypoints"]) + list(o["corners"]))
+            if far > 2 * o["diameter"]:
+                raise ValueError(f"a keypoint or corner lies {far:.4g} m from the centre, more "
+                                 f"than twice the diameter {o['diameter']:.4g} m")
             if not isinstance(o["symmetric"], bool):
                 raise ValueError("symmetric must be true or false")
             if isinstance(classes, list) and i + 1 < len(classes) and o["name"] != classes[i + 1]:

@@ -53,7 +53,9 @@ class _RunsCode:
         return (os.makedirs, (self.path,))
 
 
-class ConvertTest(unittest.TestCase):
+class _ConverterFixture(unittest.TestCase):
+    """Checkpoints and object files made once per test class (no tests of its own)."""
+
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
@@ -101,6 +103,8 @@ class ConvertTest(unittest.TestCase):
             np.testing.assert_array_equal(tensors[k], v.numpy(), err_msg=k)
         return c, meta
 
+
+class ConvertTest(_ConverterFixture):
     def test_ycb_checkpoint(self):
         sym = ",".join(map(str, YCB_SYMMETRIC))
         rc, out, err = self.convert(self.args("ycb", out="ycb.pvn3d", extra=["--symmetric", sym]))
@@ -208,6 +212,114 @@ class ConvertTest(unittest.TestCase):
         self.assertIn("20 radius values for 21 objects", err)
         rc, _, err = self.convert(self.args("linemod", extra=["--symmetric", "2"]))
         self.assertIn("symmetric class ids [2] are not in 1..1", err)
+
+
+class ConverterGuidanceTest(_ConverterFixture):
+    """What a user with the official repository's files meets: notes for made-up values, warnings
+    for unit mistakes, the classes file's background line, symmetric ids, a wrong --config, and
+    LineMOD's models_info.yml."""
+
+    def test_every_defaulted_value_is_noted(self):
+        args = [a for a in self.args("ycb", out="defaults.pvn3d")]
+        i = args.index("--radius")
+        del args[i:i + 2]
+        rc, out, err = self.convert(args)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("no --radius: each radius is half the diagonal of corners.txt's box", out)
+        self.assertIn("no --diameters or --models-info: each diameter is the diagonal", out)
+        _, meta = self.check_every_tensor(os.path.join(self.root, "defaults.pvn3d"),
+                                          self.models["ycb"])
+        corners = np.loadtxt(os.path.join(self.root, "ycb", "kps", "004_object", "corners.txt"))
+        diagonal = np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))
+        self.assertAlmostEqual(meta["objects"][3]["radius"], diagonal / 2)
+        self.assertAlmostEqual(meta["objects"][3]["diameter"], diagonal)
+        self.assertIn(f"004_object {diagonal / 2:.4f} m", out)
+
+    def test_radii_that_look_like_millimetres(self):
+        radii = np.loadtxt(os.path.join(self.root, "ycb", "radius.txt"))
+        metres_by_mistake = os.path.join(self.root, "radius_x20.txt")
+        np.savetxt(metres_by_mistake, radii * 20)  # 1 - 4 "metres": suspicious, still possible
+        rc, out, err = self.convert(self.args("ycb", out="big.pvn3d",
+                                              extra=["--radius", metres_by_mistake]))
+        self.assertEqual(rc, 0, err)
+        self.assertIn("warning: radius of", err)
+        self.assertIn("millimetres given as metres?", err)
+        millimetres = os.path.join(self.root, "radius_mm.txt")
+        np.savetxt(millimetres, radii * 1000)
+        rc, _, err = self.convert(self.args("ycb", out="mm.pvn3d", extra=["--radius", millimetres]))
+        self.assertEqual(rc, 1)
+        self.assertIn("larger than a 10 m object (millimetres given as metres?)", err)
+        self.assertFalse(os.path.exists(os.path.join(self.root, "mm.pvn3d")))
+
+    def test_a_background_line_in_the_classes_file_is_named(self):
+        d = os.path.join(self.root, "ycb")
+        with open(os.path.join(d, "classes.txt")) as f:
+            names = f.read().split()
+        with_background = os.path.join(self.root, "classes_bg.txt")
+        with open(with_background, "w") as f:
+            f.write("\n".join(["background"] + names) + "\n")
+        rc, _, err = self.convert(self.args("ycb", extra=["--classes", with_background]))
+        self.assertEqual(rc, 1)
+        self.assertIn(f"{with_background}: line 1 is 'background': list the objects only", err)
+        self.assertNotIn("radius values", err)
+
+    def test_symmetric_ids_are_checked_against_the_classes(self):
+        for spec, message in (("0", "symmetric class ids [0] are not in 1..21"),
+                              ("13,x", "'x' is not a class id"),
+                              ("13,13", "ids [13] appear twice"),
+                              ("22", "symmetric class ids [22] are not in 1..21")):
+            with self.subTest(spec):
+                rc, _, err = self.convert(self.args("ycb", extra=["--symmetric", spec]))
+                self.assertEqual(rc, 1)
+                self.assertIn(message, err)
+        rc, out, err = self.convert(self.args("ycb", out="sym.pvn3d", extra=["--symmetric", "13,16"]))
+        self.assertEqual(rc, 0, err)
+        self.assertIn("symmetric: 13 013_object, 16 016_object", out)
+
+    def test_a_wrong_configuration_names_the_one_that_fits(self):
+        args = self.args("ycb")
+        args[args.index("--config") + 1] = "full"
+        rc, _, err = self.convert(args)
+        self.assertEqual(rc, 1)
+        self.assertIn("the checkpoint fits the 'tiny' configuration: pass --config tiny", err)
+        listed = [line for line in err.splitlines() if line.startswith("  ") and "..." not in line]
+        self.assertLessEqual(len(listed), checkpoint.MAX_LISTED_PROBLEMS + 1)  # + the hint
+        self.assertRegex(err, r"\.\.\. and [0-9]+ more")
+
+    def test_a_checkpoint_with_another_class_count_says_so(self):
+        ckpt = os.path.join(self.root, "linemod", "ckpt.pth.tar")
+        rc, _, err = self.convert(self.args("ycb", ckpt, out="mixed.pvn3d"))
+        self.assertEqual(rc, 1)
+        self.assertIn("the checkpoint's heads are for 2 classes (1 object and the background), "
+                      "--classes lists 21 objects", err)
+
+    def test_linemod_models_info_gives_the_diameters(self):
+        yml = os.path.join(self.root, "models_info.yml")
+        with open(yml, "w") as f:  # the layout of LineMOD's dataset_config/models_info.yml
+            f.write("1: {diameter: 102.09865663, min_x: -37.9343, min_y: -38.7996, min_z: "
+                    "-45.8845, size_x: 75.8686, size_y: 77.5992, size_z: 91.769}\n"
+                    "2: {diameter: 247.50624233, min_x: -107.83500, min_y: -60.9279, min_z: "
+                    "-109.705, size_x: 215.67000, size_y: 121.85600, size_z: 219.41000}\n")
+        rc, out, err = self.convert(self.args("linemod", out="lm_info.pvn3d",
+                                              extra=["--models-info", yml]))
+        self.assertEqual(rc, 0, err)
+        self.assertIn("diameters from", out)
+        self.assertIn("LineMOD's ids of the class names", out)
+        _, meta = self.check_every_tensor(os.path.join(self.root, "lm_info.pvn3d"),
+                                          self.models["linemod"])
+        self.assertAlmostEqual(meta["objects"][0]["diameter"], 0.10209865663)
+        # A BOP models_info.json with an explicit id; a missing id is named.
+        js = os.path.join(self.root, "models_info.json")
+        with open(js, "w") as f:
+            f.write('{"2": {"diameter": 247.50624233}}')
+        rc, _, err = self.convert(self.args("linemod", out="lm_js.pvn3d",
+                                            extra=["--models-info", js, "--object-ids", "2"]))
+        self.assertEqual(rc, 0, err)
+        _, meta = model_file.read(os.path.join(self.root, "lm_js.pvn3d"))[1:]
+        self.assertAlmostEqual(meta["objects"][0]["diameter"], 0.24750624233)
+        rc, _, err = self.convert(self.args("linemod", extra=["--models-info", js]))
+        self.assertEqual(rc, 1)
+        self.assertIn("no entry for ape (id 1)", err)
 
 
 class FullConfigurationKeysTest(unittest.TestCase):
