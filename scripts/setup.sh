@@ -13,6 +13,8 @@ packages=(
   libcli11-dev
   # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
   python3 python3-numpy python3-torch libopenblas0-pthread python3-torchvision
+  # tools/convert_checkpoint.py --models-info: LineMOD's models_info.yml
+  python3-yaml
   # tools/train.py: the loss and validation curves as a PNG
   python3-matplotlib
 )

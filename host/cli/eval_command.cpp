@@ -115,6 +115,18 @@ int eval_command(int argc, char** argv) {
   if (!e.device.empty()) select_device(list_devices(), e.device, "--device");
   const std::string dir = e.dataset;
   const std::string split = e.split;
+  const std::string out = e.out;
+  ReportInfo info;
+  info.dataset = dataset_name(dir);
+  info.split = split;
+  info.csv_path =
+      *csv ? e.csv
+           : (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
+                 .string();
+  // Before the dataset and model are read and any frame is evaluated: a missing output folder
+  // used to surface after the last frame, losing the whole evaluation.
+  check_outputs({{"--out", out}, {*csv ? "--csv" : "--csv (default)", info.csv_path}});
+
   const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
   if (e.icp) {
     if (dataset.models_dir().empty()) throw std::runtime_error(dir + ": no models folder (--icp)");
@@ -127,19 +139,8 @@ int eval_command(int argc, char** argv) {
   o.min_visib_fract = e.min_visib;
   o.max_frames = static_cast<size_t>(e.max_frames);
 
-  const std::string out = e.out;
-  ReportInfo info;
-  info.dataset = dataset_name(dir);
-  info.split = split;
   info.predictor = predictor->name();
   info.names = dataset.object_names();
-  info.csv_path =
-      *csv ? e.csv
-           : (fs::path(out).parent_path() / ("pvn3dvk_" + info.dataset + "-" + split + ".csv"))
-                 .string();
-
-  // Before any frame is evaluated: a missing output folder used to surface after the last one.
-  check_outputs({{"--out", out}, {*csv ? "--csv" : "--csv (default)", info.csv_path}});
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;

@@ -8,6 +8,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "host/io/files.h"
+
 namespace pvn3d {
 
 void compute_vertex_normals(Mesh& mesh) {
@@ -71,9 +73,11 @@ Mesh read_mesh(const std::string& path) {
                    [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
     return tail == ext;
   };
-  if (ends_with(".ply")) return read_ply(path);
-  if (ends_with(".off")) return read_off(path);
-  throw std::runtime_error(path + ": unknown mesh format (expected .ply or .off)");
+  const bool ply = ends_with(".ply");
+  if (!ply && !ends_with(".off"))
+    throw std::runtime_error(path + ": unknown mesh format (expected .ply or .off)");
+  require_regular_file(path);  // a FIFO would block the reader, a device never end (files.h)
+  return ply ? read_ply(path) : read_off(path);
 }
 
 }  // namespace pvn3d
