@@ -12,6 +12,7 @@
 #include "host/cli/progress.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
 #include "runtime/context.h"
 #include "runtime/device_info.h"
@@ -129,7 +130,7 @@ int eval_command(int argc, char** argv) {
 
   const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
   if (e.icp) {
-    if (dataset.models_dir().empty()) throw std::runtime_error(dir + ": no models folder (--icp)");
+    if (dataset.models_dir().empty()) throw FileError(dir, "no models folder (--icp)");
     p.icp_model_points = load_icp_models(dataset.models_dir(), "--icp");
   }
   auto predictor = make_predictor(p, dataset);

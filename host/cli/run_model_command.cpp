@@ -95,9 +95,7 @@ int run_model_command(int argc, char** argv) {
 }  // namespace
 
 const Command kRunModelCommand{
-    "run-model",
-    "the network alone on raw input tensors (safetensors in and out), to compare "
-    "with PyTorch",
+    "run-model", "the network alone on raw tensors (safetensors), to compare with PyTorch",
     run_model_command};
 
 }  // namespace pvn3d::cli
