@@ -1,39 +1,30 @@
-// pvn3d eval: run a pose predictor over a BOP dataset and write PVN3D's metrics per class
-// (results JSON and a table on stdout) and the predictions as a BOP results CSV.
+// pvn3d eval: run a pose predictor over a BOP dataset (or read any method's BOP results CSV) and
+// write PVN3D's metrics and the BOP19 average recalls per object (results JSON and tables on
+// stdout) and the predictions as a BOP results CSV; or, with --shard I/N, one shard's records
+// for pvn3d eval-merge.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/eval_outputs.h"
 #include "host/cli/icp_models.h"
+#include "host/cli/output_paths.h"
 #include "host/cli/progress.h"
 #include "host/eval/bop_names.h"
 #include "host/eval/eval_shard.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
+#include "runtime/context.h"
+#include "runtime/device_info.h"
 
 namespace fs = std::filesystem;
 
 namespace pvn3d::cli {
-
-const char* const kEvalUsage =
-    "  eval --dataset DIR (--model M | --predictor gt | --predictions CSV) [options]   evaluate "
-    "poses on a BOP dataset\n"
-    "      --split NAME (test)  --models FOLDER (models_eval if present, else models)\n"
-    "      --out FILE (results.json)  --csv FILE (pvn3dvk_DATASET-SPLIT.csv beside --out)\n"
-    "      --symmetric models_info|ycbv|lm|none|ID,ID,... (models_info: objects with symmetries;\n"
-    "        ycbv: PVN3D's 13,16,19,20,21; lm: 10,11)  --min-visib F (0)  --max-frames N (all)\n"
-    "      --multi-instance (--model: every centre cluster an instance)  --device D\n"
-    "      --icp (--model: refine every pose by ICP against the dataset's models)\n"
-    "      the model's class c is the dataset's object id c\n"
-    "      --predictions CSV (score any method's BOP19 results file instead of running a model)\n"
-    "      --shard I/N (evaluate frames k with k % N == I, 0 <= I < N, and write the records to\n"
-    "        --out for pvn3d eval-merge)  --no-bop19 (skip VSD, MSSD, MSPD and AR)\n"
-    "      tables: PVN3D's ADD(S) AUCs and the BOP19 average recalls, per object and overall\n";
 
 namespace {
 
@@ -43,13 +34,14 @@ std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
     for (const auto& [id, o] : d.objects())
       if (o.has_symmetry()) ids.insert(id);
   } else if (spec == "ycbv") {
-    ids = {13, 16, 19, 20, 21};  // PVN3D ycb_sym_cls_ids (docs/pvn3d-notes.md 7.4), not BOP's
+    ids = {13, 16, 19, 20, 21};  // PVN3D's ycb_sym_cls_ids (docs/pvn3d-notes.md), not BOP's list
   } else if (spec == "lm") {
     ids = {10, 11};
   } else if (spec != "none") {
     for (double v : parse_number_list("--symmetric", spec)) {
       if (v < 0 || v != static_cast<int>(v)) {
-        throw std::runtime_error("eval: --symmetric " + spec + ": expected object ids");
+        throw UsageError("--symmetric",
+                         "expected models_info, ycbv, lm, none or object ids, got '" + spec + "'");
       }
       ids.insert(static_cast<int>(v));
     }
@@ -65,91 +57,146 @@ std::string dataset_name(const std::string& dir) {
   return n.empty() ? "dataset" : n;
 }
 
-}  // namespace
+struct EvalArgs {
+  std::string dataset, model, predictor, predictions, split = "test", models,
+      out = "results.json", csv, symmetric = "models_info", device, shard;
+  double min_visib = 0;
+  long long max_frames = 0;
+  bool multi_instance = false, icp = false, no_bop19 = false;
+};
+
+// Which predictor the options name: exactly one of --model, --predictor and --predictions.
+PredictorOptions predictor_options(const EvalArgs& e, bool model, bool predictor,
+                                   bool predictions) {
+  PredictorOptions p;
+  // `--model M --predictor model` names one predictor twice, which is fine.
+  const bool same = model && predictor && e.predictor == "model";
+  const int named = static_cast<int>(model) + static_cast<int>(predictor && !same) +
+                    static_cast<int>(predictions);
+  if (named > 1)
+    throw UsageError(model ? "--model" : "--predictor",
+                     "give one of --model, --predictor and --predictions");
+  if (model) {
+    p.kind = "model";
+    p.model_path = e.model;
+  } else if (predictor) {
+    p.kind = e.predictor;
+    if (p.kind == "model") throw UsageError("--predictor", "model needs --model M");
+  } else if (predictions) {
+    p.kind = "csv";
+    p.csv_path = e.predictions;
+  } else {
+    throw UsageError("--model", "--model M, --predictor gt or --predictions CSV is required");
+  }
+  if (e.icp && p.kind != "model") throw UsageError("--icp", "needs --model");
+  p.multi_instance = e.multi_instance;
+  p.device = e.device;
+  return p;
+}
 
 int eval_command(int argc, char** argv) {
-  const Args a("eval", argc, argv,
-               {{"--dataset", true},
-                {"--model", true},
-                {"--predictor", true},
-                {"--split", true},
-                {"--models", true},
-                {"--out", true},
-                {"--csv", true},
-                {"--symmetric", true},
-                {"--min-visib", true},
-                {"--max-frames", true},
-                {"--multi-instance", false},
-                {"--icp", false},
-                {"--device", true},
-                // BOP results files, shards, BOP19 metrics
-                {"--predictions", true},
-                {"--shard", true},
-                {"--no-bop19", false}});
-  if (!a.positional().empty())
-    throw std::runtime_error("eval: unexpected '" + a.positional()[0] + "'");
-  if (!a.has("--dataset")) throw std::runtime_error("eval: --dataset DIR is required");
-  PredictorOptions p;
-  if (a.has("--model")) {
-    p.kind = "model";
-    p.model_path = *a.get("--model");
-    if (a.has("--predictor") && *a.get("--predictor") != "model") {
-      throw std::runtime_error("eval: give either --model or --predictor, not both");
-    }
-  } else if (a.has("--predictor")) {
-    p.kind = *a.get("--predictor");
-  } else if (!a.has("--predictions")) {
-    throw std::runtime_error("eval: --model M, --predictor gt or --predictions CSV is required");
-  }
-  if (a.has("--predictions")) {
-    if (a.has("--model") || a.has("--predictor")) {
-      throw std::runtime_error("eval: give one of --model, --predictor and --predictions");
-    }
-    p.kind = "csv";
-    p.csv_path = *a.get("--predictions");
-  }
-  p.multi_instance = a.has("--multi-instance");
-  p.device = a.get("--device", "");
-  const std::string dir = *a.get("--dataset");
-  const std::string split = a.get("--split", "test");
-  const bop::Dataset dataset = bop::Dataset::open(dir, split, a.get("--models", ""));
-  if (a.has("--icp")) {
-    if (p.kind != "model") throw std::runtime_error("eval: --icp needs --model");
-    if (dataset.models_dir().empty())
-      throw std::runtime_error("eval: --icp: " + dir + " has no models");
-    p.icp_model_points = load_icp_models(dataset.models_dir());
-  }
-  auto predictor = make_predictor(p, dataset);
+  CLI::App app{kEvalCommand.summary, "pvn3d eval"};
+  configure_app(app,
+                "One of --model M, --predictor gt and --predictions CSV is required; the model's "
+                "class c is the dataset's object id c.\nTables: PVN3D's ADD(S) AUCs and the BOP19 "
+                "average recalls (VSD, MSSD, MSPD), per object and overall.\n" +
+                    exit_status_footer());
+  EvalArgs e;
+  app.add_option("--dataset", e.dataset, "the BOP dataset folder")->type_name("DIR")->required();
+  CLI::Option* model_option =
+      app.add_option("--model", e.model, "run this model file")->type_name("M");
+  CLI::Option* predictor_option =
+      app.add_option("--predictor", e.predictor,
+                     "gt: the ground truth fed back as predictions (scores 100)")
+          ->type_name("gt")
+          ->check(one_of({"gt", "model"}));
+  CLI::Option* predictions_option =
+      app.add_option("--predictions", e.predictions,
+                     "score any method's BOP19 results file instead of running a model")
+          ->type_name("CSV");
+  app.add_option("--split", e.split, "the split to read (test)")->type_name("NAME");
+  app.add_option("--models", e.models, "the models folder (models_eval if present, else models)")
+      ->type_name("FOLDER");
+  app.add_option("--out", e.out, "the results JSON, or the shard's records (results.json)")
+      ->type_name("FILE");
+  CLI::Option* csv =
+      app.add_option("--csv", e.csv,
+                     "the BOP results CSV (METHOD_DATASET-SPLIT.csv as the BOP toolkit parses it, "
+                     "beside --out)")
+          ->type_name("FILE");
+  app.add_option("--symmetric", e.symmetric,
+                 "models_info (objects with symmetries), ycbv (PVN3D's 13,16,19,20,21), lm "
+                 "(10,11), none or ID,ID,...")
+      ->type_name("SPEC");
+  app.add_option("--min-visib", e.min_visib, "skip instances less visible than this (0)")
+      ->type_name("F")
+      ->check(number_in(0, 1));
+  app.add_option("--max-frames", e.max_frames, "evaluate at most N frames (0: all)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1LL << 40));
+  CLI::Option* shard_option =
+      app.add_option("--shard", e.shard,
+                     "evaluate frames k with k % N == I (0 <= I < N) and write their records to "
+                     "--out for pvn3d eval-merge")
+          ->type_name("I/N");
+  app.add_flag("--no-bop19", e.no_bop19, "skip VSD, MSSD, MSPD and AR");
+  app.add_flag("--multi-instance", e.multi_instance,
+               "with --model: every centre cluster an instance");
+  app.add_flag("--icp", e.icp,
+               "with --model: refine every pose by ICP against the dataset's models");
+  app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
+      ->type_name("D");
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  PredictorOptions p =
+      predictor_options(e, *model_option, *predictor_option, *predictions_option);
+  if (!e.device.empty()) select_device(list_devices(), e.device, "--device");
 
   EvalOptions o;
-  o.symmetric_obj_ids = symmetric_ids(a.get("--symmetric", "models_info"), dataset);
-  o.min_visib_fract = a.number("--min-visib", 0.0);
-  if (o.min_visib_fract < 0 || o.min_visib_fract > 1) {
-    throw std::runtime_error("eval: --min-visib must be in [0, 1]");
-  }
-  o.max_frames = static_cast<size_t>(a.integer("--max-frames", 0, 0, 1LL << 40));
-  o.bop19 = !a.has("--no-bop19");
-  if (const auto shard = a.get("--shard")) {
-    const auto [index, count] = parse_shard(*shard);
-    o.shard_index = index;
-    o.shard_count = count;
+  o.min_visib_fract = e.min_visib;
+  o.max_frames = static_cast<size_t>(e.max_frames);
+  o.bop19 = !e.no_bop19;
+  if (*shard_option) {
+    try {
+      const auto [index, count] = parse_shard(e.shard);
+      o.shard_index = index;
+      o.shard_count = count;
+    } catch (const std::exception& ex) {
+      throw UsageError("--shard", ex.what());
+    }
   }
 
-  const std::string out = a.get("--out", "results.json");
+  const std::string dir = e.dataset;
+  const std::string split = e.split;
+  const std::string out = e.out;
   ReportInfo info;
   info.dataset = dataset_name(dir);
   info.split = split;
-  info.predictor = predictor->name();
-  info.names = dataset.object_names();
-  info.csv_path = a.get(
-      "--csv", (fs::path(out).parent_path() / bop::results_csv_name(info.dataset, split)).string());
+  info.csv_path = *csv ? e.csv
+                       : (fs::path(out).parent_path() / bop::results_csv_name(info.dataset, split))
+                             .string();
   bool exact_split = true;
   bop::toolkit_split_name(split, &exact_split);
-  if (!exact_split && !a.has("--csv") && !a.has("--shard")) {
+  if (!exact_split && !*csv && !*shard_option) {
     std::cerr << "eval: warning: the BOP toolkit cannot name split folder '" << split
               << "' in a results file name (METHOD_DATASET-SPLIT[-TYPE].csv); it will look for "
               << bop::toolkit_split_name(split) << "\n";
   }
+  // Before the dataset and model are read and any frame is evaluated: a missing output folder
+  // used to surface after the last frame, losing the whole evaluation.
+  if (*shard_option)
+    check_outputs({{"--out", out}});
+  else
+    check_outputs({{"--out", out}, {*csv ? "--csv" : "--csv (default)", info.csv_path}});
+
+  const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
+  if (e.icp) {
+    if (dataset.models_dir().empty()) throw FileError(dir, "no models folder (--icp)");
+    p.icp_model_points = load_icp_models(dataset.models_dir(), "--icp");
+  }
+  auto predictor = make_predictor(p, dataset);
+  o.symmetric_obj_ids = symmetric_ids(e.symmetric, dataset);
+  info.predictor = predictor->name();
+  info.names = dataset.object_names();
 
   size_t total = dataset.frame_count();
   if (o.max_frames > 0 && o.max_frames < total) total = o.max_frames;
@@ -164,7 +211,7 @@ int eval_command(int argc, char** argv) {
       evaluate(dataset, *predictor, o, [&](size_t done, size_t) { bar.update(done); });
   bar.finish();
 
-  if (a.has("--shard")) {
+  if (*shard_option) {
     ShardContext c;
     c.options = o;
     c.info = info;
@@ -175,11 +222,13 @@ int eval_command(int argc, char** argv) {
     std::cout << "eval: shard " << o.shard_index << "/" << o.shard_count << ": " << report.frames
               << " of " << frames_total << " frames; wrote " << out
               << " (merge the shards with pvn3d eval-merge)\n";
-    return 0;
+    return kExitOk;
   }
   write_eval_outputs(report, o, info, out);
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
 
 void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const ReportInfo& info,
                         const std::string& out) {
@@ -192,5 +241,10 @@ void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const Re
             << confusions_table(report.confusions, info, o.confusion_fraction) << "eval: wrote "
             << out << " and " << info.csv_path << "\n";
 }
+
+const Command kEvalCommand{
+    "eval",
+    "evaluate poses on a BOP dataset: ADD(S), ADD-S and the BOP19 recalls per object, BOP CSV",
+    eval_command};
 
 }  // namespace pvn3d::cli

@@ -3,9 +3,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "host/cli/args.h"
+#include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/eval_outputs.h"
+#include "host/cli/output_paths.h"
 #include "host/eval/bop_names.h"
 #include "host/eval/eval_shard.h"
 
@@ -13,24 +14,42 @@ namespace fs = std::filesystem;
 
 namespace pvn3d::cli {
 
-const char* const kEvalMergeUsage =
-    "  eval-merge SHARD.json... [--out FILE (results.json)] [--csv FILE]   merge the shards of\n"
-    "      pvn3d eval --shard I/N (all N, any order) into the outputs of one pvn3d eval run\n";
+namespace {
 
 int eval_merge_command(int argc, char** argv) {
-  const Args a("eval-merge", argc, argv, {{"--out", true}, {"--csv", true}});
-  if (a.positional().empty()) {
-    throw std::runtime_error("eval-merge: give the shard files (pvn3d eval --shard I/N --out F)");
-  }
-  MergedEvaluation m = merge_shards(a.positional());
-  const std::string out = a.get("--out", "results.json");
-  m.info.csv_path = a.get(
-      "--csv",
-      (fs::path(out).parent_path() / bop::results_csv_name(m.info.dataset, m.info.split)).string());
-  std::cout << "eval-merge: " << a.positional().size() << " shards, " << m.report.frames
+  CLI::App app{kEvalMergeCommand.summary, "pvn3d eval-merge"};
+  configure_app(app, exit_status_footer());
+  std::vector<std::string> shards;
+  std::string out = "results.json", csv;
+  app.add_option("SHARD", shards, "the shard files of pvn3d eval --shard I/N --out F (all N)")
+      ->required();
+  app.add_option("--out", out, "the results JSON (results.json)")->type_name("FILE");
+  CLI::Option* csv_option =
+      app.add_option("--csv", csv, "the BOP results CSV (named for the BOP toolkit beside --out)")
+          ->type_name("FILE");
+  if (const auto status = parse_command_line(app, argc, argv)) return *status;
+  std::vector<std::pair<std::string, std::string>> inputs;
+  for (const std::string& s : shards)
+    inputs.push_back({"SHARD", s});
+  MergedEvaluation m = merge_shards(shards);
+  m.info.csv_path =
+      *csv_option
+          ? csv
+          : (fs::path(out).parent_path() / bop::results_csv_name(m.info.dataset, m.info.split))
+                .string();
+  check_outputs({{"--out", out}, {*csv_option ? "--csv" : "--csv (default)", m.info.csv_path}},
+                inputs);
+  std::cout << "eval-merge: " << shards.size() << " shards, " << m.report.frames
             << " frames, predictor " << m.info.predictor << "\n";
   write_eval_outputs(m.report, m.options, m.info, out);
-  return 0;
+  return kExitOk;
 }
+
+}  // namespace
+
+const Command kEvalMergeCommand{
+    "eval-merge",
+    "merge the shards of pvn3d eval --shard I/N into the outputs of one pvn3d eval run",
+    eval_merge_command};
 
 }  // namespace pvn3d::cli
