@@ -8,7 +8,8 @@ pvn3d_warnings(pvn3d-bench-rgb)
 add_executable(pvn3d-bench-points bench_points.cpp point_benches.cpp heads_bench.cpp scene_cloud.cpp)
 target_link_libraries(pvn3d-bench-points PRIVATE pvn3d)
 pvn3d_warnings(pvn3d-bench-points)
-add_executable(pvn3d-bench-pose bench_pose.cpp)
+add_executable(pvn3d-bench-pose bench_pose.cpp synthetic_frame.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/real_depth_scene.cpp)
 target_link_libraries(pvn3d-bench-pose PRIVATE pvn3d)
 pvn3d_warnings(pvn3d-bench-pose)
 # The whole estimator frame by frame (issue 8); reuses the CLI's argument parser.

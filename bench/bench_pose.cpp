@@ -4,17 +4,24 @@
 //                               [--workgroups 0] [--reps 3] [--warmup 1]
 //   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod]
 //                         [--densest] [--reps 3]
-//   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled] [--reps 3]
+//   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled]
+//                        [--scene plane|synth|real] [--reps 3]
 //
 // post: the whole PostProcessor on synthetic head outputs (objects of ~1000-1500 points, the
 // rest background, 5 mm noise and 10 % outlier votes); poses are checked against the truth.
-// pre: the whole Preprocessor on a synthetic depth image (plane, sphere, box); the normal search
-// must prove every result exact. Both print the time of every node.
+// pre: the whole Preprocessor on a depth image: `plane` (default) a tilted plane, a sphere and a
+// box within 3 m (tests/support/depth_scene.h), `synth` the five objects of `pvn3d synth` on a
+// table (bench/synthetic_frame.h, the frame pvn3d-bench runs), `real` a real-scale frame with
+// range to 5 m, depth edges, holes, isolated fragments and flying pixels
+// (tests/support/real_depth_scene.h); every normal search must finish. Both print the time of
+// every node and the process's CPU time per run.
 //
 // mean_shift: N slots split evenly into `groups` problems of PVN3D-like centre votes (a Gaussian
 // cluster, sigma 1 cm, plus 10 % outliers in a 0.5 m cube) in each of `batches` batches. The
 // modes are checked against the cluster centres (within 5 mm) before any number is printed.
+#include <sys/resource.h>
 #include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/synthetic_frame.h"
 #include "host/pose/post_processor.h"
 #include "host/preprocess/preprocessor.h"
 #include "kernels/mean_shift.h"
@@ -30,6 +38,7 @@
 #include "runtime/plan.h"
 #include "tests/support/depth_scene.h"
 #include "tests/support/pose_scene.h"
+#include "tests/support/real_depth_scene.h"
 
 namespace {
 
@@ -42,6 +51,7 @@ struct Args {
   uint32_t workgroups = 0;
   int objects = 6, classes = 22, height = 480, width = 640;
   bool multi = false, linemod = false, sampled = false, densest = false;
+  std::string scene = "plane";
 };
 
 [[noreturn]] void usage(const std::string& why) {
@@ -51,7 +61,7 @@ struct Args {
          "[--iterations I] [--workgroups W] [--reps R] "
          "[--warmup W]\n       pvn3d-bench-pose post [--n N] [--objects O] [--classes C] "
          "[--multi] [--linemod] [--densest] [--reps R]\n       pvn3d-bench-pose pre [--height H] "
-         "[--width W] [--n N] [--sampled] [--reps R]\n";
+         "[--width W] [--n N] [--sampled] [--scene plane|synth|real] [--reps R]\n";
   std::exit(2);
 }
 
@@ -100,6 +110,8 @@ Args parse(int argc, char** argv) {
       a.sampled = true;
     else if (f == "--densest")
       a.densest = true;
+    else if (f == "--scene")
+      a.scene = next();
     else if (f == "--reps")
       a.reps = static_cast<int>(positive(f, next()));
     else if (f == "--warmup")
@@ -108,6 +120,8 @@ Args parse(int argc, char** argv) {
       usage("unknown flag '" + f + "'");
   }
   if (a.groups > a.n) usage("--groups must not exceed --n");
+  if (a.scene != "plane" && a.scene != "synth" && a.scene != "real")
+    usage("unknown scene '" + a.scene + "' (use plane, synth or real)");
   return a;
 }
 
@@ -198,16 +212,28 @@ int bench_mean_shift(const Args& a) {
 }
 
 // Runs `plan` warmup + reps times and prints the per-node GPU times (medians) and the total.
+// User + system time of the whole process (every lavapipe thread): on a shared machine GPU
+// timestamps on a CPU driver are wall-clock and grow with the load; this barely moves.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+         (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
 void time_plan(Plan& plan, const Args& a) {
   std::vector<std::vector<double>> per_node;
-  std::vector<double> total, wall;
+  std::vector<double> total, wall, cpu;
   std::vector<NodeProfile> last;
   for (int r = 0; r < a.warmup + a.reps; ++r) {
     auto t0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_ms();
     plan.run();
+    const double c = process_cpu_ms() - c0;
     const double w =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (r < a.warmup) continue;
+    cpu.push_back(c);
     last = plan.profile();
     per_node.resize(last.size());
     double sum = 0;
@@ -221,8 +247,11 @@ void time_plan(Plan& plan, const Args& a) {
   for (size_t i = 0; i < last.size(); ++i)
     std::printf("  %-34s %-18s %9.2f ms\n", last[i].name.c_str(), last[i].type.c_str(),
                 median(per_node[i]));
-  std::printf("total      %.2f ms GPU (median of %d), %.2f ms wall, min GPU %.2f ms\n",
-              median(total), a.reps, median(wall), *std::min_element(total.begin(), total.end()));
+  std::printf(
+      "total      %.2f ms GPU (median of %d), %.2f ms wall, min GPU %.2f ms, CPU (all threads) "
+      "%.2f ms median, %.2f ms min\n",
+      median(total), a.reps, median(wall), *std::min_element(total.begin(), total.end()),
+      median(cpu), *std::min_element(cpu.begin(), cpu.end()));
 }
 
 int bench_post(const Args& a) {
@@ -312,18 +341,30 @@ int bench_pre(const Args& a) {
   config.num_points = static_cast<int>(a.n);
   InputSpec spec;
   spec.normals = a.sampled ? NormalsMode::kSampled : NormalsMode::kFullCloud;
-  const test::DepthScene scene = test::make_depth_scene(a.height, a.width, 3);
+  std::vector<uint16_t> depth;
+  kernels::Intrinsics k;
+  float depth_scale = 1000.0f;
+  if (a.scene == "plane") {
+    const test::DepthScene scene = test::make_depth_scene(a.height, a.width, 3);
+    depth = scene.raw, k = scene.k, depth_scale = scene.depth_scale;
+  } else if (a.scene == "real") {
+    const test::RealDepthScene scene = test::make_real_depth_scene(a.height, a.width, 11);
+    depth = scene.raw, k = scene.k, depth_scale = scene.depth_scale;
+  } else {
+    const bench::SyntheticFrame f = bench::render_synthetic_frame(a.width, a.height);
+    depth = f.depth, k = {f.k.fx, f.k.fy, f.k.cx, f.k.cy}, depth_scale = f.units_per_metre;
+  }
   std::vector<uint8_t> rgb(3 * a.height * a.width, 128);
   preprocess::Preprocessor pre(config, spec);
   Graph g;
   pre.build(g);
   Plan plan(ctx, std::move(g), {.profile = true});
   pre.initialize(plan);
-  pre.set_frame(plan, rgb, scene.raw, scene.k, scene.depth_scale);
+  pre.set_frame(plan, rgb, depth, k, depth_scale);
   std::printf("device     %s (%s)\n", ctx.info().name.c_str(), ctx.info().driver_info.c_str());
-  std::printf("pre        %d x %d, N=%lld, normals on the %s, %zu dispatches\n", a.height, a.width,
-              static_cast<long long>(a.n), a.sampled ? "sampled points" : "full cloud",
-              plan.dispatch_count());
+  std::printf("pre        %d x %d, N=%lld, normals on the %s, scene %s, %zu dispatches\n", a.height,
+              a.width, static_cast<long long>(a.n), a.sampled ? "sampled points" : "full cloud",
+              a.scene.c_str(), plan.dispatch_count());
   time_plan(plan, a);
   std::vector<int32_t> stats(4);
   plan.read_output("input.normal_stats", stats);
@@ -333,9 +374,14 @@ int bench_pre(const Args& a) {
     return 1;
   }
   std::printf(
-      "check      %d valid points; %d of %lld normals not proven exact (window radius "
-      "limit), largest radius %d\n",
-      info.valid_points, info.approximate_normals, static_cast<long long>(a.n), stats[1]);
+      "check      %d valid points; %d of %lld normals unfinished (must be 0); longest search %d "
+      "iterations, %d searches resumed over %d search dispatches\n",
+      info.valid_points, info.approximate_normals, static_cast<long long>(a.n), stats[1], stats[2],
+      stats[3]);
+  if (info.approximate_normals != 0) {
+    std::cerr << "pvn3d-bench-pose: normals are wrong (searches unfinished)\n";
+    return 1;
+  }
   return 0;
 }
 

@@ -6,101 +6,239 @@
 #include <memory>
 #include <numbers>
 
-#include "kernels/camera.h"
 #include "kernels/mean_shift.h"
+#include "kernels/scan.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 
 namespace pvn3d::kernels {
 
 namespace {
+
 constexpr uint32_t kLocal = 64;
-// lavapipe ends an invocation's (a SIMD group's) loops after 65535 iterations in all, silently:
-// the group runs the loops of its slowest lane plus every lane's heap sifts, and when one lane's
-// window grows large the search of every other lane in its group is cut short too, with wrong
-// normals and no error. A window of radius r costs about (2r + 1)^2 iterations. Radius 90 (33000)
-// looked safe on smooth test scenes, but on real 160 x 120 frames lanes that jumped to radius ~87
-// broke about 5 % of the normals (tests/conformance/knn_normals_test.cpp, real frame). At 40
-// (6600) the sifts of a whole group fit with room; a search that needs more is reported as not
-// proven exact (FrameInfo::approximate_normals). In the sampled cloud, a search that falls back
-// to brute force after a window of radius 64 (about 17000) scans at most 30000 points. GPUs have
-// no such limit.
-constexpr int kCpuMaxRadius = 40;
-constexpr int kCpuMaxRadiusSampled = 64;
-constexpr int64_t kMaxSampled = 30000;
+// The search shader's push constants hold the first node of at most this many levels.
+constexpr int kMaxLevels = 15;
+// The walk position packs a leaf coordinate into 13 bits.
+constexpr int64_t kMaxLeavesPerSide = 8192;
+// knn_leaf_fill writes a leaf's entries, copies included, in one loop: with at most 60000
+// sampled points and leaves of at most 32 x 32 pixels a SIMD group runs at most
+// 2 * 1024 + 2 + 60000 loop iterations there, inside lavapipe's 65535.
+constexpr int64_t kMaxSampled = 60000;
+
+int floor_log2(int64_t v) {
+  int r = 0;
+  while (v >>= 1)
+    ++r;
+  return r;
+}
+
+int64_t ceil_div(int64_t a, int64_t b) {
+  return (a + b - 1) / b;
+}
+
 }  // namespace
+
+KnnPlan plan_knn_normals(int64_t height, int64_t width, int64_t queries,
+                         const KnnNormalsOptions& options, uint32_t device_loop_budget) {
+  KnnPlan plan;
+  if (options.tile != 0) {
+    if (options.tile < 4 || options.tile > 32 || (options.tile & (options.tile - 1)) != 0)
+      throw std::invalid_argument("knn_normals: the leaf side must be 4, 8, 16 or 32, got " +
+                                  std::to_string(options.tile));
+    plan.tile_shift = floor_log2(options.tile);
+  } else if (options.sampled) {
+    // About 10 sampled points per leaf: fewer leaves to visit, few points to scan in each.
+    const double density = std::min(1.0, double(queries) / double(height * width));
+    plan.tile_shift = 2;
+    while (plan.tile_shift < 5 && double(int64_t{1} << (2 * plan.tile_shift)) * density < 10)
+      ++plan.tile_shift;
+  }
+  const int64_t tile = int64_t{1} << plan.tile_shift;
+  plan.leaves_x = ceil_div(width, tile);
+  plan.leaves_y = ceil_div(height, tile);
+  plan.leaves = plan.leaves_x * plan.leaves_y;
+  while (((plan.leaves_x - 1) >> plan.top) > 0 || ((plan.leaves_y - 1) >> plan.top) > 0)
+    ++plan.top;
+  int64_t next = 0;
+  for (int l = 0; l <= plan.top; ++l) {
+    plan.base.push_back(next);
+    next += (((plan.leaves_x - 1) >> l) + 1) * (((plan.leaves_y - 1) >> l) + 1);
+  }
+  plan.nodes = next;
+  plan.entries = options.sampled ? queries : height * width;
+  const int64_t per_iteration_entries = plan.entries_per_iteration;
+  // Every node above the leaves tested once and left once; a leaf tested in the iteration that
+  // scans its first entries, `entries_per_iteration` of them an iteration.
+  plan.longest_walk = 2 * (plan.nodes - plan.leaves) + plan.leaves +
+                      ceil_div(plan.entries, per_iteration_entries) + 1;
+  const int64_t budget =
+      options.loop_budget < 0 ? int64_t{device_loop_budget} : options.loop_budget;
+  if (budget > 0) {
+    // What the search shader's loops cost a SIMD group (shaders/knn_search.comp), whatever its
+    // lanes do: per walk iteration the walk loop, the loop over at most `entries_per_iteration`
+    // entries (one more body run for its failing test) and in each of those runs the heap's sift
+    // loop, at most floor(log2 K) + 1 runs (a loop costs one run even when no lane enters it:
+    // lavapipe does not branch around code without active lanes); per dispatch three loops over
+    // the heap (fill, load, save) and the walk loop's last, failing test; 64 to spare.
+    const int64_t per_iteration = 1 + (per_iteration_entries + 1) * (1 + floor_log2(options.k) + 1);
+    const int64_t fixed = 3 * (options.k + 1) + per_iteration + 64;
+    plan.budget = (budget - fixed) / per_iteration - 1;
+    if (plan.budget < 16)
+      throw std::invalid_argument("knn_normals: a loop budget of " + std::to_string(budget) +
+                                  " is too small for K = " + std::to_string(options.k));
+    plan.passes = static_cast<int>(ceil_div(plan.longest_walk, plan.budget));
+  }
+  return plan;
+}
 
 KnnNormalsOp::KnnNormalsOp(KnnNormalsOptions options) : options_(options) {
   if (options.k < 3 || options.k > 127)
     throw std::invalid_argument("knn_normals: k must be in 3..127");
+  if (options.loop_budget < -1)
+    throw std::invalid_argument("knn_normals: the loop budget must be -1, 0 or positive");
 }
 
 std::vector<TensorDesc> KnnNormalsOp::infer(const std::vector<TensorDesc>& in) const {
-  expect_input_count(in, 4, "xyz, queries, member, camera");
+  expect_input_count(in, 2, "xyz, queries");
   expect_dtype(in[0], DType::kF32, "xyz");
-  if (in[0].shape.rank() != 3 || in[0].shape[0] != 3)
+  if (in[0].shape.rank() != 3 || in[0].shape[0] != 3 || in[0].shape[1] < 1 || in[0].shape[2] < 1)
     throw std::invalid_argument("xyz must be [3, H, W], got " + in[0].str());
   expect_count_fits(in[0].shape.numel(), "xyz");
   expect_dtype(in[1], DType::kI32, "queries");
   expect_rank(in[1], 1, "queries [Q]");
-  const int64_t q = in[1].shape[0];
-  // A search that falls back scans the whole sampled cloud after its window (lavapipe: at most
-  // 65535 loop iterations per invocation, heap included).
+  const int64_t h = in[0].shape[1], w = in[0].shape[2], q = in[1].shape[0];
+  if (q < 1) throw std::invalid_argument("queries is empty");
   if (options_.sampled && q > kMaxSampled)
     throw std::invalid_argument(std::to_string(q) + " sampled points, more than the " +
-                                std::to_string(kMaxSampled) + " one brute-force scan supports");
-  expect_desc(in[2], i32({in[0].shape.numel_from(1)}), "member");
-  expect_desc(in[3], f32({kCameraWords}), "camera");
-  return {f32({3, q}), i32({4}), f32({q, 4})};
+                                std::to_string(kMaxSampled) + " the sampled cloud supports");
+  // The state is sized for a split walk, whatever the device: infer() does not know it.
+  KnnNormalsOptions sizing = options_;
+  if (sizing.loop_budget < 0) sizing.loop_budget = 65535;
+  const KnnPlan plan = plan_knn_normals(h, w, q, sizing, 0);
+  if (plan.leaves_x > kMaxLeavesPerSide || plan.leaves_y > kMaxLeavesPerSide ||
+      plan.top >= kMaxLevels)
+    throw std::invalid_argument("xyz " + in[0].str() + " is larger than knn_normals supports (" +
+                                std::to_string(kMaxLeavesPerSide << plan.tile_shift) +
+                                " pixels a side)");
+  // Flags and neighbours always, the walk's state when it may be resumed.
+  const int64_t state = q * (1 + options_.k + (options_.loop_budget == 0 ? 0 : 4 + options_.k));
+  expect_count_fits(state, "the search state of " + std::to_string(q) + " queries");
+  return {f32({3, q}),
+          i32({4}),
+          i32({options_.sampled ? h * w : 1}),
+          i32({plan.leaves}),
+          i32({plan.leaves}),
+          i32({scan_blocks(plan.leaves) + 1}),
+          f32({std::max<int64_t>(plan.entries, 1), 4}),
+          f32({2 * plan.nodes, 4}),
+          i32({state})};
 }
 
 void KnnNormalsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                           const std::vector<BoundTensor>& out) const {
-  const int64_t h = in[0].desc.shape[1], w = in[0].desc.shape[2];
-  // A first window holding about 1.5 K points (the sampled cloud covers N of H W pixels).
-  const double density =
-      options_.sampled ? std::min(1.0, double(in[1].desc.shape[0]) / double(h * w)) : 1.0;
-  const int first =
-      static_cast<int>(std::ceil(std::sqrt(1.5 * options_.k / (4.0 * density)) - 0.5));
-  const int full = static_cast<int>(std::max(h, w));
-  struct Push {
-    uint32_t width, height;
-    int32_t first_radius, max_radius;
-    uint32_t queries;
-  } push{static_cast<uint32_t>(w), static_cast<uint32_t>(h), std::max(first, 1),
-         rec.device().is_cpu()
-             ? std::min(options_.sampled ? kCpuMaxRadiusSampled : kCpuMaxRadius, full)
-             : full,
-         static_cast<uint32_t>(in[1].desc.shape[0])};
-  const Binding clear[] = {Binding::write(out[1])};
+  const int64_t h = in[0].desc.shape[1], w = in[0].desc.shape[2], q = in[1].desc.shape[0];
+  const KnnPlan plan = plan_knn_normals(h, w, q, options_, rec.device().loop_budget);
+  const DeviceLimits& lim = rec.device().limits;
+  const BoundTensor &normals = out[0], &stats = out[1], &member = out[2], &counts = out[3],
+                    &offsets = out[4], &sums = out[5], &entries = out[6], &boxes = out[7],
+                    &state = out[8];
+  if (!rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, entries.desc.shape[0]) ||
+      !rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, boxes.desc.shape[0]))
+    throw std::invalid_argument("the cloud of xyz " + in[0].desc.str() +
+                                " does not fit this device's texel buffers");
+  const uint32_t pixels = static_cast<uint32_t>(h * w), queries = static_cast<uint32_t>(q);
+
+  const Binding clear[] = {Binding::write(stats)};
   rec.dispatch(rec.pipeline(shader_code("knn_normals_clear"), SpecConstants()), clear,
-               std::span<const std::byte>(), {1, 1, 1});
-  const auto grid = grid_1d(push.queries, kLocal, rec.device().limits);
+               int32_t{plan.passes}, {1, 1, 1});
   if (options_.sampled) {
-    if (!rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, push.queries))
-      throw std::invalid_argument("the sampled points do not fit a texel buffer on this device");
     struct {
       uint32_t pixels, queries;
-    } gather{static_cast<uint32_t>(h * w), push.queries};
-    const Binding g[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[2])};
-    rec.dispatch(rec.pipeline(shader_code("knn_candidates"), SpecConstants().set(0, kLocal)), g,
-                 gather, grid);
+    } push{pixels, queries};
+    const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read_write(member)};
+    for (int mode = 0; mode < 2; ++mode)
+      rec.dispatch(
+          rec.pipeline(shader_code("knn_member"), SpecConstants().set(0, kLocal).set_int(1, mode)),
+          b, push, grid_1d(mode == 0 ? pixels : queries, kLocal, lim));
   }
+  struct {
+    uint32_t width, height, leaves_x, leaves;
+  } leaf_push{static_cast<uint32_t>(w), static_cast<uint32_t>(h),
+              static_cast<uint32_t>(plan.leaves_x), static_cast<uint32_t>(plan.leaves)};
+  const SpecConstants leaf_spec =
+      SpecConstants().set(0, kLocal).set_bool(1, options_.sampled).set_int(2, plan.tile_shift);
+  const auto leaf_grid = grid_1d(leaf_push.leaves, kLocal, lim);
+  const Binding count_b[] = {Binding::read(in[0]), Binding::read(member), Binding::write(counts)};
+  rec.dispatch(rec.pipeline(shader_code("knn_leaf_count"), leaf_spec), count_b, leaf_push,
+               leaf_grid);
+  record_exclusive_scan(rec, counts, offsets, sums, plan.leaves);
+  const Binding fill_b[] = {Binding::read(in[0]), Binding::read(member), Binding::read(offsets),
+                            Binding::write(entries), Binding::write(boxes)};
+  rec.dispatch(rec.pipeline(shader_code("knn_leaf_fill"), leaf_spec), fill_b, leaf_push, leaf_grid);
+  const Pipeline& box_pipe =
+      rec.pipeline(shader_code("knn_node_boxes"), SpecConstants().set(0, kLocal));
+  const Binding box_b[] = {Binding::read_write(boxes)};
+  for (int l = 1; l <= plan.top; ++l) {
+    struct {
+      uint32_t below_base, below_columns, below_rows, base, columns, nodes;
+    } push{
+        static_cast<uint32_t>(plan.base[l - 1]),
+        static_cast<uint32_t>(((plan.leaves_x - 1) >> (l - 1)) + 1),
+        static_cast<uint32_t>(((plan.leaves_y - 1) >> (l - 1)) + 1),
+        static_cast<uint32_t>(plan.base[l]),
+        static_cast<uint32_t>(((plan.leaves_x - 1) >> l) + 1),
+        static_cast<uint32_t>((((plan.leaves_x - 1) >> l) + 1) * (((plan.leaves_y - 1) >> l) + 1))};
+    rec.dispatch(box_pipe, box_b, push, grid_1d(push.nodes, kLocal, lim));
+  }
+
+  struct {
+    uint32_t width, height, queries;
+    int32_t leaves_x, leaves_y, top, budget;
+    uint32_t pass, last;
+    int32_t base[kMaxLevels];
+  } push{static_cast<uint32_t>(w),
+         static_cast<uint32_t>(h),
+         queries,
+         static_cast<int32_t>(plan.leaves_x),
+         static_cast<int32_t>(plan.leaves_y),
+         plan.top,
+         plan.budget > 0 ? static_cast<int32_t>(plan.budget) : INT32_MAX,
+         0,
+         0,
+         {}};
+  for (int l = 0; l <= plan.top; ++l)
+    push.base[l] = static_cast<int32_t>(plan.base[l]);
   const Pipeline& pipe = rec.pipeline(
-      shader_code("knn_normals"),
-      SpecConstants().set(0, kLocal).set_int(1, options_.k).set_bool(2, options_.sampled));
-  // Without SAMPLED the candidates are never read (nor written).
-  const Binding b[] = {
-      Binding::read(in[0]),        Binding::read(in[1]),
-      Binding::read(in[3]),        Binding::write(out[0]),
-      Binding::read_write(out[1]), Binding::texel_read(out[2], VK_FORMAT_R32G32B32A32_SFLOAT),
-      Binding::read(in[2])};
-  rec.dispatch(pipe, b, push, grid);
+      shader_code("knn_search"), SpecConstants()
+                                     .set(0, kLocal)
+                                     .set_int(1, options_.k)
+                                     .set_int(2, plan.tile_shift)
+                                     .set_int(3, static_cast<int32_t>(plan.entries_per_iteration)));
+  const Binding b[] = {Binding::read(in[0]),
+                       Binding::read(in[1]),
+                       Binding::texel_read(entries, VK_FORMAT_R32G32B32A32_SFLOAT),
+                       Binding::texel_read(boxes, VK_FORMAT_R32G32B32A32_SFLOAT),
+                       Binding::read_write(stats),
+                       Binding::read_write(state)};
+  const auto grid = grid_1d(queries, kLocal, lim);
+  for (int pass = 0; pass < plan.passes; ++pass) {
+    push.pass = static_cast<uint32_t>(pass);
+    push.last = pass + 1 == plan.passes ? 1 : 0;
+    rec.dispatch(pipe, b, push, grid);
+  }
+  struct {
+    uint32_t pixels, queries;
+  } pca_push{pixels, queries};
+  const Binding pca_b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(state),
+                           Binding::write(normals)};
+  rec.dispatch(rec.pipeline(shader_code("knn_normals"),
+                            SpecConstants().set(0, kLocal).set_int(1, options_.k)),
+               pca_b, pca_push, grid);
 }
 
 Normals add_knn_normals(Graph& g, const std::string& name, TensorId xyz, TensorId queries,
-                        TensorId member, TensorId camera, const KnnNormalsOptions& options) {
-  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, queries, member, camera});
+                        const KnnNormalsOptions& options) {
+  auto o = g.add(name, std::make_shared<KnnNormalsOp>(options), {xyz, queries});
   return {o[0], o[1]};
 }
 
@@ -109,6 +247,30 @@ std::vector<int32_t> all_pixels(int64_t pixels) {
   for (int64_t i = 0; i < pixels; ++i)
     q[i] = static_cast<int32_t>(i);
   return q;
+}
+
+std::array<float, 3> pca_normal(std::span<const float> xyz, int64_t pixels, int64_t query,
+                                std::span<const int64_t> neighbours) {
+  auto point = [&](int64_t q) {
+    return Eigen::Vector3d(xyz[q], xyz[pixels + q], xyz[2 * pixels + q]);
+  };
+  const size_t k = neighbours.size();
+  if (k < 3) return {0.0f, 0.0f, 0.0f};
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int64_t q : neighbours)
+    mean += point(q);
+  mean /= static_cast<double>(k);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int64_t q : neighbours) {
+    const Eigen::Vector3d d = point(q) - mean;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(k);
+  if (cov.trace() <= 0) return {0.0f, 0.0f, 0.0f};
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d n = eig.eigenvectors().col(0);  // eigenvalues ascending
+  if (n.dot(point(query)) > 0) n = -n;
+  return {static_cast<float>(n[0]), static_cast<float>(n[1]), static_cast<float>(n[2])};
 }
 
 std::vector<float> knn_normals_reference(std::span<const float> xyz,
@@ -142,26 +304,12 @@ std::vector<float> knn_normals_reference(std::span<const float> xyz,
     }
     const size_t k = std::min<size_t>(options.k, cand.size());
     std::partial_sort(cand.begin(), cand.begin() + k, cand.end());
-    if (k < 3) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (size_t j = 0; j < k; ++j) {
-      const auto qq = point(cand[j].second);
-      mean += Eigen::Vector3d(qq[0], qq[1], qq[2]);
-    }
-    mean /= static_cast<double>(k);
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (size_t j = 0; j < k; ++j) {
-      const auto qq = point(cand[j].second);
-      const Eigen::Vector3d d = Eigen::Vector3d(qq[0], qq[1], qq[2]) - mean;
-      cov += d * d.transpose();
-    }
-    cov /= static_cast<double>(k);
-    if (cov.trace() <= 0) continue;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    Eigen::Vector3d n = eig.eigenvectors().col(0);  // eigenvalues ascending
-    if (n.dot(Eigen::Vector3d(pp[0], pp[1], pp[2])) > 0) n = -n;
+    std::vector<int64_t> nearest(k);
+    for (size_t j = 0; j < k; ++j)
+      nearest[j] = cand[j].second;
+    const auto n = pca_normal(xyz, pixels, p, nearest);
     for (int c = 0; c < 3; ++c)
-      out[c * nq + i] = static_cast<float>(n[c]);
+      out[c * nq + i] = n[c];
   }
   return out;
 }

@@ -63,6 +63,37 @@ const char* device_type_name(VkPhysicalDeviceType type) {
   }
 }
 
+int parse_mesa_version(const std::string& driver_info) {
+  const size_t at = driver_info.find("Mesa ");
+  if (at == std::string::npos) return 0;
+  int major = 0, minor = 0;
+  size_t i = at + 5;
+  auto digits = [&](int& out) {
+    const size_t start = i;
+    while (i < driver_info.size() && std::isdigit(static_cast<unsigned char>(driver_info[i])) &&
+           i - start < 4)
+      out = out * 10 + (driver_info[i++] - '0');
+    return i > start;
+  };
+  if (!digits(major) || i >= driver_info.size() || driver_info[i++] != '.' || !digits(minor))
+    return 0;
+  return major * 100 + minor;
+}
+
+uint32_t driver_loop_budget(uint32_t driver_id, const std::string& driver_name, int mesa_version) {
+  const bool llvmpipe = driver_id == VK_DRIVER_ID_MESA_LLVMPIPE || lower(driver_name) == "llvmpipe";
+  // An llvmpipe whose release cannot be read is treated as limited: the limit only costs speed.
+  return llvmpipe && (mesa_version == 0 || mesa_version < 2500) ? 65535u : 0u;
+}
+
+std::string driver_version_string(uint32_t vendor_id, uint32_t v) {
+  if (vendor_id == 0x10DE)  // NVIDIA: 10.8.8.6 bits
+    return std::to_string(v >> 22) + "." + std::to_string((v >> 14) & 0xFF) + "." +
+           std::to_string((v >> 6) & 0xFF);
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+
 std::string api_version_string(uint32_t v) {
   return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
          "." + std::to_string(VK_API_VERSION_PATCH(v));
@@ -126,10 +157,14 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   info.type = props.properties.deviceType;
   info.vendor_id = props.properties.vendorID;
   info.device_id = props.properties.deviceID;
+  info.driver_version = props.properties.driverVersion;
   if (basic.apiVersion >= VK_API_VERSION_1_2) {
     info.driver_name = driver.driverName;
     info.driver_info = driver.driverInfo;
+    info.driver_id = static_cast<uint32_t>(driver.driverID);
   }
+  info.mesa_version = parse_mesa_version(info.driver_info);
+  info.loop_budget = driver_loop_budget(info.driver_id, info.driver_name, info.mesa_version);
 
   DeviceLimits& lim = info.limits;
   lim.max_storage_buffer_range = l.maxStorageBufferRange;
@@ -228,7 +263,12 @@ std::string describe_device(const DeviceInfo& d) {
   out << d.index << ": " << d.name << "\n"
       << "   type            " << device_type_name(d.type) << "\n"
       << "   driver          " << (d.driver_name.empty() ? "?" : d.driver_name) << " ("
-      << d.driver_info << ")\n"
+      << d.driver_info << "), driverVersion "
+      << driver_version_string(d.vendor_id, d.driver_version) << "\n"
+      << "   loop budget     "
+      << (d.loop_budget ? std::to_string(d.loop_budget) + " iterations per SIMD group and dispatch"
+                        : std::string("none"))
+      << "\n"
       << "   vulkan          " << api_version_string(d.api_version) << "\n"
       << "   device memory   " << mib(d.device_local_bytes) << "\n"
       << "   storage range   " << mib(l.max_storage_buffer_range)

@@ -37,8 +37,17 @@ struct DeviceInfo {
   uint32_t index = 0;  // position in vkEnumeratePhysicalDevices
   std::string name;
   VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
-  std::string driver_name;
-  std::string driver_info;
+  std::string driver_name;      // VkPhysicalDeviceDriverProperties
+  std::string driver_info;      // "Mesa 22.3.6 (LLVM 15.0.6)" on lavapipe
+  uint32_t driver_id = 0;       // VkDriverId, 0 when unknown
+  uint32_t driver_version = 0;  // VkPhysicalDeviceProperties::driverVersion, vendor-encoded
+  // Mesa's release as major * 100 + minor (2203 for 22.3), from driver_info; 0 for other drivers.
+  int mesa_version = 0;
+  // Loop iterations a SIMD group may run in one dispatch before the driver silently ends its
+  // loops (docs/developing.md, "The loop budget"), 0 when there is no such limit: 65535 on
+  // lavapipe (llvmpipe) before Mesa 25 (measured on 22.3; 25.0 has none; the releases between
+  // were not measured and are treated as limited).
+  uint32_t loop_budget = 0;
   uint32_t api_version = 0;
   uint32_t vendor_id = 0;
   uint32_t device_id = 0;
@@ -54,6 +63,12 @@ struct DeviceInfo {
 };
 
 const char* device_type_name(VkPhysicalDeviceType type);
+// Mesa's release in driver_info ("Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)" -> 2500), 0 when absent.
+int parse_mesa_version(const std::string& driver_info);
+// The loop budget of a driver (see DeviceInfo::loop_budget).
+uint32_t driver_loop_budget(uint32_t driver_id, const std::string& driver_name, int mesa_version);
+// driverVersion as the vendor encodes it ("0.0.1" for lavapipe, "550.54.14" for NVIDIA).
+std::string driver_version_string(uint32_t vendor_id, uint32_t driver_version);
 std::string api_version_string(uint32_t version);
 
 // Reads properties, limits, extensions and queues of `device`.

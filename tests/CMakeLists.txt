@@ -3,7 +3,8 @@ include(GoogleTest)
 add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cpp
             support/rgb_reference.cpp
             support/point_reference.cpp support/golden.cpp
-            support/network_golden.cpp)
+            support/network_golden.cpp support/real_depth_scene.cpp
+            support/knn_reference.cpp)
 target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
 pvn3d_warnings(pvn3d_test_support)
 

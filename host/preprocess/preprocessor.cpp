@@ -39,8 +39,7 @@ PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
   no.k = options_.normals_k;
   no.sampled = spec_.normals == NormalsMode::kSampled;
   // Only the sampled points' normals reach the cloud: they are the queries.
-  const Normals normals =
-      add_knn_normals(g, name("normals"), points, s.choose, s.member, camera, no);
+  const Normals normals = add_knn_normals(g, name("normals"), points, s.choose, no);
   t.cloud = add_assemble_cloud(g, name("cloud"), points, t.rgb, normals.normals, s.choose);
   t.xyz = g.view(name("xyz"), t.cloud, 0, f32({3, n_}));
   t.choose = s.choose;

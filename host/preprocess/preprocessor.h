@@ -53,9 +53,9 @@ struct FrameInfo {
   int valid_points = 0;
   bool usable = false;
   std::string reason;  // why not, when not
-  // Full-cloud normals whose neighbour search hit the device's window limit before it was proven
-  // exact (lavapipe only: a radius of 40 pixels); they are the PCA of the 50 nearest in that
-  // window. 0 on GPUs.
+  // Normals whose neighbour search did not finish within the dispatches knn_normals recorded,
+  // so are the PCA of the best neighbours found: 0 by construction (the op records enough
+  // dispatches for the longest search any frame can need), reported rather than assumed.
   int approximate_normals = 0;
 };
 

@@ -20,6 +20,7 @@
 #include "tests/support/compare.h"
 #include "tests/support/depth_scene.h"
 #include "tests/support/device_test.h"
+#include "tests/support/knn_check.h"
 #include "tests/support/plan_io.h"
 
 namespace pvn3d::test {
@@ -40,33 +41,11 @@ Cloud scene_cloud(int64_t h, int64_t w) {
   return {h, w, backproject_reference(depth_to_metres_reference(raw, cam), h, w, cam), cam};
 }
 
-std::vector<float> run_normals(Context& ctx, const Cloud& c, const std::vector<int32_t>& queries,
-                               const KnnNormalsOptions& opt, std::vector<int32_t>* stats) {
-  Graph g;
-  const int64_t q = static_cast<int64_t>(queries.size());
-  auto n = add_knn_normals(g, "normals", g.input("xyz", f32({3, c.h, c.w})),
-                           g.input("queries", i32({q})), g.input("member", i32({c.h * c.w})),
-                           g.input("camera", f32({kCameraWords})), opt);
-  g.output("normals", n.normals);
-  g.output("stats", n.stats);
-  Plan plan(ctx, g);
-  plan.set_input("xyz", c.xyz);
-  plan.set_input("queries", queries);
-  // How often each pixel is queried: the sampled cloud's multiplicities.
-  std::vector<int32_t> member(c.h * c.w, 0);
-  for (int32_t p : queries)
-    ++member[p];
-  plan.set_input("member", member);
-  plan.set_input("camera", c.camera);
-  plan.run();
-  *stats = output_i32(plan, "stats");
-  return plan.output("normals");
-}
-
 void check(Context& ctx, const std::string& label, const Cloud& c,
            const std::vector<int32_t>& queries, const KnnNormalsOptions& opt) {
-  std::vector<int32_t> stats;
-  auto got = run_normals(ctx, c, queries, opt, &stats);
+  const KnnRun run = run_knn_normals(ctx, c.xyz, c.h, c.w, queries, opt);
+  auto got = run.normals;
+  const std::vector<int32_t>& stats = run.stats;
   const auto want = knn_normals_reference(c.xyz, queries, c.h, c.w, opt);
   // Where the normal is perpendicular to the viewing ray (a silhouette), n . p is ~0 and its sign
   // -- hence the orientation -- is decided by rounding; PCL is no better. Accept either sign
@@ -90,8 +69,10 @@ void check(Context& ctx, const std::string& label, const Cloud& c,
   PVN3D_EXPECT_CONFORMS(label, got, want);
   EXPECT_LE(flipped, nq / 1000 + 1) << label;
   EXPECT_EQ(stats[0], 0) << label << ": searches not proven exact";
-  std::printf("[knn_normals] %s: largest window radius %d, %d silhouette normals of either sign\n",
-              label.c_str(), stats[1], flipped);
+  std::printf(
+      "[knn_normals] %s: longest walk %d iterations, %d resumed, %d passes, %d silhouette "
+      "normals of either sign\n",
+      label.c_str(), stats[1], stats[2], stats[3], flipped);
 }
 
 TEST_F(DeviceTest, KnnNormalsFullCloudMatchesBruteForce) {
