@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 
@@ -47,6 +48,10 @@ void AdaptiveAvgPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>
     int32_t count, h, w, oh, ow;
   } push{checked_i32(out[0].desc.shape.numel(), "outputs"), checked_i32(xs[1], "H"),
          checked_i32(xs[2], "W"), checked_i32(out_h_, "out_h"), checked_i32(out_w_, "out_w")};
+  // The largest bin's rows, and its columns once per row.
+  const int64_t bin_h = xs[1] / out_h_ + 2, bin_w = xs[2] / out_w_ + 2;
+  expect_within_loop_budget(rec, static_cast<uint64_t>((bin_h + 1) * (bin_w + 1)),
+                            "adaptive_avgpool2d of " + in[0].desc.str());
   const Pipeline& pipe =
       rec.pipeline(shader_code("adaptive_avgpool2d"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};

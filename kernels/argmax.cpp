@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 
@@ -24,6 +25,7 @@ void ArgmaxOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   struct Push {
     uint32_t n, classes;
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[0].desc.shape[0])};
+  expect_within_loop_budget(rec, push.classes + 1, "argmax over " + in[0].desc.str());
   const Pipeline& pipe = rec.pipeline(shader_code("argmax"), SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "kernels/cluster_instances.h"
+#include "kernels/loop_budget.h"
 #include "kernels/mean_shift.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
@@ -34,6 +35,9 @@ void AssignInstancesOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
     uint32_t n, classes, per_class;
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[4].desc.shape[0]),
          static_cast<uint32_t>(per_class_)};
+  expect_within_loop_budget(rec, uint64_t{push.classes} * push.per_class + 1,
+                            "assign_instances over " + std::to_string(push.classes) + " x " +
+                                std::to_string(push.per_class) + " instances");
   const Pipeline& pipe = rec.pipeline(shader_code("assign_instances"),
                                       SpecConstants().set(0, kLocal).set_bool(1, refine_));
   const Binding b[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),

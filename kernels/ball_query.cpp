@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -12,10 +13,6 @@ namespace pvn3d::kernels {
 namespace {
 
 constexpr uint32_t kLocal = 64;
-// Lavapipe's budget of loop iterations per invocation (see shaders/ball_query.comp); the scan
-// takes N / 4 of them (N / subgroup size for the subgroup variant) and the padding at most sum
-// nsample.
-constexpr int64_t kCpuLoopBudget = 65535;
 constexpr uint32_t kSubgroupOps = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT;
 
 int64_t ceil_div(int64_t a, int64_t b) {
@@ -88,15 +85,21 @@ void BallQueryOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
       std::min<int64_t>(ceil_div(npoint, subgroups_per_group), lim.max_compute_workgroup_count[0]);
   const int64_t blocks = ceil_div(n, kBallQueryBlock);
   const int64_t width = std::max<uint32_t>(1, lim.subgroup_size);
+  // Loop runs per SIMD group (docs/developing.md, "The loop budget"). Invocation variant: the
+  // block loop, in each of its runs the point loop (BLOCK / 4 and its failing test) whether or
+  // not the block is skipped, and the padding loops. Subgroup variant, per centre: the batch
+  // loop over blocks, the loop over a batch's near blocks (one more run per batch), the point
+  // loop in each of those runs, and the padding loops.
+  const int64_t centres = ceil_div(npoint, groups * subgroups_per_group);
+  const int64_t batches = ceil_div(blocks, width), per_block = ceil_div(kBallQueryBlock, width);
   const int64_t iterations =
       variant == BallQueryVariant::kSubgroup
-          ? ceil_div(npoint, groups * subgroups_per_group) *
-                (blocks + ceil_div(blocks, width) + ceil_div(n, width) + total_ + 1)
-          : blocks + ceil_div(n, 4) + total_ + 8;
-  if (rec.device().is_cpu() && iterations > kCpuLoopBudget)
-    throw std::invalid_argument("ball_query over N = " + std::to_string(n) +
-                                " points exceeds a CPU driver's budget of " +
-                                std::to_string(kCpuLoopBudget) + " loop iterations per invocation");
+          ? centres * ((batches + 1) + (blocks + batches + 1) * (per_block + 2) +
+                       ceil_div(total_, width) + kBallQueryMaxScales + 1) +
+                1
+          : (blocks + 1) * (kBallQueryBlock / 4 + 2) + total_ + kBallQueryMaxScales;
+  expect_within_loop_budget(rec, static_cast<uint64_t>(iterations),
+                            "ball_query over N = " + std::to_string(n) + " points");
   for (int i = 0; i < 2; ++i)
     if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT,
                                static_cast<uint64_t>(in[i].desc.shape.numel())))

@@ -40,9 +40,12 @@ std::vector<TensorDesc> ClusterInstancesOp::infer(const std::vector<TensorDesc>&
   expect_rank(in[2], 1, "offsets [classes + 1]");
   const int64_t classes = in[2].shape[0] - 1;
   if (classes < 1) throw std::invalid_argument("offsets must have at least 2 entries");
-  // Each invocation loops about 2 x rounds x N / 64 times; lavapipe ends an invocation's loops
-  // after 65535 iterations.
-  if (2 * rounds_of(options_) * ((n + 63) / 64) > 60000)
+  // Loop runs per SIMD group (docs/developing.md, "The loop budget"): the clearing loops
+  // (N / 64 + 1, 8 per_class + 1), then per round its own run and two strided loops over the
+  // class's seeds (N / 64 + 1 each); lavapipe ends a group's loops after 65535.
+  const int64_t per_invocation = (n + 63) / 64;
+  if (rounds_of(options_) * (2 * per_invocation + 3) + per_invocation + 8 * options_.per_class + 8 >
+      60000)
     throw std::invalid_argument(std::to_string(rounds_of(options_)) + " rounds over " +
                                 std::to_string(n) + " seeds are more than one workgroup may loop");
   return {f32({classes * options_.per_class, kInstanceTableWidth}), i32({n})};

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "kernels/conv2d_winograd.h"
+#include "kernels/loop_budget.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -279,6 +280,11 @@ void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
          0,
          0};
 
+  // conv2d: the Cin loop (every other loop unrolled); conv2d_tiled: as gemm_tiled over
+  // K = Cin KH KW.
+  expect_within_loop_budget(
+      rec, static_cast<uint64_t>(std::max(p_.in_channels + 1, 21 * (p_.gemm_k() + 15) / 16 + 50)),
+      "conv2d with Cin = " + std::to_string(p_.in_channels));
   if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel) {
     // Rows of whole rgba32f texels let the window be read 4 floats per fetch.
     const bool x_vec4 = xs[2] % 4 == 0;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -124,6 +125,9 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
   const uint32_t groups = options_.groups         ? options_.groups
                           : rec.device().is_cpu() ? kCpuStepGroups
                                                   : kGpuStepGroups;
+  // The candidates' loop (groups), the strided scan and the workgroup's final loop (local).
+  expect_within_loop_budget(rec, groups + n / (uint64_t{groups} * step_local) + step_local + 8,
+                            "furthest_point_sample (step) over N = " + std::to_string(n));
   SpecConstants spec;
   spec.set(0, step_local).set(1, step_local);
   const Pipeline& pipe = rec.pipeline(shader_code("furthest_point_sample_step"), spec);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -111,6 +112,11 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   } push{checked_u32(m_, "M"), checked_u32(n, "N"), checked_u32(k_, "K"),
          checked_u32(mpad_, "Mpad")};
 
+  // gemm_texel: the K loop and the bias and store loops (8 + 1, 8 x (2 + 1)); gemm_tiled: per
+  // 16-deep slice of K the slice loop, its staging loop (2 + 1) and its product loop (16 + 1).
+  expect_within_loop_budget(
+      rec, static_cast<uint64_t>(std::max<int64_t>(k_ + 40, 21 * int64_t{ceil_div(k_, 16)} + 50)),
+      "gemm with K = " + std::to_string(k_));
   if (resolve(rec, n) == GemmVariant::kTexel) {
     const bool x_vec4 = n % 4 == 0;
     SpecConstants spec;

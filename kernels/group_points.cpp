@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -56,6 +57,8 @@ void GroupPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[1].desc.shape[0]),
          static_cast<uint32_t>(in[2].desc.shape[1]), static_cast<uint32_t>(nsample_),
          static_cast<uint32_t>(in[3].desc.shape[1]), static_cast<uint32_t>(offset_)};
+  expect_within_loop_budget(rec, push.channels + 5,
+                            "group_points of " + std::to_string(push.channels) + " channels");
   const Pipeline& pipe = rec.pipeline(shader_code("group_points"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                               Binding::texel_read(in[1], VK_FORMAT_R32_SFLOAT),

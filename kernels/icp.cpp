@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shader_library.h"
 #include "kernels/tensor_checks.h"
 
@@ -50,6 +51,12 @@ void IcpCorrespondOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
     uint32_t n, instances, per_class, model_stride;
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[1].desc.shape[0] - 1),
          static_cast<uint32_t>(per_class_), static_cast<uint32_t>(in[3].desc.shape[1])};
+  // icp_nearest: the instance search and the model loop (at most kMaxModelPoints); icp_sums: per
+  // slot of one instance (up to N / 64 per invocation) its loop run and the 3 + 3 x 3 of the
+  // sums, then the 16-word loops and the reduction.
+  expect_within_loop_budget(
+      rec, std::max<uint64_t>(push.model_stride + 40, 17 * (push.n / kLocal + 1) + 400),
+      "icp_correspond over " + std::to_string(push.n) + " points");
   const SpecConstants spec = SpecConstants().set(0, kLocal);
   const Binding nearest[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                              Binding::read(in[3]), Binding::read(in[4]), Binding::write(out[1])};

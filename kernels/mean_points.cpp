@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -30,6 +31,8 @@ void MeanPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   struct Push {
     uint32_t channels, n;
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1])};
+  expect_within_loop_budget(rec, push.n / kLocal + 10,
+                            "mean_points over " + std::to_string(push.n) + " points");
   const Pipeline& pipe =
       rec.pipeline(shader_code("mean_points"), SpecConstants().set(0, kLocal).set(1, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};

@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -32,6 +33,8 @@ void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
   struct Push {
     uint32_t groups, nsample;
   } push{static_cast<uint32_t>(s[0] * s[1]), static_cast<uint32_t>(s[2])};
+  expect_within_loop_budget(rec, push.nsample + 1,
+                            "reduce_max_groups over " + std::to_string(push.nsample) + " samples");
   const Pipeline& pipe =
       rec.pipeline(shader_code("reduce_max_groups"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};

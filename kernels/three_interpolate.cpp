@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/point_checks.h"
 #include "kernels/shader_library.h"
 
@@ -44,6 +45,8 @@ void ThreeInterpolateOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
     uint32_t channels, m, n;
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1]),
          static_cast<uint32_t>(in[1].desc.shape[0])};
+  expect_within_loop_budget(rec, push.channels + 1,
+                            "three_interpolate of " + std::to_string(push.channels) + " channels");
   const Pipeline& pipe =
       rec.pipeline(shader_code("three_interpolate"), SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),

@@ -9,6 +9,8 @@ packages=(
   libvulkan-dev libvulkan1 mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libstb-dev libgtest-dev nlohmann-json3-dev
+  # tests only: the exact k-d tree reference of knn_normals (tests/support/knn_reference.h)
+  libnanoflann-dev
   # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
   python3 python3-numpy python3-torch libopenblas0-pthread python3-torchvision
   # tools/train.py: the loss and validation curves as a PNG
