@@ -89,5 +89,59 @@ TEST_F(DeviceTest, IcpCorrespondMatchesReference) {
   EXPECT_GT(matched, 200);  // the test means something
 }
 
+// The largest model the op accepts (60000 points of one class) against N = 12288 observed points
+// of two instances: icp_nearest's loop over the model is the longest a SIMD group runs there
+// (docs/developing.md, "The loop budget").
+TEST_F(DeviceTest, IcpCorrespondAtItsLargestModel) {
+  const int per_class = 2, classes = 1, slots = 2;
+  const int64_t n = 12288, m = 60000;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  std::vector<float> model(m * 4, 0.0f);
+  for (int64_t i = 0; i < m; ++i)
+    for (int d = 0; d < 3; ++d)
+      model[i * 4 + d] = u(rng);
+  std::vector<int32_t> counts = {static_cast<int32_t>(m)};
+  std::vector<int32_t> offsets = {0, 6000, 12288};
+  std::vector<float> poses(slots * 16, 0.0f);
+  for (int s = 0; s < slots; ++s) {
+    for (int i = 0; i < 3; ++i)
+      poses[s * 16 + 4 * i] = 1.0f;  // identity rotation
+    poses[s * 16 + 9] = 0.2f * s;
+    poses[s * 16 + 11] = 1.0f;
+    poses[s * 16 + 12] = 0.05f;
+    poses[s * 16 + 13] = 1.0f;
+  }
+  std::vector<float> points(n * 4, 0.0f);
+  for (int s = 0; s < slots; ++s)
+    for (int k = offsets[s]; k < offsets[s + 1]; ++k) {
+      const int64_t i = static_cast<int64_t>(rng() % m);
+      for (int d = 0; d < 3; ++d)
+        points[k * 4 + d] = model[i * 4 + d] + poses[s * 16 + 9 + d] + 0.3f * u(rng);
+    }
+  Graph g;
+  auto t = kernels::add_icp_correspond(
+      g, "icp", g.input("points", f32({n, 4})), g.input("offsets", i32({slots + 1})),
+      g.input("poses", f32({slots, 16})), g.input("model", f32({classes, m, 4})),
+      g.input("counts", i32({classes})), per_class);
+  g.output("sums", t.sums);
+  g.output("match", t.match);
+  Plan plan(ctx(), g);
+  plan.set_input("points", points);
+  plan.set_input("offsets", offsets);
+  plan.set_input("poses", poses);
+  plan.set_input("model", model);
+  plan.set_input("counts", counts);
+  plan.run();
+  const auto want =
+      kernels::icp_correspond_reference(points, offsets, poses, model, counts, per_class);
+  PVN3D_EXPECT_EXACT("icp_correspond_largest_model.match", output_i32(plan, "match"), want.match);
+  PVN3D_EXPECT_CONFORMS("icp_correspond_largest_model.sums", plan.output("sums"), want.sums);
+  int64_t matched = 0;
+  for (int32_t v : want.match)
+    matched += v >= 0;
+  EXPECT_GT(matched, n / 2);  // the test means something
+}
+
 }  // namespace
 }  // namespace pvn3d::test

@@ -5,7 +5,8 @@
 // prove every result exact (stats[0] == 0).
 //
 // The op runs as several dispatches; this file exercises every one of its shaders through it:
-// knn_normals_clear, knn_candidates and knn_normals.
+// knn_normals_clear, knn_member, knn_leaf_count, knn_leaf_fill, knn_node_boxes, knn_search and
+// knn_normals (the scan's are tested by scan_test.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "tests/support/compare.h"
 #include "tests/support/depth_scene.h"
 #include "tests/support/device_test.h"
+#include "tests/support/golden.h"
 #include "tests/support/knn_check.h"
 #include "tests/support/plan_io.h"
 
@@ -114,13 +116,12 @@ TEST_F(DeviceTest, KnnNormalsDegenerateClouds) {
 }
 
 // A real 160 x 120 synthetic frame (tests/data/knn_regression: `pvn3d synth --seed 3 --width 160
-// --height 120`, frame 0) at the 1024 pixels the Preprocessor samples. Regression: on lavapipe a
-// SIMD group shares one budget of 65535 loop iterations, and a lane whose window grew to radius ~90
-// used it up, silently cutting its neighbours' searches short (wrong normals at about 5 % of the
-// points of such frames).
+// --height 120`, frame 0) at the 1024 pixels the Preprocessor samples. Regression of the window
+// search the op used before: on lavapipe a SIMD group shares one budget of 65535 loop iterations,
+// and a lane whose window grew to radius ~90 used it up, silently cutting its neighbours' searches
+// short (wrong normals at about 5 % of the points of such frames).
 TEST_F(DeviceTest, KnnNormalsOnARealFrameMatchBruteForce) {
-  const auto dir =
-      std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "knn_regression";
+  const auto dir = test_data_dir("knn_regression");
   const Image16 depth = read_png16((dir / "depth.png").string());
   const CameraFile cam = read_camera_json((dir / "camera.json").string());
   const auto camera = camera_tensor({cam.fx, cam.fy, cam.cx, cam.cy}, *cam.units_per_metre);

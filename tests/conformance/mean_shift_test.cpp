@@ -187,7 +187,20 @@ INSTANTIATE_TEST_SUITE_P(
         // Full-size problems (a PVN3D object has ~1-6k points): every loop of an invocation
         // within lavapipe's budget, on the CPU grid and on a small one.
         MeanShiftCase{"large", 11001, 1, kLarge, 0, 300, kDensest},
-        MeanShiftCase{"large", 11001, 1, kLarge, 2, 300, kDensest}),
+        MeanShiftCase{"large", 11001, 1, kLarge, 2, 300, kDensest},
+        // The largest the op accepts (49152 slots): four 12000-vote problems and 1152 slots of
+        // none; the loop budget's worst case for the select and densest shaders
+        // (docs/developing.md, "The loop budget").
+        MeanShiftCase{"largest",
+                      49152,
+                      1,
+                      {{12000, VoteShape::kCluster, 0.02f, 0.1f},
+                       {12000, VoteShape::kTwoClusters, 0.01f, 0.2f},
+                       {12000, VoteShape::kCluster, 0.005f, 0.0f},
+                       {12000, VoteShape::kUniform, 0.0f, 0.0f}},
+                      0,
+                      300,
+                      kDensest}),
     [](const auto& info) { return info.param.name(); });
 
 // What kDensest costs in accuracy: its modes against PVN3D's rule on the same votes (CPU
