@@ -3,6 +3,7 @@
 #include <array>
 #include <memory>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -26,6 +27,7 @@ void ArgmaxOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     uint32_t n, classes;
     PVN3D_PUSH_FIELDS(Push, n, classes)
   } push{static_cast<uint32_t>(in[0].desc.shape[1]), static_cast<uint32_t>(in[0].desc.shape[0])};
+  expect_within_loop_budget(rec, push.classes + 1, "argmax over " + in[0].desc.str());
   const Pipeline& pipe = rec.pipeline(shaders::argmax, SpecConstants().set(0, kLocal));
   const Binding b[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, b, push, grid_1d(push.n, kLocal, rec.device().limits));

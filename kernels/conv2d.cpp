@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "kernels/conv2d_winograd.h"
+#include "kernels/loop_budget.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -245,6 +246,11 @@ void Conv2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   size_t next = 3;
   const BoundTensor& residual = p_.residual ? in[next++] : in[2];
   const BoundTensor& slope = p_.activation == Activation::kPrelu ? in[next] : in[2];
+  // conv2d: the Cin loop (every other loop unrolled); conv2d_tiled: as gemm_tiled over
+  // K = Cin KH KW.
+  expect_within_loop_budget(
+      rec, static_cast<uint64_t>(std::max(p_.in_channels + 1, 21 * (p_.gemm_k() + 15) / 16 + 50)),
+      "conv2d with Cin = " + std::to_string(p_.in_channels));
   if (resolve(rec, in[0].desc) == Conv2dVariant::kTexel)
     record_texel(rec, in[0], in[1], in[2], residual, slope, out[0]);
   else

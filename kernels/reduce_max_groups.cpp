@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/loop_budget.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -33,6 +34,8 @@ void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
     uint32_t groups, nsample;
     PVN3D_PUSH_FIELDS(Push, groups, nsample)
   } push{static_cast<uint32_t>(s[0] * s[1]), static_cast<uint32_t>(s[2])};
+  expect_within_loop_budget(rec, push.nsample + 1,
+                            "reduce_max_groups over " + std::to_string(push.nsample) + " samples");
   const Pipeline& pipe = rec.pipeline(shaders::reduce_max_groups, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.groups, kLocal, rec.device().limits));

@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libopencv-dev libstb-dev libgtest-dev nlohmann-json3-dev
   # the option parser of pvn3d and the bench tools (header-only)
   libcli11-dev
+  # tests only: the exact k-d tree reference of knn_normals (tests/support/knn_reference.h)
+  libnanoflann-dev
   # tools/ (PyTorch reference, checkpoint converter, golden files): run with /usr/bin/python3
   python3 python3-numpy python3-torch libopenblas0-pthread python3-torchvision
   # tools/convert_checkpoint.py --models-info: LineMOD's models_info.yml

@@ -58,8 +58,8 @@ std::string dataset_name(const std::string& dir) {
 }
 
 struct EvalArgs {
-  std::string dataset, model, predictor, predictions, split = "test", models,
-      out = "results.json", csv, symmetric = "models_info", device, shard;
+  std::string dataset, model, predictor, predictions, split = "test", models, out = "results.json",
+                                                      csv, symmetric = "models_info", device, shard;
   double min_visib = 0;
   long long max_frames = 0;
   bool multi_instance = false, icp = false, no_bop19 = false;
@@ -147,8 +147,8 @@ int eval_command(int argc, char** argv) {
   app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
-  PredictorOptions p =
-      predictor_options(e, *model_option, *predictor_option, *predictions_option);
+  PredictorOptions p = predictor_options(
+      e, model_option->count() > 0, predictor_option->count() > 0, predictions_option->count() > 0);
   if (!e.device.empty()) select_device(list_devices(), e.device, "--device");
 
   EvalOptions o;
@@ -171,9 +171,9 @@ int eval_command(int argc, char** argv) {
   ReportInfo info;
   info.dataset = dataset_name(dir);
   info.split = split;
-  info.csv_path = *csv ? e.csv
-                       : (fs::path(out).parent_path() / bop::results_csv_name(info.dataset, split))
-                             .string();
+  info.csv_path =
+      *csv ? e.csv
+           : (fs::path(out).parent_path() / bop::results_csv_name(info.dataset, split)).string();
   bool exact_split = true;
   bop::toolkit_split_name(split, &exact_split);
   if (!exact_split && !*csv && !*shard_option) {

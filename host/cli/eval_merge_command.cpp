@@ -28,7 +28,7 @@ int eval_merge_command(int argc, char** argv) {
       app.add_option("--csv", csv, "the BOP results CSV (named for the BOP toolkit beside --out)")
           ->type_name("FILE");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
-  std::vector<std::pair<std::string, std::string>> inputs;
+  std::vector<NamedPath> inputs;
   for (const std::string& s : shards)
     inputs.push_back({"SHARD", s});
   MergedEvaluation m = merge_shards(shards);
