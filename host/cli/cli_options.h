@@ -81,7 +81,11 @@ CLI::Validator accepted_by(Parse parse) {
 template <typename Body>
 int run_tool(const std::string& tool, Body body) {
   try {
-    return body();
+    const int status = body();
+    // What the tool printed reaches its reader even if the process is then ended without
+    // flushing (a leak checker's report ends it with _exit, which drops buffered stdout).
+    std::cout.flush();
+    return status;
   } catch (const UsageError& e) {
     std::cerr << option_error_message(tool, e.what()) << "\n";
     return kExitUsage;
