@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "runtime/error.h"
+
 namespace pvn3d {
 
-class SafetensorsError : public std::runtime_error {
+class SafetensorsError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 enum class SafetensorsDType { kF32, kI32, kI64 };

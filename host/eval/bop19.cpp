@@ -6,6 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
 
 namespace pvn3d::bop19 {
@@ -221,11 +222,11 @@ Scores score(const std::vector<FrameRecord>& frames, const std::map<int, double>
 
 TargetCounts read_test_targets(const std::string& path) {
   const nlohmann::json j = read_json_file(path);
-  if (!j.is_array()) throw std::runtime_error(path + ": expected a list of targets");
+  if (!j.is_array()) throw FileError(path, "expected a list of targets");
   TargetCounts out;
   for (size_t i = 0; i < j.size(); ++i) {
     const std::string where = path + ": target " + std::to_string(i);
-    if (!j[i].is_object()) throw std::runtime_error(where + ": expected an object");
+    if (!j[i].is_object()) throw FileError(where, "expected an object");
     auto field = [&](const char* k, long long lo) {
       return static_cast<int>(json_integer(json_field(j[i], k, where), where, k, lo, 1 << 30));
     };
@@ -233,9 +234,8 @@ TargetCounts read_test_targets(const std::string& path) {
     const int count = field("inst_count", 1);
     auto& objs = out[{scene, im}];
     if (objs.count(obj)) {
-      throw std::runtime_error(where + ": scene " + std::to_string(scene) + " image " +
-                               std::to_string(im) + " object " + std::to_string(obj) +
-                               " is listed twice");
+      throw FileError(where, "scene " + std::to_string(scene) + " image " + std::to_string(im) +
+                                 " object " + std::to_string(obj) + " is listed twice");
     }
     objs[obj] = count;
   }

@@ -8,6 +8,7 @@
 
 #include <Eigen/LU>
 
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
 
 namespace fs = std::filesystem;
@@ -32,14 +33,14 @@ std::array<int, 4> read_bbox(const nlohmann::json& v, const std::string& where,
   std::array<int, 4> out{};
   for (int i = 0; i < 4; ++i) {
     if (b[i] != std::floor(b[i])) {
-      throw std::runtime_error(where + ": '" + key + "': expected integers, got " + v.dump());
+      throw FileError(where, "'" + key + "': expected integers, got " + v.dump());
     }
     out[i] = static_cast<int>(b[i]);
   }
   // BOP writes [-1, -1, -1, -1] for an instance with no visible pixel; any other negative size
   // is wrong.
   if ((out[2] < 0 || out[3] < 0) && out != std::array<int, 4>{-1, -1, -1, -1}) {
-    throw std::runtime_error(where + ": '" + key + "': negative width or height in " + v.dump());
+    throw FileError(where, "'" + key + "': negative width or height in " + v.dump());
   }
   return out;
 }
@@ -49,18 +50,17 @@ Camera read_camera(const nlohmann::json& v, const std::string& where) {
   c.K = json_matrix3(json_field(v, "cam_K", where), where, "cam_K");
   if (c.K(0, 0) <= 0 || c.K(1, 1) <= 0 || c.K(2, 2) != 1 || c.K(1, 0) != 0 || c.K(2, 0) != 0 ||
       c.K(2, 1) != 0) {
-    throw std::runtime_error(where +
-                             ": 'cam_K': not a pinhole matrix (fx, fy > 0, last row 0 0 1)");
+    throw FileError(where, "'cam_K': not a pinhole matrix (fx, fy > 0, last row 0 0 1)");
   }
   if (v.contains("depth_scale")) {
     c.depth_scale = json_number(v["depth_scale"], where, "depth_scale");
     if (c.depth_scale <= 0) {
-      throw std::runtime_error(where + ": 'depth_scale': must be > 0");
+      throw FileError(where, "'depth_scale': must be > 0");
     }
   }
   const bool has_r = v.contains("cam_R_w2c"), has_t = v.contains("cam_t_w2c");
   if (has_r != has_t) {
-    throw std::runtime_error(where + ": 'cam_R_w2c' and 'cam_t_w2c' must come together");
+    throw FileError(where, "'cam_R_w2c' and 'cam_t_w2c' must come together");
   }
   if (has_r) {
     c.has_world = true;
@@ -75,7 +75,7 @@ void check_rotation(const Eigen::Matrix3d& R, const std::string& where, const st
   // than rounding explains (or a reflection) is not a rotation.
   const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
   if (!(err < 1e-3) || R.determinant() < 0) {
-    throw std::runtime_error(where + ": '" + key + "': not a rotation matrix");
+    throw FileError(where, "'" + key + "': not a rotation matrix");
   }
 }
 
@@ -95,7 +95,7 @@ std::string Frame::mask_visib_path(size_t gt_index) const {
 
 std::map<int, ObjectInfo> read_models_info(const std::string& path) {
   const nlohmann::json j = read_json_file(path);
-  if (!j.is_object()) throw std::runtime_error(path + ": expected an object keyed by object id");
+  if (!j.is_object()) throw FileError(path, "expected an object keyed by object id");
   std::map<int, ObjectInfo> out;
   for (const auto& [key, v] : j.items()) {
     const int id = json_id_key(key, path);
@@ -103,12 +103,12 @@ std::map<int, ObjectInfo> read_models_info(const std::string& path) {
     ObjectInfo o;
     o.obj_id = id;
     o.diameter_mm = json_number(json_field(v, "diameter", where), where, "diameter");
-    if (o.diameter_mm <= 0) throw std::runtime_error(where + ": 'diameter': must be > 0");
+    if (o.diameter_mm <= 0) throw FileError(where, "'diameter': must be > 0");
     int extent_fields = 0;
     for (const char* f : {"min_x", "min_y", "min_z", "size_x", "size_y", "size_z"})
       extent_fields += v.contains(f) ? 1 : 0;
     if (extent_fields != 0 && extent_fields != 6) {
-      throw std::runtime_error(where + ": min_x/y/z and size_x/y/z must all be present or none");
+      throw FileError(where, "min_x/y/z and size_x/y/z must all be present or none");
     }
     if (extent_fields == 6) {
       o.has_extent = true;
@@ -117,13 +117,13 @@ std::map<int, ObjectInfo> read_models_info(const std::string& path) {
       for (int a = 0; a < 3; ++a) {
         o.min_mm[a] = json_number(v[mins[a]], where, mins[a]);
         o.size_mm[a] = json_number(v[sizes[a]], where, sizes[a]);
-        if (o.size_mm[a] < 0) throw std::runtime_error(where + ": '" + sizes[a] + "': negative");
+        if (o.size_mm[a] < 0) throw FileError(where, std::string("'") + sizes[a] + "': negative");
       }
     }
     if (v.contains("symmetries_discrete")) {
       const auto& list = v["symmetries_discrete"];
       if (!list.is_array()) {
-        throw std::runtime_error(where + ": 'symmetries_discrete': expected a list");
+        throw FileError(where, "'symmetries_discrete': expected a list");
       }
       for (size_t s = 0; s < list.size(); ++s) {
         const std::string k = "symmetries_discrete[" + std::to_string(s) + "]";
@@ -139,14 +139,14 @@ std::map<int, ObjectInfo> read_models_info(const std::string& path) {
     if (v.contains("symmetries_continuous")) {
       const auto& list = v["symmetries_continuous"];
       if (!list.is_array()) {
-        throw std::runtime_error(where + ": 'symmetries_continuous': expected a list");
+        throw FileError(where, "'symmetries_continuous': expected a list");
       }
       for (size_t s = 0; s < list.size(); ++s) {
         const std::string w = where + ", symmetries_continuous[" + std::to_string(s) + "]";
         ContinuousSymmetry c;
         c.axis = json_vector3(json_field(list[s], "axis", w), w, "axis");
         c.offset_mm = json_vector3(json_field(list[s], "offset", w), w, "offset");
-        if (c.axis.norm() == 0) throw std::runtime_error(w + ": 'axis': zero vector");
+        if (c.axis.norm() == 0) throw FileError(w, "'axis': zero vector");
         o.symmetries_continuous.push_back(c);
       }
     }
@@ -161,10 +161,9 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
   scene.dir = scene_dir;
   const fs::path dir(scene_dir);
   const std::string cam_path = (dir / "scene_camera.json").string();
-  if (!fs::exists(cam_path)) throw std::runtime_error(cam_path + ": missing (required per scene)");
+  if (!fs::exists(cam_path)) throw FileError(cam_path, "missing (required per scene)");
   const nlohmann::json cams = read_json_file(cam_path);
-  if (!cams.is_object())
-    throw std::runtime_error(cam_path + ": expected an object keyed by image id");
+  if (!cams.is_object()) throw FileError(cam_path, "expected an object keyed by image id");
   std::map<int, Frame> frames;
   for (const auto& [key, v] : cams.items()) {
     Frame f;
@@ -179,16 +178,15 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
   if (fs::exists(gt_path)) {
     scene.has_gt = true;
     const nlohmann::json gts = read_json_file(gt_path);
-    if (!gts.is_object())
-      throw std::runtime_error(gt_path + ": expected an object keyed by image id");
+    if (!gts.is_object()) throw FileError(gt_path, "expected an object keyed by image id");
     for (const auto& [key, list] : gts.items()) {
       const int im = json_id_key(key, gt_path);
       auto it = frames.find(im);
       if (it == frames.end()) {
-        throw std::runtime_error(gt_path + ": image " + key + " is not in scene_camera.json");
+        throw FileError(gt_path, "image " + key + " is not in scene_camera.json");
       }
       if (!list.is_array()) {
-        throw std::runtime_error(gt_path + ": image " + key + ": expected a list of instances");
+        throw FileError(gt_path, "image " + key + ": expected a list of instances");
       }
       for (size_t i = 0; i < list.size(); ++i) {
         const std::string where = gt_path + ": image " + key + ", instance " + std::to_string(i);
@@ -206,23 +204,23 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
   const std::string info_path = (dir / "scene_gt_info.json").string();
   if (fs::exists(info_path)) {
     if (!scene.has_gt) {
-      throw std::runtime_error(info_path + ": present without scene_gt.json");
+      throw FileError(info_path, "present without scene_gt.json");
     }
     scene.has_gt_info = true;
     const nlohmann::json infos = read_json_file(info_path);
     if (!infos.is_object()) {
-      throw std::runtime_error(info_path + ": expected an object keyed by image id");
+      throw FileError(info_path, "expected an object keyed by image id");
     }
     for (const auto& [key, list] : infos.items()) {
       const int im = json_id_key(key, info_path);
       auto it = frames.find(im);
       if (it == frames.end()) {
-        throw std::runtime_error(info_path + ": image " + key + " is not in scene_camera.json");
+        throw FileError(info_path, "image " + key + " is not in scene_camera.json");
       }
       if (!list.is_array() || list.size() != it->second.gt.size()) {
-        throw std::runtime_error(info_path + ": image " + key + ": expected a list of " +
-                                 std::to_string(it->second.gt.size()) +
-                                 " entries (one per scene_gt.json instance)");
+        throw FileError(info_path, "image " + key + ": expected a list of " +
+                                       std::to_string(it->second.gt.size()) +
+                                       " entries (one per scene_gt.json instance)");
       }
       for (size_t i = 0; i < list.size(); ++i) {
         const std::string where = info_path + ": image " + key + ", instance " + std::to_string(i);
@@ -240,14 +238,14 @@ Scene read_scene(const std::string& scene_dir, int scene_id) {
         g.visib_fract =
             json_number(json_field(list[i], "visib_fract", where), where, "visib_fract");
         if (g.visib_fract < 0 || g.visib_fract > 1) {
-          throw std::runtime_error(where + ": 'visib_fract': outside [0, 1]");
+          throw FileError(where, "'visib_fract': outside [0, 1]");
         }
         it->second.gt_info.push_back(g);
       }
     }
     for (const auto& [im, f] : frames) {
       if (f.gt_info.size() != f.gt.size()) {
-        throw std::runtime_error(info_path + ": image " + std::to_string(im) + " is missing");
+        throw FileError(info_path, "image " + std::to_string(im) + " is missing");
       }
     }
   }
@@ -267,11 +265,11 @@ Dataset Dataset::open(const std::string& root, const std::string& split,
   d.root_ = root;
   d.split_ = split;
   const fs::path r(root);
-  if (!fs::is_directory(r)) throw std::runtime_error(root + ": not a directory");
+  if (!fs::is_directory(r)) throw FileError(root, "not a directory");
   std::string mdir;
   if (!models.empty()) {
     mdir = (r / models).string();
-    if (!fs::is_directory(mdir)) throw std::runtime_error(mdir + ": no such model folder");
+    if (!fs::is_directory(mdir)) throw FileError(mdir, "no such model folder");
   } else if (fs::is_directory(r / "models_eval")) {
     mdir = (r / "models_eval").string();
   } else if (fs::is_directory(r / "models")) {
@@ -297,19 +295,19 @@ Dataset Dataset::open(const std::string& root, const std::string& split,
     const nlohmann::json j = read_json_file(where);
     if (j.is_object() && j.contains("objects")) {
       const auto& list = j["objects"];
-      if (!list.is_array()) throw std::runtime_error(where + ": 'objects': expected a list");
+      if (!list.is_array()) throw FileError(where, "'objects': expected a list");
       for (size_t i = 0; i < list.size(); ++i) {
         const std::string w = where + ": objects[" + std::to_string(i) + "]";
         const int id = static_cast<int>(
             json_integer(json_field(list[i], "obj_id", w), w, "obj_id", 0, 1 << 30));
         const auto& name = json_field(list[i], "name", w);
-        if (!name.is_string()) throw std::runtime_error(w + ": 'name': expected a string");
+        if (!name.is_string()) throw FileError(w, "'name': expected a string");
         d.names_[id] = name.get<std::string>();
       }
     }
   }
   const fs::path sdir = r / split;
-  if (!fs::is_directory(sdir)) throw std::runtime_error(sdir.string() + ": no such split folder");
+  if (!fs::is_directory(sdir)) throw FileError(sdir.string(), "no such split folder");
   std::vector<std::pair<int, std::string>> found;
   for (const auto& entry : fs::directory_iterator(sdir)) {
     const std::string name = entry.path().filename().string();
@@ -333,22 +331,21 @@ size_t Dataset::frame_count() const {
 }
 
 std::string Dataset::model_path(int obj_id) const {
-  if (models_dir_.empty()) throw std::runtime_error(root_ + ": no models folder");
+  if (models_dir_.empty()) throw FileError(root_, "no models folder");
   return (fs::path(models_dir_) / ("obj_" + bop_id(obj_id) + ".ply")).string();
 }
 
 void Dataset::check_size(const std::string& path, int w, int h) const {
   if (width_ > 0 && (w != width_ || h != height_)) {
-    throw std::runtime_error(path + ": image is " + std::to_string(w) + "x" + std::to_string(h) +
-                             ", camera.json says " + std::to_string(width_) + "x" +
-                             std::to_string(height_));
+    throw FileError(path, "image is " + std::to_string(w) + "x" + std::to_string(h) +
+                              ", camera.json says " + std::to_string(width_) + "x" +
+                              std::to_string(height_));
   }
 }
 
 Image8 Dataset::load_rgb(const Frame& frame) const {
   if (frame.rgb_path.empty()) {
-    throw std::runtime_error(frame.scene_dir + ": no rgb/ image for image " +
-                             std::to_string(frame.im_id));
+    throw FileError(frame.scene_dir, "no rgb/ image for image " + std::to_string(frame.im_id));
   }
   Image8 img = read_image8(frame.rgb_path, 3);
   check_size(frame.rgb_path, img.width, img.height);
@@ -357,8 +354,7 @@ Image8 Dataset::load_rgb(const Frame& frame) const {
 
 Image16 Dataset::load_depth_raw(const Frame& frame) const {
   if (frame.depth_path.empty()) {
-    throw std::runtime_error(frame.scene_dir + ": no depth/ image for image " +
-                             std::to_string(frame.im_id));
+    throw FileError(frame.scene_dir, "no depth/ image for image " + std::to_string(frame.im_id));
   }
   Image16 raw = read_png16(frame.depth_path);
   check_size(frame.depth_path, raw.width, raw.height);

@@ -1,4 +1,5 @@
 #include "host/eval/csv_predictor.h"
+#include "host/io/file_error.h"
 
 #include <Eigen/LU>
 
@@ -41,7 +42,7 @@ double parse_double(const std::string& text, const std::string& where, const cha
   errno = 0;
   const double v = std::strtod(t.c_str(), &end);
   if (t.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
-    throw std::runtime_error(where + ": " + what + " '" + t + "' is not a finite number");
+    throw FileError(where, std::string(what) + " '" + t + "' is not a finite number");
   }
   return v;
 }
@@ -49,8 +50,8 @@ double parse_double(const std::string& text, const std::string& where, const cha
 int parse_id(const std::string& text, const std::string& where, const char* what) {
   const double v = parse_double(text, where, what);
   if (v < 0 || v > (1 << 30) || v != std::floor(v)) {
-    throw std::runtime_error(where + ": " + what + " '" + trim(text) +
-                             "' is not a non-negative integer");
+    throw FileError(where,
+                    std::string(what) + " '" + trim(text) + "' is not a non-negative integer");
   }
   return static_cast<int>(v);
 }
@@ -63,8 +64,8 @@ std::vector<double> parse_numbers(const std::string& text, size_t n, const std::
   while (ss >> tok)
     out.push_back(parse_double(tok, where, what));
   if (out.size() != n) {
-    throw std::runtime_error(where + ": " + what + " has " + std::to_string(out.size()) +
-                             " numbers, expected " + std::to_string(n));
+    throw FileError(where, std::string(what) + " has " + std::to_string(out.size()) +
+                               " numbers, expected " + std::to_string(n));
   }
   return out;
 }
@@ -74,7 +75,7 @@ std::vector<double> parse_numbers(const std::string& text, size_t n, const std::
 std::map<std::pair<int, int>, CsvImage> read_bop_results(const std::string& path,
                                                          const bop::Dataset* dataset) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  if (!in) throw FileError(path, "cannot open");
   std::set<std::pair<int, int>> frames;
   if (dataset)
     for (const auto& s : dataset->scenes())
@@ -90,8 +91,8 @@ std::map<std::pair<int, int>, CsvImage> read_bop_results(const std::string& path
     if (trim(line).empty()) continue;  // the toolkit's writer ends without a newline; allow one
     const auto f = split(line, ',');
     if (f.size() != 7) {
-      throw std::runtime_error(where + ": " + std::to_string(f.size()) +
-                               " comma-separated fields, expected 7 (" + kHeader + ")");
+      throw FileError(where, std::to_string(f.size()) + " comma-separated fields, expected 7 (" +
+                                 kHeader + ")");
     }
     const int scene = parse_id(f[0], where, "scene_id"), im = parse_id(f[1], where, "im_id");
     PosePrediction p;
@@ -107,33 +108,32 @@ std::map<std::pair<int, int>, CsvImage> read_bop_results(const std::string& path
     }
     const double ortho = (p.R.transpose() * p.R - Eigen::Matrix3d::Identity()).norm();
     if (!(ortho <= kRotationTolerance) || p.R.determinant() < 0) {
-      throw std::runtime_error(
-          where + ": R is not a rotation matrix (|R^T R - I| = " + std::to_string(ortho) + ")");
+      throw Error(where + ": R is not a rotation matrix (|R^T R - I| = " + std::to_string(ortho) +
+                  ")");
     }
     if (dataset) {
       if (!frames.count({scene, im})) {
-        throw std::runtime_error(where + ": scene " + std::to_string(scene) + " image " +
-                                 std::to_string(im) + " is not in " + dataset->root() + "/" +
-                                 dataset->split());
+        throw FileError(where, "scene " + std::to_string(scene) + " image " + std::to_string(im) +
+                                   " is not in " + dataset->root() + "/" + dataset->split());
       }
       if (!dataset->objects().count(p.obj_id)) {
-        throw std::runtime_error(where + ": obj_id " + std::to_string(p.obj_id) +
-                                 " is not in the dataset's models_info.json");
+        throw FileError(where, "obj_id " + std::to_string(p.obj_id) +
+                                   " is not in the dataset's models_info.json");
       }
     }
     CsvImage& img = out[{scene, im}];
     if (img.poses.empty()) {
       img.seconds = time;
     } else if (time >= 0 && img.seconds >= 0 && std::abs(time - img.seconds) > kTimeTolerance) {
-      throw std::runtime_error(where + ": time " + trim(f[6]) + " differs from the " +
-                               std::to_string(img.seconds) + " s of scene " +
-                               std::to_string(scene) + " image " + std::to_string(im) +
-                               "'s earlier lines (one time per image)");
+      throw FileError(where, "time " + trim(f[6]) + " differs from the " +
+                                 std::to_string(img.seconds) + " s of scene " +
+                                 std::to_string(scene) + " image " + std::to_string(im) +
+                                 "'s earlier lines (one time per image)");
     }
     img.poses.push_back(p);
     ++rows;
   }
-  if (rows == 0) throw std::runtime_error(path + ": no estimates");
+  if (rows == 0) throw FileError(path, "no estimates");
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
 
 namespace pvn3d {
@@ -60,7 +61,7 @@ PosePrediction pose_from(const nlohmann::json& j) {
   p.obj_id = j.at("obj_id").get<int>();
   const auto R = j.at("R").get<std::vector<double>>();
   const auto t = j.at("t").get<std::vector<double>>();
-  if (R.size() != 9 || t.size() != 3) throw std::runtime_error("a pose needs 9 + 3 numbers");
+  if (R.size() != 9 || t.size() != 3) throw Error("a pose needs 9 + 3 numbers");
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c)
       p.R(r, c) = R[3 * r + c];
@@ -187,14 +188,14 @@ std::pair<size_t, size_t> parse_shard(const std::string& text) {
   const size_t slash = text.find('/');
   auto number = [&](const std::string& s) {
     if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos) {
-      throw std::runtime_error("--shard " + text + ": expected I/N with whole numbers");
+      throw Error("--shard " + text + ": expected I/N with whole numbers");
     }
     return static_cast<size_t>(std::stoul(s));
   };
-  if (slash == std::string::npos) throw std::runtime_error("--shard " + text + ": expected I/N");
+  if (slash == std::string::npos) throw Error("--shard " + text + ": expected I/N");
   const size_t i = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
   if (n < 1 || i >= n) {
-    throw std::runtime_error("--shard " + text + ": need 0 <= I < N (shards are numbered from 0)");
+    throw Error("--shard " + text + ": need 0 <= I < N (shards are numbered from 0)");
   }
   return {i, n};
 }
@@ -211,7 +212,7 @@ nlohmann::json shard_json(const EvalReport& report, const ShardContext& context)
 }
 
 MergedEvaluation merge_shards(const std::vector<std::string>& paths) {
-  if (paths.empty()) throw std::runtime_error("merge: no shard files given");
+  if (paths.empty()) throw Error("merge: no shard files given");
   nlohmann::json identity;
   std::string first;
   std::vector<FrameEvaluation> frames;
@@ -221,12 +222,11 @@ MergedEvaluation merge_shards(const std::vector<std::string>& paths) {
     const nlohmann::json j = read_json_file(path);
     try {
       if (!j.is_object() || j.value("format", "") != kFormat) {
-        throw std::runtime_error("not a pvn3d eval shard (written by pvn3d eval --shard I/N)");
+        throw Error("not a pvn3d eval shard (written by pvn3d eval --shard I/N)");
       }
       if (j.at("version").get<int>() != kVersion) {
-        throw std::runtime_error("shard format version " + j.at("version").dump() +
-                                 " is not supported (this build reads " + std::to_string(kVersion) +
-                                 ")");
+        throw Error("shard format version " + j.at("version").dump() +
+                    " is not supported (this build reads " + std::to_string(kVersion) + ")");
       }
       const nlohmann::json& id = j.at("evaluation");
       if (identity.is_null()) {
@@ -235,40 +235,39 @@ MergedEvaluation merge_shards(const std::vector<std::string>& paths) {
         shard_count = id.at("shard_count").get<size_t>();
         frames_total = id.at("frames_total").get<size_t>();
       } else if (id != identity) {
-        throw std::runtime_error("belongs to another evaluation than " + first +
-                                 " (options, dataset, predictor or shard count differ)");
+        throw Error("belongs to another evaluation than " + first +
+                    " (options, dataset, predictor or shard count differ)");
       }
       const size_t shard = j.at("shard_index").get<size_t>();
-      if (shard >= shard_count) throw std::runtime_error("shard index out of range");
+      if (shard >= shard_count) throw Error("shard index out of range");
       if (!shards_seen.insert(shard).second) {
-        throw std::runtime_error("shard " + std::to_string(shard) + " of " +
-                                 std::to_string(shard_count) + " is given twice");
+        throw Error("shard " + std::to_string(shard) + " of " + std::to_string(shard_count) +
+                    " is given twice");
       }
       for (const auto& fj : j.at("frames")) {
         FrameEvaluation f = frame_from(fj);
         if (f.index >= frames_total || f.index % shard_count != shard ||
             !indices.insert(f.index).second) {
-          throw std::runtime_error("frame " + std::to_string(f.index) +
-                                   " does not belong to this shard or is repeated");
+          throw Error("frame " + std::to_string(f.index) +
+                      " does not belong to this shard or is repeated");
         }
         frames.push_back(std::move(f));
       }
     } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ": not a valid pvn3d eval shard: " + e.what());
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(path + ": " + e.what());
+      throw FileError(path, std::string("not a valid pvn3d eval shard: ") + e.what());
+    } catch (const Error& e) {
+      throw FileError(path, e.what());
     }
   }
   if (shards_seen.size() != shard_count) {
     std::string missing;
     for (size_t s = 0; s < shard_count; ++s)
       if (!shards_seen.count(s)) missing += (missing.empty() ? "" : ", ") + std::to_string(s);
-    throw std::runtime_error("merge: shard(s) " + missing + " of " + std::to_string(shard_count) +
-                             " missing");
+    throw Error("merge: shard(s) " + missing + " of " + std::to_string(shard_count) + " missing");
   }
   if (indices.size() != frames_total) {
-    throw std::runtime_error("merge: the shards hold " + std::to_string(indices.size()) +
-                             " frames, the evaluation has " + std::to_string(frames_total));
+    throw Error("merge: the shards hold " + std::to_string(indices.size()) +
+                " frames, the evaluation has " + std::to_string(frames_total));
   }
   MergedEvaluation m;
   try {
@@ -284,7 +283,7 @@ MergedEvaluation merge_shards(const std::vector<std::string>& paths) {
     m.report = summarize_frames(std::move(frames), diameters, m.options,
                                 identity.at("bop19_missing").get<std::string>());
   } catch (const std::exception& e) {
-    throw std::runtime_error(first + ": not a valid pvn3d eval shard: " + e.what());
+    throw FileError(first, std::string("not a valid pvn3d eval shard: ") + e.what());
   }
   return m;
 }

@@ -12,6 +12,7 @@
 
 #include "host/eval/auc.h"
 #include "host/eval/vsd.h"
+#include "host/io/file_error.h"
 #include "host/mesh/mesh.h"
 
 namespace pvn3d {
@@ -233,9 +234,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
                     const EvalOptions& options,
                     const std::function<void(size_t, size_t)>& progress) {
   if (dataset.objects().empty()) {
-    throw std::runtime_error(dataset.root() +
-                             ": no models_info.json in the model folder: the metrics need the "
-                             "object diameters and models");
+    throw FileError(dataset.root(),
+                    "no models_info.json in the model folder: the metrics need the object "
+                    "diameters and models");
   }
   if (options.shard_count < 1 || options.shard_index >= options.shard_count) {
     throw std::invalid_argument("evaluate: shard " + std::to_string(options.shard_index) + " of " +
@@ -248,12 +249,10 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   std::vector<const bop::Frame*> frames;
   for (const auto& scene : dataset.scenes()) {
     if (!scene.has_gt) {
-      throw std::runtime_error(scene.dir +
-                               "/scene_gt.json: missing; evaluation needs the ground "
-                               "truth");
+      throw FileError(scene.dir + "/scene_gt.json", "missing; evaluation needs the ground truth");
     }
     if (options.min_visib_fract > 0 && !scene.has_gt_info) {
-      throw std::runtime_error(scene.dir + "/scene_gt_info.json: missing; --min-visib needs it");
+      throw FileError(scene.dir + "/scene_gt_info.json", "missing; --min-visib needs it");
     }
     for (const auto& f : scene.frames)
       frames.push_back(&f);
@@ -278,7 +277,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
     if (it != models.end()) return it->second;
     const std::string path = dataset.model_path(obj_id);
     Mesh mesh = read_mesh(path);
-    if (mesh.positions.empty()) throw std::runtime_error(path + ": model has no vertices");
+    if (mesh.positions.empty()) throw FileError(path, "model has no vertices");
     EvalModel m;
     std::vector<Eigen::Vector3d> pts;
     for (const auto& p : mesh.positions) {
@@ -292,9 +291,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   };
   auto known = [&](int obj_id, const bop::Frame& f) {
     if (!dataset.objects().count(obj_id)) {
-      throw std::runtime_error(f.scene_dir + "/scene_gt.json: image " + std::to_string(f.im_id) +
-                               ": obj_id " + std::to_string(obj_id) +
-                               " is not in models_info.json");
+      throw FileError(f.scene_dir + "/scene_gt.json", "image " + std::to_string(f.im_id) +
+                                                          ": obj_id " + std::to_string(obj_id) +
+                                                          " is not in models_info.json");
     }
   };
 
@@ -309,10 +308,10 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       input.rgb = dataset.load_rgb(f);
       const auto depth = dataset.load_depth(f);
       if (depth.width != input.rgb.width || depth.height != input.rgb.height) {
-        throw std::runtime_error(f.depth_path + ": depth is " + std::to_string(depth.width) + "x" +
-                                 std::to_string(depth.height) + ", rgb is " +
-                                 std::to_string(input.rgb.width) + "x" +
-                                 std::to_string(input.rgb.height));
+        throw FileError(f.depth_path, "depth is " + std::to_string(depth.width) + "x" +
+                                          std::to_string(depth.height) + ", rgb is " +
+                                          std::to_string(input.rgb.width) + "x" +
+                                          std::to_string(input.rgb.height));
       }
       input.depth_width = depth.width;
       input.depth_height = depth.height;
@@ -325,10 +324,9 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
     const std::optional<double> reported = predictor.frame_seconds(f.scene_id, f.im_id);
     for (const auto& p : poses) {
       if (!p.R.allFinite() || !p.t.allFinite() || !std::isfinite(p.score)) {
-        throw std::runtime_error("predictor '" + predictor.name() +
-                                 "': non-finite pose for obj_id " + std::to_string(p.obj_id) +
-                                 " in scene " + std::to_string(f.scene_id) + " image " +
-                                 std::to_string(f.im_id));
+        throw Error("predictor '" + predictor.name() + "': non-finite pose for obj_id " +
+                    std::to_string(p.obj_id) + " in scene " + std::to_string(f.scene_id) +
+                    " image " + std::to_string(f.im_id));
       }
     }
 

@@ -77,7 +77,7 @@ struct PredictorOptions {
   std::vector<std::vector<std::array<float, 3>>> icp_model_points;
 };
 
-// Throws std::runtime_error for an unknown kind; "model" loads the model and opens the device
+// Throws pvn3d::Error for an unknown kind; "model" loads the model and opens the device
 // (PoseEstimator's errors). The model's class c is the dataset's object id c.
 std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
                                               const bop::Dataset& dataset);

@@ -1,6 +1,7 @@
 #include <stdexcept>
 
 #include "host/eval/pose_predictor.h"
+#include "runtime/error.h"
 
 namespace pvn3d {
 
@@ -27,7 +28,7 @@ std::unique_ptr<PosePredictor> make_predictor(const PredictorOptions& options,
   if (options.kind == "gt") return std::make_unique<GtPredictor>(dataset);
   if (options.kind == "model") return make_model_predictor(options);
   if (options.kind == "csv") return make_csv_predictor(options.csv_path, dataset);
-  throw std::runtime_error("unknown predictor '" + options.kind + "' (expected gt, model or csv)");
+  throw Error("unknown predictor '" + options.kind + "' (expected gt, model or csv)");
 }
 
 }  // namespace pvn3d

@@ -1,4 +1,5 @@
 #include "host/eval/results_writer.h"
+#include "host/io/file_error.h"
 
 #include <cmath>
 #include <cstdio>
@@ -177,7 +178,7 @@ std::string bop19_table(const EvalReport& report, const ReportInfo& info) {
 
 void write_bop_csv(const std::string& path, const EvalReport& report) {
   std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot create");
+  if (!out) throw FileError(path, "cannot create");
   out << "scene_id,im_id,obj_id,score,R,t,time\n";
   char buf[64];
   auto num = [&](double v) {
@@ -197,7 +198,7 @@ void write_bop_csv(const std::string& path, const EvalReport& report) {
       out << line;
     }
   }
-  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+  if (!out.flush()) throw FileError(path, "write failed");
 }
 
 nlohmann::json confusions_json(const std::vector<Confusion>& confusions) {

@@ -1,5 +1,6 @@
 #include "host/io/json_fields.h"
 
+#include "host/io/file_error.h"
 #include "host/io/files.h"
 
 #include <cmath>
@@ -10,7 +11,7 @@ namespace pvn3d {
 namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
-  throw std::runtime_error(where + ": '" + key + "': " + what);
+  throw FileError(where, "'" + key + "': " + what);
 }
 
 std::string type_of(const nlohmann::json& v) {
@@ -34,8 +35,7 @@ nlohmann::json read_json_file(const std::string& path) {
 const nlohmann::json& json_field(const nlohmann::json& object, const std::string& key,
                                  const std::string& where) {
   if (!object.is_object()) {
-    throw std::runtime_error(where + ": expected an object with '" + key + "', got " +
-                             type_of(object));
+    throw FileError(where, "expected an object with '" + key + "', got " + type_of(object));
   }
   auto it = object.find(key);
   if (it == object.end()) fail(where, key, "missing field");
@@ -93,12 +93,12 @@ Eigen::Vector3d json_vector3(const nlohmann::json& value, const std::string& whe
 
 int json_id_key(const std::string& key, const std::string& where) {
   if (key.empty() || key.size() > 9) {
-    throw std::runtime_error(where + ": key '" + key + "' is not an id (a decimal integer)");
+    throw FileError(where, "key '" + key + "' is not an id (a decimal integer)");
   }
   int v = 0;
   for (char c : key) {
     if (c < '0' || c > '9') {
-      throw std::runtime_error(where + ": key '" + key + "' is not an id (a decimal integer)");
+      throw FileError(where, "key '" + key + "' is not an id (a decimal integer)");
     }
     v = v * 10 + (c - '0');
   }

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/io/files.h"
 
 namespace pvn3d {
@@ -75,7 +76,7 @@ Mesh read_mesh(const std::string& path) {
   };
   const bool ply = ends_with(".ply");
   if (!ply && !ends_with(".off"))
-    throw std::runtime_error(path + ": unknown mesh format (expected .ply or .off)");
+    throw FileError(path, "unknown mesh format (expected .ply or .off)");
   require_regular_file(path);  // a FIFO would block the reader, a device never end (files.h)
   return ply ? read_ply(path) : read_off(path);
 }

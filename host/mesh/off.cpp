@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/mesh/mesh.h"
 
 namespace pvn3d {
@@ -14,7 +15,7 @@ namespace {
 class OffLines {
  public:
   explicit OffLines(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw std::runtime_error(path + ": cannot open");
+    if (!in_) throw FileError(path, "cannot open");
   }
   // The next line with content (comments and blank lines skipped), as a stream of tokens.
   std::istringstream next(const std::string& what) {
@@ -28,7 +29,7 @@ class OffLines {
     fail("unexpected end of file, expected " + what);
   }
   [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error(path_ + ": line " + std::to_string(number_) + ": " + what);
+    throw FileError(path_, "line " + std::to_string(number_) + ": " + what);
   }
 
  private:

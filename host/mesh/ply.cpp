@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/mesh/mesh.h"
 
 namespace pvn3d {
@@ -116,8 +117,8 @@ class BodyReader {
   size_t remaining() const { return body_.size() - pos_; }
 
   [[noreturn]] void fail(const std::string& property, const std::string& what) const {
-    throw std::runtime_error(path_ + ": " + *element_ + " " + std::to_string(index_) + " of " +
-                             std::to_string(count_) + ", property '" + property + "': " + what);
+    throw FileError(path_, *element_ + " " + std::to_string(index_) + " of " +
+                               std::to_string(count_) + ", property '" + property + "': " + what);
   }
 
  private:
@@ -151,11 +152,11 @@ class BodyReader {
 std::vector<Element> parse_header(const std::string& path, std::istream& in, Format& format) {
   std::string line;
   auto next = [&]() {
-    if (!std::getline(in, line)) throw std::runtime_error(path + ": PLY header has no end_header");
+    if (!std::getline(in, line)) throw FileError(path, "PLY header has no end_header");
     if (!line.empty() && line.back() == '\r') line.pop_back();
   };
   next();
-  if (line != "ply") throw std::runtime_error(path + ": not a PLY file (no 'ply' magic line)");
+  if (line != "ply") throw FileError(path, "not a PLY file (no 'ply' magic line)");
   std::vector<Element> elements;
   bool have_format = false;
   for (;;) {
@@ -175,7 +176,7 @@ std::vector<Element> parse_header(const std::string& path, std::istream& in, For
       } else if (f == "binary_big_endian") {
         format = Format::kBinaryBe;
       } else {
-        throw std::runtime_error(path + ": unknown PLY format '" + f + "'");
+        throw FileError(path, "unknown PLY format '" + f + "'");
       }
       have_format = true;
     } else if (word == "element") {
@@ -183,13 +184,13 @@ std::vector<Element> parse_header(const std::string& path, std::istream& in, For
       long long count = -1;
       ls >> e.name >> count;
       if (e.name.empty() || !ls || count < 0) {
-        throw std::runtime_error(path + ": malformed PLY header line '" + line + "'");
+        throw FileError(path, "malformed PLY header line '" + line + "'");
       }
       e.count = static_cast<size_t>(count);
       elements.push_back(std::move(e));
     } else if (word == "property") {
       if (elements.empty()) {
-        throw std::runtime_error(path + ": PLY property before any element: '" + line + "'");
+        throw FileError(path, "PLY property before any element: '" + line + "'");
       }
       Property p;
       std::string t;
@@ -199,20 +200,20 @@ std::vector<Element> parse_header(const std::string& path, std::istream& in, For
         ls >> ct >> it >> p.name;
         p.is_list = true;
         if (!parse_scalar(ct, p.count_type) || !parse_scalar(it, p.type) || p.name.empty()) {
-          throw std::runtime_error(path + ": malformed PLY property line '" + line + "'");
+          throw FileError(path, "malformed PLY property line '" + line + "'");
         }
       } else {
         ls >> p.name;
         if (!parse_scalar(t, p.type) || p.name.empty()) {
-          throw std::runtime_error(path + ": malformed PLY property line '" + line + "'");
+          throw FileError(path, "malformed PLY property line '" + line + "'");
         }
       }
       elements.back().properties.push_back(p);
     } else {
-      throw std::runtime_error(path + ": unknown PLY header keyword '" + word + "'");
+      throw FileError(path, "unknown PLY header keyword '" + word + "'");
     }
   }
-  if (!have_format) throw std::runtime_error(path + ": PLY header has no format line");
+  if (!have_format) throw FileError(path, "PLY header has no format line");
   return elements;
 }
 
@@ -228,7 +229,7 @@ void read_vertices(BodyReader& body, const Element& e, Mesh& mesh, Format format
   const int ix = find_property(e, {"x"}), iy = find_property(e, {"y"}),
             iz = find_property(e, {"z"});
   if (ix < 0 || iy < 0 || iz < 0) {
-    throw std::runtime_error(path + ": PLY element 'vertex' lacks x, y or z");
+    throw FileError(path, "PLY element 'vertex' lacks x, y or z");
   }
   const int inx = find_property(e, {"nx"}), iny = find_property(e, {"ny"}),
             inz = find_property(e, {"nz"});
@@ -243,8 +244,8 @@ void read_vertices(BodyReader& body, const Element& e, Mesh& mesh, Format format
     row += format == Format::kAscii ? 2 : scalar_size(p.is_list ? p.count_type : p.type);
   {
     if (row > 0 && e.count > body.remaining() / row) {
-      throw std::runtime_error(path + ": header announces " + std::to_string(e.count) +
-                               " vertices, more than the file holds (truncated?)");
+      throw FileError(path, "header announces " + std::to_string(e.count) +
+                                " vertices, more than the file holds (truncated?)");
     }
   }
   mesh.positions.resize(e.count);
@@ -288,7 +289,7 @@ void read_faces(BodyReader& body, const Element& e, Mesh& mesh) {
     if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) list = k;
   }
   if (list < 0) {
-    throw std::runtime_error("PLY element 'face' has no list property vertex_indices");
+    throw Error("PLY element 'face' has no list property vertex_indices");
   }
   std::vector<uint32_t> poly;
   for (size_t i = 0; i < e.count; ++i) {
@@ -327,7 +328,7 @@ void read_faces(BodyReader& body, const Element& e, Mesh& mesh) {
 
 Mesh read_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  if (!in) throw FileError(path, "cannot open");
   Format format = Format::kAscii;
   const std::vector<Element> elements = parse_header(path, in, format);
   std::string body{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -341,9 +342,10 @@ Mesh read_ply(const std::string& path) {
     } else if (e.name == "face") {
       try {
         read_faces(reader, e, mesh);
-      } catch (const std::runtime_error& err) {
-        const std::string what = err.what();
-        throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what);
+      } catch (const FileError&) {
+        throw;
+      } catch (const Error& err) {
+        throw FileError(path, err.what());
       }
     } else {
       // Another element (edges, materials): read past it value by value.
@@ -358,13 +360,12 @@ Mesh read_ply(const std::string& path) {
       }
     }
   }
-  if (!have_vertices) throw std::runtime_error(path + ": PLY file has no 'vertex' element");
+  if (!have_vertices) throw FileError(path, "PLY file has no 'vertex' element");
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     for (uint32_t v : mesh.triangles[i]) {
       if (v >= mesh.positions.size()) {
-        throw std::runtime_error(path + ": face " + std::to_string(i) + " uses vertex " +
-                                 std::to_string(v) + " but there are only " +
-                                 std::to_string(mesh.positions.size()));
+        throw FileError(path, "face " + std::to_string(i) + " uses vertex " + std::to_string(v) +
+                                  " but there are only " + std::to_string(mesh.positions.size()));
       }
     }
   }
@@ -412,9 +413,9 @@ void write_ply(const std::string& path, const Mesh& mesh,
         out.push_back(static_cast<char>((v >> (8 * b)) & 0xFF));
   }
   std::ofstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot create");
+  if (!f) throw FileError(path, "cannot create");
   f.write(out.data(), static_cast<std::streamsize>(out.size()));
-  if (!f.flush()) throw std::runtime_error(path + ": write failed");
+  if (!f.flush()) throw FileError(path, "write failed");
 }
 
 }  // namespace pvn3d

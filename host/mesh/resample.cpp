@@ -1,4 +1,5 @@
 #include "host/mesh/resample.h"
+#include "runtime/error.h"
 
 #include <Eigen/Geometry>
 
@@ -98,7 +99,7 @@ void refine(Mesh& m, float max_edge) {
   const float max2 = max_edge * max_edge;
   const bool colors = has_colors(m);
   for (int pass = 0;; ++pass) {
-    if (pass > 64) throw std::runtime_error("resample: edge refinement did not converge");
+    if (pass > 64) throw Error("resample: edge refinement did not converge");
     std::unordered_map<uint64_t, uint32_t> mid;
     for (const auto& t : m.triangles) {
       for (int i = 0; i < 3; ++i) {
@@ -171,7 +172,7 @@ void refine(Mesh& m, float max_edge) {
 void split_t_junctions(Mesh& m, float tolerance) {
   const float tol2 = tolerance * tolerance;
   for (int pass = 0;; ++pass) {
-    if (pass > 32) throw std::runtime_error("resample: T-junction repair did not converge");
+    if (pass > 32) throw Error("resample: T-junction repair did not converge");
     // Only an edge that one triangle alone uses can have a vertex of another face on it, and
     // only a vertex of such an edge can be that vertex.
     std::unordered_map<uint64_t, int> uses;

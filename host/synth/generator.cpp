@@ -13,6 +13,7 @@
 #include "host/eval/bop19.h"
 #include "host/eval/bop_dataset.h"
 #include "host/eval/bop_names.h"
+#include "host/io/file_error.h"
 #include "host/io/json_fields.h"
 #include "host/synth/bop_writer.h"
 
@@ -59,7 +60,7 @@ void write_toolkit_notes(const std::string& path, const SynthOptions& o) {
       sym += (sym.empty() ? "" : ", ") + std::to_string(i + 1);
   }
   std::ofstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot create");
+  if (!f) throw FileError(path, "cannot create");
   f << "# pvn3d synth dataset (seed " << o.seed << ", " << o.frames << " frames, split " << o.split
     << ")\n\n"
     << "BOP format; models/ in mm, models_eval/ the same evenly resampled (" << kEvalSpacingMm
@@ -83,7 +84,7 @@ void write_toolkit_notes(const std::string& path, const SynthOptions& o) {
     << "and `scripts/eval_bop19_pose.py` its VSD tolerance in the `vsd_deltas` dict of its\n"
     << "parameters: `\"" << name << "\": 15,`. `tools/bop_toolkit_compare.py` of pvn3d-vk makes\n"
     << "both changes in a scratch copy of a toolkit checkout and runs the evaluation.\n";
-  if (!f.flush()) throw std::runtime_error(path + ": write failed");
+  if (!f.flush()) throw FileError(path, "write failed");
 }
 
 bool writes_test_targets(const std::string& split) {
@@ -123,8 +124,8 @@ SynthSummary generate_dataset(const SynthOptions& o,
     fs::remove_all(root / "models");
     fs::remove_all(root / "models_eval");
   } else if (fs::exists(split) && !fs::is_empty(split)) {
-    throw std::runtime_error(split.string() +
-                             ": exists and is not empty (choose another --out, or --overwrite)");
+    throw FileError(split.string(),
+                    "exists and is not empty (choose another --out, or --overwrite)");
   }
   fs::create_directories(split);
   write_models(root.string(), o.objects);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "host/io/file_error.h"
 #include "host/synth/shapes.h"
 
 namespace pvn3d::synth {
@@ -142,7 +143,7 @@ SynthObject make_procedural_object(const std::string& name) {
   } else if (name == "clamp_xl") {
     o = make_clamp(1.3f);
   } else {
-    throw std::runtime_error("unknown object '" + name + "'");
+    throw Error("unknown object '" + name + "'");
   }
   o.name = name;
   o.source = "procedural";
@@ -159,12 +160,12 @@ MeshSpec parse_mesh_spec(const std::string& arg) {
     char* end = nullptr;
     const double mm = std::strtod(d.c_str(), &end);
     if (d.empty() || *end != '\0' || !(mm > 0) || !std::isfinite(mm)) {
-      throw std::runtime_error("--mesh " + arg + ": expected PATH@DIAMETER_MM, a positive number");
+      throw Error("--mesh " + arg + ": expected PATH@DIAMETER_MM, a positive number");
     }
     s.diameter_m = mm / 1000.0;
   }
   s.name = std::filesystem::path(s.path).stem().string();
-  if (s.name.empty()) throw std::runtime_error("--mesh " + arg + ": no file name");
+  if (s.name.empty()) throw Error("--mesh " + arg + ": no file name");
   return s;
 }
 
@@ -173,9 +174,9 @@ SynthObject make_mesh_object(const MeshSpec& spec, int palette) {
   o.name = spec.name;
   o.source = spec.path;
   o.mesh = read_mesh(spec.path);
-  if (o.mesh.triangles.empty()) throw std::runtime_error(spec.path + ": the mesh has no faces");
+  if (o.mesh.triangles.empty()) throw FileError(spec.path, "the mesh has no faces");
   const double d = mesh_diameter(o.mesh);
-  if (!(d > 0)) throw std::runtime_error(spec.path + ": the mesh has zero extent");
+  if (!(d > 0)) throw FileError(spec.path, "the mesh has zero extent");
   const float s = static_cast<float>(spec.diameter_m / d);
   for (auto& p : o.mesh.positions)
     p *= s;
@@ -219,13 +220,12 @@ MeshSpec known_mesh(const std::string& name) {
   for (const auto& k : kKnown) {
     if (name != k.name) continue;
     if (!std::filesystem::exists(k.path)) {
-      throw std::runtime_error("object '" + name + "' needs " + k.path +
-                               ", which the Debian package " + k.package +
-                               " ships (apt-get install " + k.package + ")");
+      throw Error("object '" + name + "' needs " + k.path + ", which the Debian package " +
+                  k.package + " ships (apt-get install " + k.package + ")");
     }
     return {k.name, k.path, k.diameter_m};
   }
-  throw std::runtime_error("unknown object '" + name + "'");
+  throw Error("unknown object '" + name + "'");
 }
 
 std::vector<SynthObject> resolve_objects(const std::string& list,
@@ -259,9 +259,9 @@ std::vector<SynthObject> resolve_objects(const std::string& list,
   for (size_t i = 0; i < out.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (out[i].name == out[j].name) {
-        throw std::runtime_error("object '" + out[i].name + "' is listed twice");
+        throw Error("object '" + out[i].name + "' is listed twice");
       }
-  if (out.empty()) throw std::runtime_error("no objects: the object list is empty");
+  if (out.empty()) throw Error("no objects: the object list is empty");
   return out;
 }
 

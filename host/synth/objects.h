@@ -47,7 +47,7 @@ SynthObject make_mesh_object(const MeshSpec& spec, int palette);
 
 // The known meshes that exist on this machine (bunny, parasaurolophus from opencv-doc).
 std::vector<MeshSpec> installed_meshes();
-// A known mesh by name, or a std::runtime_error naming the Debian package that ships it.
+// A known mesh by name, or a pvn3d::Error naming the Debian package that ships it.
 MeshSpec known_mesh(const std::string& name);
 
 // Objects from a comma-separated list: procedural names, known mesh names, "default" (the five
