@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "bench/conv2d_bench.h"
 #include "host/cli/cli_options.h"
 #include "kernels/gemm.h"
@@ -61,16 +62,9 @@ int bench_gemm(const Args& a) {
   Plan plan(ctx, std::move(g), {.profile = true});
   plan.set_input("x", x);
 
-  std::vector<double> gpu_ms, wall_ms;
-  for (int r = 0; r < a.warmup + a.reps; ++r) {
-    auto t0 = std::chrono::steady_clock::now();
-    plan.run();
-    double wall =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (r < a.warmup) continue;
-    wall_ms.push_back(wall);
-    gpu_ms.push_back(plan.profile().at(0).ms);
-  }
+  const bench::RunTimes times = bench::time_first_node(plan, a.warmup, a.reps);
+  const std::vector<double>& gpu_ms = times.gpu_ms;
+  const std::vector<double>& wall_ms = times.wall_ms;
 
   // Spot check.
   std::vector<float> out = plan.output("y");

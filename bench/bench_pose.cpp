@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "bench/synthetic_frame.h"
 #include "host/cli/cli_options.h"
 #include "host/pose/post_processor.h"
@@ -102,16 +103,9 @@ int bench_mean_shift(const Args& a) {
   plan.set_input("offsets", offsets);
   plan.set_input("slot_group", slot_group);
 
-  std::vector<double> gpu_ms, wall_ms;
-  for (int r = 0; r < a.warmup + a.reps; ++r) {
-    auto t0 = std::chrono::steady_clock::now();
-    plan.run();
-    double wall =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (r < a.warmup) continue;
-    wall_ms.push_back(wall);
-    gpu_ms.push_back(plan.profile().at(0).ms);
-  }
+  const bench::RunTimes times = bench::time_first_node(plan, a.warmup, a.reps);
+  const std::vector<double>& gpu_ms = times.gpu_ms;
+  const std::vector<double>& wall_ms = times.wall_ms;
 
   const std::vector<float> modes = plan.output("modes");
   std::vector<int32_t> state(a.batches * a.groups * kernels::kMeanShiftStateWords);

@@ -26,6 +26,14 @@ namespace pvn3d {
 
 namespace {
 
+// stb_image decodes what it finds, not what the header we checked against the model announced.
+void check_decoded_size(const ImageHeader& h, int w, int ht, const std::string& path) {
+  if (w != h.width || ht != h.height)
+    throw FileError(path, "decoded " + std::to_string(w) + " x " + std::to_string(ht) +
+                              " pixels, the header says " + std::to_string(h.width) + " x " +
+                              std::to_string(h.height));
+}
+
 // stb's compressor keeps 2 x quality candidates per hash bucket; 5 is its minimum and its fastest:
 // sensor-noisy RGB and depth hardly compress either way (measured: 1-2% larger than at 8).
 constexpr int kZlibQuality = 5;
@@ -191,10 +199,7 @@ Image8 decode_image8(std::span<const uint8_t> bytes, int channels, const std::st
   img.channels = channels;
   img.data.assign(px, px + static_cast<size_t>(w) * ht * channels);
   stbi_image_free(px);
-  if (w != h.width || ht != h.height)
-    throw FileError(path, "decoded " + std::to_string(w) + " x " + std::to_string(ht) +
-                              " pixels, the header says " + std::to_string(h.width) + " x " +
-                              std::to_string(h.height));
+  check_decoded_size(h, w, ht, path);
   return img;
 }
 
@@ -216,10 +221,7 @@ Image16 decode_png16(std::span<const uint8_t> bytes, const std::string& path) {
   img.height = ht;
   img.data.assign(px, px + static_cast<size_t>(w) * ht);
   stbi_image_free(px);
-  if (w != h.width || ht != h.height)
-    throw FileError(path, "decoded " + std::to_string(w) + " x " + std::to_string(ht) +
-                              " pixels, the header says " + std::to_string(h.width) + " x " +
-                              std::to_string(h.height));
+  check_decoded_size(h, w, ht, path);
   return img;
 }
 

@@ -17,6 +17,38 @@
 namespace pvn3d::test {
 namespace {
 
+// Runs icp_correspond on the device and its CPU reference on the same inputs, and checks them:
+// matches exactly, sums within the conformance tolerance. Returns how many points matched.
+int64_t check_icp_correspond(Context& ctx, const std::string& tag, std::span<const float> points,
+                             std::span<const int32_t> offsets, std::span<const float> poses,
+                             std::span<const float> model, std::span<const int32_t> counts,
+                             int64_t classes, int64_t m, int per_class) {
+  const int64_t n = static_cast<int64_t>(points.size() / 4);
+  const int64_t slots = static_cast<int64_t>(offsets.size()) - 1;
+  Graph g;
+  auto t = kernels::add_icp_correspond(
+      g, "icp", g.input("points", f32({n, 4})), g.input("offsets", i32({slots + 1})),
+      g.input("poses", f32({slots, 16})), g.input("model", f32({classes, m, 4})),
+      g.input("counts", i32({classes})), per_class);
+  g.output("sums", t.sums);
+  g.output("match", t.match);
+  Plan plan(ctx, g);
+  plan.set_input("points", points);
+  plan.set_input("offsets", offsets);
+  plan.set_input("poses", poses);
+  plan.set_input("model", model);
+  plan.set_input("counts", counts);
+  plan.run();
+  const auto want =
+      kernels::icp_correspond_reference(points, offsets, poses, model, counts, per_class);
+  PVN3D_EXPECT_EXACT(tag + ".match", output_i32(plan, "match"), want.match);
+  PVN3D_EXPECT_CONFORMS(tag + ".sums", plan.output("sums"), want.sums);
+  int64_t matched = 0;
+  for (int32_t v : want.match)
+    matched += v >= 0;
+  return matched;
+}
+
 TEST_F(DeviceTest, IcpCorrespondMatchesReference) {
   const int per_class = 2, classes = 4, slots = classes * per_class;
   const int64_t n = 997, m = 301;
@@ -65,27 +97,8 @@ TEST_F(DeviceTest, IcpCorrespondMatchesReference) {
         points[k * 4 + d] = q[d];
     }
   }
-  Graph g;
-  auto t = kernels::add_icp_correspond(
-      g, "icp", g.input("points", f32({n, 4})), g.input("offsets", i32({slots + 1})),
-      g.input("poses", f32({slots, 16})), g.input("model", f32({classes, m, 4})),
-      g.input("counts", i32({classes})), per_class);
-  g.output("sums", t.sums);
-  g.output("match", t.match);
-  Plan plan(ctx(), g);
-  plan.set_input("points", points);
-  plan.set_input("offsets", offsets);
-  plan.set_input("poses", poses);
-  plan.set_input("model", model);
-  plan.set_input("counts", counts);
-  plan.run();
-  const auto want =
-      kernels::icp_correspond_reference(points, offsets, poses, model, counts, per_class);
-  PVN3D_EXPECT_EXACT("icp_correspond.match", output_i32(plan, "match"), want.match);
-  PVN3D_EXPECT_CONFORMS("icp_correspond.sums", plan.output("sums"), want.sums);
-  int matched = 0;
-  for (int32_t x : want.match)
-    matched += x >= 0;
+  const int64_t matched = check_icp_correspond(ctx(), "icp_correspond", points, offsets, poses,
+                                               model, counts, classes, m, per_class);
   EXPECT_GT(matched, 200);  // the test means something
 }
 
@@ -119,27 +132,9 @@ TEST_F(DeviceTest, IcpCorrespondAtItsLargestModel) {
       for (int d = 0; d < 3; ++d)
         points[k * 4 + d] = model[i * 4 + d] + poses[s * 16 + 9 + d] + 0.3f * u(rng);
     }
-  Graph g;
-  auto t = kernels::add_icp_correspond(
-      g, "icp", g.input("points", f32({n, 4})), g.input("offsets", i32({slots + 1})),
-      g.input("poses", f32({slots, 16})), g.input("model", f32({classes, m, 4})),
-      g.input("counts", i32({classes})), per_class);
-  g.output("sums", t.sums);
-  g.output("match", t.match);
-  Plan plan(ctx(), g);
-  plan.set_input("points", points);
-  plan.set_input("offsets", offsets);
-  plan.set_input("poses", poses);
-  plan.set_input("model", model);
-  plan.set_input("counts", counts);
-  plan.run();
-  const auto want =
-      kernels::icp_correspond_reference(points, offsets, poses, model, counts, per_class);
-  PVN3D_EXPECT_EXACT("icp_correspond_largest_model.match", output_i32(plan, "match"), want.match);
-  PVN3D_EXPECT_CONFORMS("icp_correspond_largest_model.sums", plan.output("sums"), want.sums);
-  int64_t matched = 0;
-  for (int32_t v : want.match)
-    matched += v >= 0;
+  const int64_t matched =
+      check_icp_correspond(ctx(), "icp_correspond_largest_model", points, offsets, poses, model,
+                           counts, classes, m, per_class);
   EXPECT_GT(matched, n / 2);  // the test means something
 }
 

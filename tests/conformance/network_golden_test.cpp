@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/device_test.h"
+#include "tests/support/global_feature_param.h"
 #include "tests/support/golden.h"
 #include "tests/support/network_golden.h"
 
@@ -22,12 +23,7 @@ TEST_P(NetworkGolden, MatchesThePyTorchReference) {
                                 broadcast ? "network_broadcast_" : "network_folded_");
 }
 
-INSTANTIATE_TEST_SUITE_P(tiny, NetworkGolden,
-                         ::testing::Values(GlobalFeature::kFoldIntoHeads,
-                                           GlobalFeature::kBroadcast),
-                         [](const auto& info) {
-                           return info.param == GlobalFeature::kBroadcast ? "broadcast" : "folded";
-                         });
+INSTANTIATE_TEST_SUITE_P(tiny, NetworkGolden, both_global_features(), global_feature_name);
 
 }  // namespace
 }  // namespace pvn3d::test

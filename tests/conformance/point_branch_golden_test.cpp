@@ -16,6 +16,7 @@
 #include "runtime/plan.h"
 #include "tests/support/compare.h"
 #include "tests/support/device_test.h"
+#include "tests/support/global_feature_param.h"
 #include "tests/support/golden.h"
 #include "tests/support/point_clouds.h"
 
@@ -109,12 +110,7 @@ TEST_P(PointBranchGolden, MatchesThePyTorchReference) {
   PVN3D_EXPECT_CONFORMS(tag + "ctr", plan.output("ctr"), io.f32("ctr"));
 }
 
-INSTANTIATE_TEST_SUITE_P(tiny, PointBranchGolden,
-                         ::testing::Values(GlobalFeature::kFoldIntoHeads,
-                                           GlobalFeature::kBroadcast),
-                         [](const auto& info) {
-                           return info.param == GlobalFeature::kBroadcast ? "broadcast" : "folded";
-                         });
+INSTANTIATE_TEST_SUITE_P(tiny, PointBranchGolden, both_global_features(), global_feature_name);
 
 }  // namespace
 }  // namespace pvn3d::test

@@ -13,6 +13,7 @@
 #include "runtime/plan.h"
 #include "tests/support/compare.h"
 #include "tests/support/device_test.h"
+#include "tests/support/global_feature_param.h"
 #include "tests/support/point_clouds.h"
 #include "tests/support/point_reference.h"
 
@@ -92,12 +93,7 @@ TEST_P(PointBranchTest, MatchesComposedReferenceOnTiny) {
   PVN3D_EXPECT_CONFORMS("point_branch_" + tag + "_ctr", plan.output("ctr"), want.ctr);
 }
 
-INSTANTIATE_TEST_SUITE_P(tiny, PointBranchTest,
-                         ::testing::Values(GlobalFeature::kFoldIntoHeads,
-                                           GlobalFeature::kBroadcast),
-                         [](const auto& info) {
-                           return info.param == GlobalFeature::kBroadcast ? "broadcast" : "folded";
-                         });
+INSTANTIATE_TEST_SUITE_P(tiny, PointBranchTest, both_global_features(), global_feature_name);
 
 }  // namespace
 }  // namespace pvn3d::test

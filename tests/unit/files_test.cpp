@@ -14,6 +14,7 @@
 #include "host/io/image_io.h"
 #include "host/io/json_fields.h"
 #include "host/model_file.h"
+#include "tests/support/error_of.h"
 #include "tests/support/temp_dir.h"
 
 namespace pvn3d {
@@ -21,14 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(accepted)";
-}
+using test::error_of;
 
 std::string contents(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <iterator>
 
+#include "tests/support/error_of.h"
 #include "tests/support/golden.h"
 #include "tests/support/temp_dir.h"
 
@@ -202,14 +203,7 @@ TEST(ImageIo, JpegScanWithAnUndefinedHuffmanTableIsRefused) {
 namespace pvn3d {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(accepted)";
-}
+using test::error_of;
 
 std::vector<uint8_t> file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
