@@ -1,15 +1,13 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang + ASan + UBSan into build-fuzz/ and runs each one for
+# Builds the libFuzzer targets with clang + ASan + UBSan in build-asan/ (the tree
+# scripts/configure-sanitizers.sh sets up, shared with scripts/test-sanitizers.sh) and runs each one for
 # PVN3D_FUZZ_SECONDS (default 60) from its committed seed corpus fuzz/corpus/<target>/. A crash,
 # a sanitizer report or a timeout fails the script; libFuzzer leaves the input as crash-* /
-# timeout-* in build-fuzz/findings/ for a regression test.
+# timeout-* in build-asan/findings/ for a regression test.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${PVN3D_FUZZ_SECONDS:-60}
-build="$root/build-fuzz"
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DPVN3D_BUILD_FUZZERS=ON -DPVN3D_SANITIZE=address,undefined \
-  -DPVN3D_BUILD_TESTS=OFF -DPVN3D_BUILD_BENCH=OFF -DPVN3D_BUILD_CLI=OFF >/dev/null
+build=$("$root/scripts/configure-sanitizers.sh")
 targets=$(cd "$root/fuzz/corpus" && ls)
 cmake --build "$build" -j "${PVN3D_JOBS:-2}" --target $(for t in $targets; do echo "fuzz_$t"; done)
 mkdir -p "$build/findings"

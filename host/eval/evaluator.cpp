@@ -230,6 +230,171 @@ bop19::FrameRecord bop19_frame(const bop::Dataset& dataset, const bop::Frame& f,
 
 }  // namespace
 
+namespace {
+
+// The frames this shard evaluates, in the dataset's order (after --max-frames), with their index
+// among all frames; checks that every scene has what the options need.
+std::vector<std::pair<size_t, const bop::Frame*>> frames_of_shard(
+    const bop::Dataset& dataset, const EvalOptions& options, std::vector<const bop::Frame*>& all) {
+  for (const auto& scene : dataset.scenes()) {
+    if (!scene.has_gt) {
+      throw FileError(scene.dir + "/scene_gt.json", "missing; evaluation needs the ground truth");
+    }
+    if (options.min_visib_fract > 0 && !scene.has_gt_info) {
+      throw FileError(scene.dir + "/scene_gt_info.json", "missing; --min-visib needs it");
+    }
+    for (const auto& f : scene.frames)
+      all.push_back(&f);
+  }
+  if (options.max_frames > 0 && all.size() > options.max_frames) all.resize(options.max_frames);
+  std::vector<std::pair<size_t, const bop::Frame*>> mine;
+  for (size_t k = options.shard_index; k < all.size(); k += options.shard_count)
+    mine.emplace_back(k, all[k]);
+  return mine;
+}
+
+// Each object's model, read once on first use: points for ADD / ADD-S and MSSD / MSPD, and the
+// VSD renderer when the BOP19 metrics are computed.
+class EvalModels {
+ public:
+  EvalModels(const bop::Dataset& dataset, bool with_renderer)
+      : dataset_(dataset), with_renderer_(with_renderer) {}
+
+  EvalModel& operator()(int obj_id) {
+    auto it = models_.find(obj_id);
+    if (it != models_.end()) return it->second;
+    const std::string path = dataset_.model_path(obj_id);
+    Mesh mesh = read_mesh(path);
+    if (mesh.positions.empty()) throw FileError(path, "model has no vertices");
+    EvalModel m;
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : mesh.positions) {
+      m.points_mm.push_back(p.cast<double>());
+      pts.push_back(p.cast<double>() / 1000.0);
+    }
+    m.points_m = std::make_unique<ModelPoints>(std::move(pts));
+    m.symmetries = bop19::symmetry_transformations(dataset_.objects().at(obj_id));
+    if (with_renderer_) m.renderer = std::make_unique<bop19::VsdRenderer>(std::move(mesh));
+    return models_.emplace(obj_id, std::move(m)).first->second;
+  }
+
+ private:
+  const bop::Dataset& dataset_;
+  bool with_renderer_;
+  std::map<int, EvalModel> models_;
+};
+
+// A ground-truth object id must be one models_info.json describes.
+void check_known_object(const bop::Dataset& dataset, int obj_id, const bop::Frame& f) {
+  if (!dataset.objects().count(obj_id)) {
+    throw FileError(f.scene_dir + "/scene_gt.json", "image " + std::to_string(f.im_id) +
+                                                        ": obj_id " + std::to_string(obj_id) +
+                                                        " is not in models_info.json");
+  }
+}
+
+// What the predictor sees of a frame: the images only when it reads them (a predictions file
+// does not).
+FrameInput frame_input(const bop::Dataset& dataset, const bop::Frame& f, bool with_images) {
+  FrameInput input;
+  input.scene_id = f.scene_id;
+  input.im_id = f.im_id;
+  input.K = f.camera.K;
+  if (!with_images) return input;
+  input.rgb = dataset.load_rgb(f);
+  const auto depth = dataset.load_depth(f);
+  if (depth.width != input.rgb.width || depth.height != input.rgb.height) {
+    throw FileError(f.depth_path, "depth is " + std::to_string(depth.width) + "x" +
+                                      std::to_string(depth.height) + ", rgb is " +
+                                      std::to_string(input.rgb.width) + "x" +
+                                      std::to_string(input.rgb.height));
+  }
+  input.depth_width = depth.width;
+  input.depth_height = depth.height;
+  input.depth_m = depth.metres;
+  return input;
+}
+
+void check_finite_poses(const PosePredictor& predictor, const bop::Frame& f,
+                        const std::vector<PosePrediction>& poses) {
+  for (const auto& p : poses) {
+    if (!p.R.allFinite() || !p.t.allFinite() || !std::isfinite(p.score)) {
+      throw Error("predictor '" + predictor.name() + "': non-finite pose for obj_id " +
+                  std::to_string(p.obj_id) + " in scene " + std::to_string(f.scene_id) + " image " +
+                  std::to_string(f.im_id));
+    }
+  }
+}
+
+// One object's ground-truth instances `gts` of frame f matched to its predictions: greedily, the
+// highest score first, each prediction to the nearest unmatched instance by ADD(-S); instances
+// left unmatched keep infinite distances.
+std::vector<InstanceResult> match_object(const bop::Frame& f, int obj,
+                                         const std::vector<size_t>& gts,
+                                         const std::vector<PosePrediction>& poses,
+                                         const ModelPoints& pts, bool symmetric) {
+  std::vector<const PosePrediction*> preds;
+  for (const auto& p : poses)
+    if (p.obj_id == obj) preds.push_back(&p);
+  std::stable_sort(
+      preds.begin(), preds.end(),
+      [](const PosePrediction* a, const PosePrediction* b) { return a->score > b->score; });
+  std::vector<bool> taken(gts.size(), false);
+  std::vector<InstanceResult> out(gts.size());
+  for (size_t k = 0; k < gts.size(); ++k) {
+    out[k] = {f.scene_id, f.im_id, static_cast<int>(gts[k]), obj, false, kInf, kInf, kInf};
+  }
+  for (const PosePrediction* p : preds) {
+    size_t best = gts.size();
+    Distances best_d{kInf, kInf, kInf};
+    for (size_t k = 0; k < gts.size(); ++k) {
+      if (taken[k]) continue;
+      const auto& g = f.gt[gts[k]];
+      const Pose gt_pose{g.R_m2c, g.t_m2c_mm / 1000.0};
+      const Pose est{p->R, p->t};
+      Distances d;
+      d.add = add_distance(pts, gt_pose, est);
+      d.adds = adds_distance(pts, gt_pose, est);
+      d.add_s = symmetric ? d.adds : d.add;
+      if (best == gts.size() || d.add_s < best_d.add_s) {
+        best = k;
+        best_d = d;
+      }
+    }
+    if (best == gts.size()) break;  // every ground truth of this object is matched
+    taken[best] = true;
+    out[best].matched = true;
+    out[best].add = best_d.add;
+    out[best].adds = best_d.adds;
+    out[best].add_s = best_d.add_s;
+  }
+  return out;
+}
+
+// The ADD / ADD-S results of every evaluated ground-truth instance of frame f (those visible
+// enough for --min-visib), grouped by object.
+std::vector<InstanceResult> frame_instances(const bop::Dataset& dataset, const bop::Frame& f,
+                                            const std::vector<PosePrediction>& poses,
+                                            const EvalOptions& options, EvalModels& models) {
+  std::map<int, std::vector<size_t>> gt_by_obj;
+  for (size_t g = 0; g < f.gt.size(); ++g) {
+    if (options.min_visib_fract > 0 && f.gt_info[g].visib_fract < options.min_visib_fract) {
+      continue;
+    }
+    gt_by_obj[f.gt[g].obj_id].push_back(g);
+  }
+  std::vector<InstanceResult> instances;
+  for (const auto& [obj, gts] : gt_by_obj) {
+    check_known_object(dataset, obj, f);
+    const bool symmetric = options.symmetric_obj_ids.count(obj) != 0;
+    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric);
+    instances.insert(instances.end(), out.begin(), out.end());
+  }
+  return instances;
+}
+
+}  // namespace
+
 EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
                     const EvalOptions& options,
                     const std::function<void(size_t, size_t)>& progress) {
@@ -247,22 +412,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
     diameters_mm[id] = o.diameter_mm;
 
   std::vector<const bop::Frame*> frames;
-  for (const auto& scene : dataset.scenes()) {
-    if (!scene.has_gt) {
-      throw FileError(scene.dir + "/scene_gt.json", "missing; evaluation needs the ground truth");
-    }
-    if (options.min_visib_fract > 0 && !scene.has_gt_info) {
-      throw FileError(scene.dir + "/scene_gt_info.json", "missing; --min-visib needs it");
-    }
-    for (const auto& f : scene.frames)
-      frames.push_back(&f);
-  }
-  if (options.max_frames > 0 && frames.size() > options.max_frames) {
-    frames.resize(options.max_frames);
-  }
-  std::vector<size_t> mine;  // indices into `frames` this shard evaluates
-  for (size_t k = options.shard_index; k < frames.size(); k += options.shard_count)
-    mine.push_back(k);
+  const auto mine = frames_of_shard(dataset, options, frames);
 
   std::string bop19_missing = options.bop19 ? bop19_blocker(dataset, frames) : "not requested";
   bop19::TargetCounts target_file;
@@ -271,116 +421,26 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   const bool have_target_file = bop19_missing.empty() && std::filesystem::exists(targets_path);
   if (have_target_file) target_file = bop19::read_test_targets(targets_path);
 
-  std::map<int, EvalModel> models;
-  auto model = [&](int obj_id) -> EvalModel& {
-    auto it = models.find(obj_id);
-    if (it != models.end()) return it->second;
-    const std::string path = dataset.model_path(obj_id);
-    Mesh mesh = read_mesh(path);
-    if (mesh.positions.empty()) throw FileError(path, "model has no vertices");
-    EvalModel m;
-    std::vector<Eigen::Vector3d> pts;
-    for (const auto& p : mesh.positions) {
-      m.points_mm.push_back(p.cast<double>());
-      pts.push_back(p.cast<double>() / 1000.0);
-    }
-    m.points_m = std::make_unique<ModelPoints>(std::move(pts));
-    m.symmetries = bop19::symmetry_transformations(dataset.objects().at(obj_id));
-    if (bop19_missing.empty()) m.renderer = std::make_unique<bop19::VsdRenderer>(std::move(mesh));
-    return models.emplace(obj_id, std::move(m)).first->second;
-  };
-  auto known = [&](int obj_id, const bop::Frame& f) {
-    if (!dataset.objects().count(obj_id)) {
-      throw FileError(f.scene_dir + "/scene_gt.json", "image " + std::to_string(f.im_id) +
-                                                          ": obj_id " + std::to_string(obj_id) +
-                                                          " is not in models_info.json");
-    }
+  EvalModels models(dataset, bop19_missing.empty());
+  const std::function<EvalModel&(int)> model = [&](int obj_id) -> EvalModel& {
+    return models(obj_id);
   };
 
   std::vector<FrameEvaluation> results;
   for (size_t done = 0; done < mine.size(); ++done) {
-    const bop::Frame& f = *frames[mine[done]];
-    FrameInput input;
-    input.scene_id = f.scene_id;
-    input.im_id = f.im_id;
-    input.K = f.camera.K;
-    if (predictor.needs_images()) {
-      input.rgb = dataset.load_rgb(f);
-      const auto depth = dataset.load_depth(f);
-      if (depth.width != input.rgb.width || depth.height != input.rgb.height) {
-        throw FileError(f.depth_path, "depth is " + std::to_string(depth.width) + "x" +
-                                          std::to_string(depth.height) + ", rgb is " +
-                                          std::to_string(input.rgb.width) + "x" +
-                                          std::to_string(input.rgb.height));
-      }
-      input.depth_width = depth.width;
-      input.depth_height = depth.height;
-      input.depth_m = depth.metres;
-    }
+    const auto& [index, frame] = mine[done];
+    const bop::Frame& f = *frame;
+    const FrameInput input = frame_input(dataset, f, predictor.needs_images());
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<PosePrediction> poses = predictor.predict(input);
     const double measured =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::optional<double> reported = predictor.frame_seconds(f.scene_id, f.im_id);
-    for (const auto& p : poses) {
-      if (!p.R.allFinite() || !p.t.allFinite() || !std::isfinite(p.score)) {
-        throw Error("predictor '" + predictor.name() + "': non-finite pose for obj_id " +
-                    std::to_string(p.obj_id) + " in scene " + std::to_string(f.scene_id) +
-                    " image " + std::to_string(f.im_id));
-      }
-    }
+    check_finite_poses(predictor, f, poses);
 
     FrameEvaluation fe;
-    fe.index = mine[done];
-    // Ground truth to evaluate, grouped by object id.
-    std::map<int, std::vector<size_t>> gt_by_obj;
-    for (size_t g = 0; g < f.gt.size(); ++g) {
-      if (options.min_visib_fract > 0 && f.gt_info[g].visib_fract < options.min_visib_fract) {
-        continue;
-      }
-      gt_by_obj[f.gt[g].obj_id].push_back(g);
-    }
-    for (const auto& [obj, gts] : gt_by_obj) {
-      known(obj, f);
-      const ModelPoints& pts = *model(obj).points_m;
-      const bool sym = options.symmetric_obj_ids.count(obj) != 0;
-      std::vector<const PosePrediction*> preds;
-      for (const auto& p : poses)
-        if (p.obj_id == obj) preds.push_back(&p);
-      std::stable_sort(
-          preds.begin(), preds.end(),
-          [](const PosePrediction* a, const PosePrediction* b) { return a->score > b->score; });
-      std::vector<bool> taken(gts.size(), false);
-      std::vector<InstanceResult> out(gts.size());
-      for (size_t k = 0; k < gts.size(); ++k) {
-        out[k] = {f.scene_id, f.im_id, static_cast<int>(gts[k]), obj, false, kInf, kInf, kInf};
-      }
-      for (const PosePrediction* p : preds) {
-        size_t best = gts.size();
-        Distances best_d{kInf, kInf, kInf};
-        for (size_t k = 0; k < gts.size(); ++k) {
-          if (taken[k]) continue;
-          const auto& g = f.gt[gts[k]];
-          const Pose gt_pose{g.R_m2c, g.t_m2c_mm / 1000.0};
-          const Pose est{p->R, p->t};
-          Distances d;
-          d.add = add_distance(pts, gt_pose, est);
-          d.adds = adds_distance(pts, gt_pose, est);
-          d.add_s = sym ? d.adds : d.add;
-          if (best == gts.size() || d.add_s < best_d.add_s) {
-            best = k;
-            best_d = d;
-          }
-        }
-        if (best == gts.size()) break;  // every ground truth of this object is matched
-        taken[best] = true;
-        out[best].matched = true;
-        out[best].add = best_d.add;
-        out[best].adds = best_d.adds;
-        out[best].add_s = best_d.add_s;
-      }
-      fe.instances.insert(fe.instances.end(), out.begin(), out.end());
-    }
+    fe.index = index;
+    fe.instances = frame_instances(dataset, f, poses, options, models);
     if (bop19_missing.empty()) {
       std::map<int, int> targets;
       if (have_target_file) {
@@ -390,7 +450,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
         targets = bop19::targets_from_gt_info(f);
       }
       for (const auto& [obj, n] : targets)
-        known(obj, f);
+        check_known_object(dataset, obj, f);
       fe.bop19 = bop19_frame(dataset, f, targets, poses, model);
     }
     fe.confusions = frame_confusions(f, poses, dataset.objects(), options.confusion_fraction);
