@@ -42,6 +42,19 @@ Inputs make_inputs(const InterpCase& c) {
   return in;
 }
 
+// Runs graph g on the case's inputs and checks its output `out` against the CPU reference.
+void expect_conforms(Context& ctx, const Graph& g, const InterpCase& c, const Inputs& in,
+                     const std::string& name, const std::string& out) {
+  Plan plan(ctx, g);
+  plan.set_input("features", in.features);
+  plan.set_input("idx", in.idx);
+  plan.set_input("weight", in.weight);
+  plan.run();
+  PVN3D_EXPECT_CONFORMS(
+      name, plan.output(out),
+      kernels::three_interpolate_reference(in.features, c.channels, c.m, in.idx, in.weight, c.n));
+}
+
 class ThreeInterpolateConformance : public DeviceTest,
                                     public ::testing::WithParamInterface<InterpCase> {};
 
@@ -53,14 +66,7 @@ TEST_P(ThreeInterpolateConformance, MatchesReference) {
   TensorId i = g.input("idx", i32({c.n, 3}));
   TensorId w = g.input("weight", f32({c.n, 3}));
   g.output("out", kernels::add_three_interpolate(g, "interp", f, i, w));
-  Plan plan(ctx(), g);
-  plan.set_input("features", in.features);
-  plan.set_input("idx", in.idx);
-  plan.set_input("weight", in.weight);
-  plan.run();
-  PVN3D_EXPECT_CONFORMS(
-      c.name(), plan.output("out"),
-      kernels::three_interpolate_reference(in.features, c.channels, c.m, in.idx, in.weight, c.n));
+  expect_conforms(ctx(), g, c, in, c.name(), "out");
 }
 
 INSTANTIATE_TEST_SUITE_P(table, ThreeInterpolateConformance,
@@ -79,14 +85,7 @@ TEST_F(DeviceTest, ThreeInterpolateWritesTheFirstRowsOfAConcatenation) {
                                  g.input("idx", i32({c.n, 3})), g.input("weight", f32({c.n, 3})),
                                  head);
   g.output("head", head);
-  Plan plan(ctx(), g);
-  plan.set_input("features", in.features);
-  plan.set_input("idx", in.idx);
-  plan.set_input("weight", in.weight);
-  plan.run();
-  PVN3D_EXPECT_CONFORMS(
-      "three_interpolate_into_slice", plan.output("head"),
-      kernels::three_interpolate_reference(in.features, c.channels, c.m, in.idx, in.weight, c.n));
+  expect_conforms(ctx(), g, c, in, "three_interpolate_into_slice", "head");
 }
 
 }  // namespace
