@@ -7,6 +7,7 @@
 #include "runtime/driver_pinning.h"
 #include "runtime/error.h"
 #include "runtime/pipeline.h"
+#include "runtime/pipeline_cache_file.h"
 
 namespace pvn3d {
 
@@ -95,6 +96,7 @@ ContextOptions ContextOptions::from_environment() {
     const std::string value = env(variable);
     if (!value.empty()) o.variant_overrides[family] = value;
   }
+  o.pipeline_cache_dir = pipeline_cache_dir_from_environment();
   return o;
 }
 
@@ -129,7 +131,10 @@ Context::Context(const ContextOptions& options) {
     create_device(options);
     // After device creation: by then the loader has opened every driver and layer it will.
     if (options.keep_drivers_loaded) pinner.pin_new();
-    pipelines_ = std::make_unique<PipelineCache>(*this);
+    pipelines_ = std::make_unique<PipelineCache>(
+        *this, options.pipeline_cache_dir.empty()
+                   ? std::filesystem::path()
+                   : options.pipeline_cache_dir / pipeline_cache_file_name(info_));
   } catch (...) {
     pipelines_.reset();
     if (device_) vkDestroyDevice(device_, nullptr);

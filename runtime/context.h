@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -44,9 +45,13 @@ struct ContextOptions {
   // "texel" | "tiled", "conv2d" -> "texel" | "tiled", "conv" -> a convolution algorithm (see
   // kernels/conv2d.h). Each op family reads its own entry and names an unknown value.
   std::map<std::string, std::string> variant_overrides;
+  // Folder of the driver's pipeline cache file (runtime/pipeline_cache_file.h), loaded at
+  // creation and saved when the Context is destroyed; empty: the cache lives in memory only.
+  std::filesystem::path pipeline_cache_dir;
 
   // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE,
-  // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D and PVN3D_CONV into variant_overrides).
+  // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D and PVN3D_CONV into variant_overrides;
+  // pipeline_cache_dir from PVN3D_PIPELINE_CACHE_DIR, XDG_CACHE_HOME or HOME).
   // The environment is read here and nowhere else.
   static ContextOptions from_environment();
 };

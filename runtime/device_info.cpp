@@ -158,6 +158,8 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   info.type = props.properties.deviceType;
   info.vendor_id = props.properties.vendorID;
   info.device_id = props.properties.deviceID;
+  std::copy(std::begin(props.properties.pipelineCacheUUID),
+            std::end(props.properties.pipelineCacheUUID), info.pipeline_cache_uuid.begin());
   info.driver_version = props.properties.driverVersion;
   if (basic.apiVersion >= VK_API_VERSION_1_2) {
     info.driver_name = driver.driverName;

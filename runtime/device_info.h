@@ -51,6 +51,9 @@ struct DeviceInfo {
   uint32_t api_version = 0;
   uint32_t vendor_id = 0;
   uint32_t device_id = 0;
+  // VkPhysicalDeviceProperties::pipelineCacheUUID: pipeline cache data is valid only for the
+  // device and driver build with the same UUID.
+  std::array<uint8_t, VK_UUID_SIZE> pipeline_cache_uuid{};
   uint64_t device_local_bytes = 0;
   DeviceLimits limits;
   bool has_push_descriptor = false;

@@ -2,6 +2,7 @@
 
 #include "runtime/context.h"
 #include "runtime/error.h"
+#include "runtime/pipeline_cache_file.h"
 
 namespace pvn3d {
 
@@ -163,15 +164,58 @@ void Pipeline::create_pipeline(VkPipelineCache driver_cache, const SpecConstants
   pipeline_ = {ctx_.device(), pipeline, vkDestroyPipeline};
 }
 
-PipelineCache::PipelineCache(const Context& ctx) : ctx_(ctx) {
+PipelineCache::PipelineCache(const Context& ctx, std::filesystem::path file)
+    : ctx_(ctx), file_(std::move(file)) {
+  PipelineCacheData initial;
+  if (!file_.empty()) initial = read_pipeline_cache(file_, ctx.info());
+  last_error_ = initial.refused;
   VkPipelineCacheCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO;
-  PVN3D_VK_CHECK(vkCreatePipelineCache(ctx.device(), &info, nullptr, &driver_cache_));
+  info.initialDataSize = initial.data.size();
+  info.pInitialData = initial.data.empty() ? nullptr : initial.data.data();
+  VkResult r = vkCreatePipelineCache(ctx.device(), &info, nullptr, &driver_cache_);
+  if (r != VK_SUCCESS && !initial.data.empty()) {
+    // The checks of pipeline_cache_file.h passed, yet the driver refused the data: start empty.
+    last_error_ = file_.string() + ": the driver refused its data (" + vk_result_name(r) + ")";
+    info.initialDataSize = 0;
+    info.pInitialData = nullptr;
+    initial.data.clear();
+    r = vkCreatePipelineCache(ctx.device(), &info, nullptr, &driver_cache_);
+  }
+  vk_check(r, "vkCreatePipelineCache");
+  loaded_bytes_ = initial.data.size();
 }
 
 PipelineCache::~PipelineCache() {
+  save();
   pipelines_.clear();
   vkDestroyPipelineCache(ctx_.device(), driver_cache_, nullptr);
+}
+
+std::string PipelineCache::save() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (file_.empty() || !unsaved_) return "";
+  size_t size = 0;
+  VkResult r = vkGetPipelineCacheData(ctx_.device(), driver_cache_, &size, nullptr);
+  std::vector<uint8_t> data(size);
+  if (r == VK_SUCCESS && size > 0) {
+    r = vkGetPipelineCacheData(ctx_.device(), driver_cache_, &size, data.data());
+  }
+  data.resize(size);
+  std::string why;
+  if (r != VK_SUCCESS) {
+    why = "vkGetPipelineCacheData failed: " + std::string(vk_result_name(r));
+  } else {
+    why = write_pipeline_cache(file_, data);
+  }
+  unsaved_ = !why.empty();
+  if (!why.empty()) last_error_ = why;
+  return why;
+}
+
+std::string PipelineCache::last_error() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_error_;
 }
 
 const Pipeline& PipelineCache::get(const ShaderCode& code, const SpecConstants& spec) {
@@ -180,6 +224,7 @@ const Pipeline& PipelineCache::get(const ShaderCode& code, const SpecConstants& 
   auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return *it->second;
   auto pipeline = std::make_unique<Pipeline>(ctx_, driver_cache_, code, spec);
+  unsaved_ = true;
   const Pipeline& ref = *pipeline;
   pipelines_.emplace(std::move(key), std::move(pipeline));
   return ref;

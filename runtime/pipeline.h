@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -73,9 +74,13 @@ class Pipeline {
   DeviceObject<VkPipeline> pipeline_;
 };
 
+// Every pipeline of a Context, created once per (shader, specialisation), and the driver's
+// VkPipelineCache behind them, loaded from and saved to `file` when one is given
+// (runtime/pipeline_cache_file.h).
 class PipelineCache {
  public:
-  explicit PipelineCache(const Context& ctx);
+  PipelineCache(const Context& ctx, std::filesystem::path file = {});
+  // Saves (see save()) and destroys every pipeline.
   ~PipelineCache();
   PipelineCache(const PipelineCache&) = delete;
   PipelineCache& operator=(const PipelineCache&) = delete;
@@ -85,8 +90,22 @@ class PipelineCache {
   size_t size() const;
   VkPipelineCache driver_cache() const { return driver_cache_; }
 
+  // Writes the driver's cache data to the file when pipelines were created since it was loaded
+  // or last saved. A cache that cannot be written costs the next start its compiles, nothing
+  // else: the reason is returned (and kept in last_error()), never thrown.
+  std::string save();
+  const std::filesystem::path& file() const { return file_; }
+  // Bytes of driver data loaded from the file at creation (0: none, or the file was refused).
+  size_t loaded_bytes() const { return loaded_bytes_; }
+  // Why the file was not loaded or could not be saved; empty when all went well.
+  std::string last_error() const;
+
  private:
   const Context& ctx_;
+  std::filesystem::path file_;
+  size_t loaded_bytes_ = 0;
+  bool unsaved_ = false;
+  std::string last_error_;
   VkPipelineCache driver_cache_ = VK_NULL_HANDLE;
   mutable std::mutex mutex_;
   std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;

@@ -55,6 +55,7 @@ namespace pvn3d::vkfn {
   X(vkCreateComputePipelines)                 \
   X(vkDestroyPipeline)                        \
   X(vkCreatePipelineCache)                    \
+  X(vkGetPipelineCacheData)                   \
   X(vkDestroyPipelineCache)                   \
   X(vkCreateDescriptorPool)                   \
   X(vkDestroyDescriptorPool)                  \

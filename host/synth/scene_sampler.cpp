@@ -72,7 +72,13 @@ Texture random_table(Rng& rng) {
   // Muted colours, so the objects stand out as they do on real tables.
   const double h = rng.uniform(), s = rng.uniform(0.1, 0.5), v = rng.uniform(0.45, 0.8);
   t.a = hsv(h, s, v);
-  t.b = hsv(std::fmod(h + rng.uniform(-0.05, 0.05) + 1, 1.0), s, v * rng.uniform(0.45, 0.75));
+  // One draw per statement wherever several feed one call: the order in which a call's
+  // arguments are evaluated is unspecified (GCC and Clang differ), and a seed must give the same
+  // dataset whichever compiler built the tool. The order is the one the shipped data were made
+  // with (GCC's, last argument first).
+  const double darker = rng.uniform(0.45, 0.75);
+  const double hue_shift = rng.uniform(-0.05, 0.05);
+  t.b = hsv(std::fmod(h + hue_shift + 1, 1.0), s, v * darker);
   t.period = static_cast<float>(kind == 1 ? rng.uniform(0.04, 0.12) : rng.uniform(0.02, 0.08));
   const double a = rng.uniform(0, kPi);
   t.axis = Eigen::Vector3f(std::cos(a), std::sin(a), 0);
@@ -98,7 +104,9 @@ SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeC
                          const SceneOptions& options, Rng& rng) {
   if (objects.empty()) throw std::invalid_argument("sample_scene: no objects");
   SceneSample s;
-  s.look_at = Eigen::Vector3d(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const double look_y = rng.uniform(-0.05, 0.05);  // y first: see random_table
+  const double look_x = rng.uniform(-0.05, 0.05);
+  s.look_at = Eigen::Vector3d(look_x, look_y, 0);
   const double dist = rng.uniform(options.min_distance, options.max_distance);
   const double el = rng.uniform(options.min_elevation_deg, options.max_elevation_deg) * kPi / 180;
   const double az = rng.uniform(0, 2 * kPi);
@@ -165,8 +173,9 @@ SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeC
         const double d = rng.uniform(0, fp.half.norm() + n.half.norm() + options.cluster_spread);
         c = n.centre + d * Eigen::Vector2d(std::cos(a), std::sin(a)) - offset;
       } else {
-        const Eigen::Vector3d pix(rng.uniform(0.15, 0.85) * camera.width,
-                                  rng.uniform(0.15, 0.85) * camera.height, 1);
+        const double pix_v = rng.uniform(0.15, 0.85);  // v first: see random_table
+        const double pix_u = rng.uniform(0.15, 0.85);
+        const Eigen::Vector3d pix(pix_u * camera.width, pix_v * camera.height, 1);
         const Eigen::Vector3d ray = s.R_w2c.transpose() * (K_inv * pix);
         if (ray.z() >= -1e-6) continue;
         c = (eye + (-eye.z() / ray.z()) * ray).head<2>();
