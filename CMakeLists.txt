@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(pvn3d_vk VERSION 0.1.0 LANGUAGES CXX)
+project(pvn3d_vk VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -13,6 +13,8 @@ option(PVN3D_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PVN3D_BUILD_BENCH "Build the benchmark tools" ON)
 option(PVN3D_BUILD_CLI "Build the pvn3d command-line tool" ON)
 option(PVN3D_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+# BUILD_SHARED_LIBS (CMake's own option, OFF by default) makes libpvn3d a shared library.
+option(BUILD_SHARED_LIBS "Build libpvn3d as a shared library (static by default)" OFF)
 set(PVN3D_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 if(PVN3D_SANITIZE)
   add_compile_options(-fsanitize=${PVN3D_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -72,33 +74,84 @@ function(pvn3d_warnings target)
 endfunction()
 
 # --- the library: runtime <- kernels <- host (dependencies point one way) -----------------------
+# Each layer is an object library; together they make the one library an app links, libpvn3d
+# (static by default, shared with BUILD_SHARED_LIBS=ON), whose public headers are include/pvn3d/.
+# Every object is position-independent and compiled with hidden symbols: the same objects make the
+# static archive, the shared library (which exports only what PVN3D_API marks) and the Python
+# module.
+function(pvn3d_library_objects target)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+endfunction()
+
+# pvn3d/version.h, generated from the project version.
+set(PVN3D_GENERATED_INCLUDE "${PROJECT_BINARY_DIR}/generated/include")
+configure_file(cmake/version.h.in "${PVN3D_GENERATED_INCLUDE}/pvn3d/version.h" @ONLY)
+
+# What compiling the library's own sources (and the in-tree tools that use its internals) needs.
+add_library(pvn3d_usage INTERFACE)
+# (generated/: kernels/shaders.h of cmake/shaders.cmake.)
+target_include_directories(pvn3d_usage INTERFACE "${PROJECT_SOURCE_DIR}"
+                           "${PROJECT_SOURCE_DIR}/include" "${PVN3D_GENERATED_INCLUDE}"
+                           "${PROJECT_BINARY_DIR}/generated")
+target_include_directories(pvn3d_usage SYSTEM INTERFACE "${Vulkan_INCLUDE_DIR}")
+target_link_libraries(pvn3d_usage INTERFACE Threads::Threads ${CMAKE_DL_LIBS} Eigen3::Eigen
+                      nlohmann_json::nlohmann_json)
+
 file(GLOB runtime_sources CONFIGURE_DEPENDS runtime/*.cpp)
-add_library(pvn3d_runtime STATIC ${runtime_sources})
-target_include_directories(pvn3d_runtime PUBLIC "${PROJECT_SOURCE_DIR}")
-target_include_directories(pvn3d_runtime SYSTEM PUBLIC "${Vulkan_INCLUDE_DIR}")
-target_link_libraries(pvn3d_runtime PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+add_library(pvn3d_runtime OBJECT ${runtime_sources})
+target_link_libraries(pvn3d_runtime PUBLIC pvn3d_usage)
+pvn3d_library_objects(pvn3d_runtime)
 pvn3d_warnings(pvn3d_runtime)
 
 include(cmake/shaders.cmake)
 pvn3d_add_shader_library(pvn3d_shaders "${PROJECT_SOURCE_DIR}/shaders")
 
 file(GLOB kernel_sources CONFIGURE_DEPENDS kernels/*.cpp)
-add_library(pvn3d_kernels STATIC ${kernel_sources})
-# Eigen (header-only) for the CPU references that need a small eigen solver (knn_normals).
-target_link_libraries(pvn3d_kernels PUBLIC pvn3d_runtime pvn3d_shaders PRIVATE Eigen3::Eigen)
+add_library(pvn3d_kernels OBJECT ${kernel_sources})
+target_link_libraries(pvn3d_kernels PUBLIC pvn3d_usage)
+pvn3d_library_objects(pvn3d_kernels)
 pvn3d_warnings(pvn3d_kernels)
 
 file(GLOB_RECURSE host_sources CONFIGURE_DEPENDS host/*.cpp)
 list(FILTER host_sources EXCLUDE REGEX "/host/cli/")
-add_library(pvn3d STATIC ${host_sources})
-target_include_directories(pvn3d PUBLIC "${PROJECT_SOURCE_DIR}/include")
-target_link_libraries(pvn3d PUBLIC pvn3d_kernels Eigen3::Eigen nlohmann_json::nlohmann_json)
-pvn3d_warnings(pvn3d)
+add_library(pvn3d_host OBJECT ${host_sources})
+target_link_libraries(pvn3d_host PUBLIC pvn3d_usage)
+pvn3d_library_objects(pvn3d_host)
+pvn3d_warnings(pvn3d_host)
+
+set(pvn3d_objects $<TARGET_OBJECTS:pvn3d_runtime> $<TARGET_OBJECTS:pvn3d_shaders>
+    $<TARGET_OBJECTS:pvn3d_kernels> $<TARGET_OBJECTS:pvn3d_host>)
+add_library(pvn3d ${pvn3d_objects})
+add_library(pvn3d::pvn3d ALIAS pvn3d)
+target_include_directories(pvn3d PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                           "$<BUILD_INTERFACE:${PVN3D_GENERATED_INCLUDE}>")
+# The loader is opened at run time (dlopen), the rest is header-only: threads and libdl are all a
+# static libpvn3d adds to an app's link line.
+target_link_libraries(pvn3d PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
+# Pre-1.0, a minor release may change the ABI: the SONAME carries major and minor.
+set_target_properties(pvn3d PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+if(BUILD_SHARED_LIBS)
+  # Nothing undefined left for the app to provide.
+  target_link_options(pvn3d PRIVATE "LINKER:--no-undefined")
+endif()
+
+# What the in-tree tools (CLI, benches, tests, fuzzers) link: the library and its internal
+# headers. A shared libpvn3d hides its internals, so they get a static archive of the same
+# objects instead.
+if(BUILD_SHARED_LIBS)
+  add_library(pvn3d_internal STATIC ${pvn3d_objects})
+  target_link_libraries(pvn3d_internal PUBLIC pvn3d_usage)
+else()
+  add_library(pvn3d_internal INTERFACE)
+  target_link_libraries(pvn3d_internal INTERFACE pvn3d pvn3d_usage)
+endif()
 
 if(PVN3D_BUILD_CLI OR PVN3D_BUILD_BENCH)
   # Option parsing and messages shared by pvn3d and every bench tool (host/cli/cli_options.h).
   add_library(pvn3d_cli_options STATIC host/cli/cli_options.cpp)
-  target_link_libraries(pvn3d_cli_options PUBLIC pvn3d_runtime CLI11::CLI11)
+  target_link_libraries(pvn3d_cli_options PUBLIC pvn3d_internal CLI11::CLI11)
   pvn3d_warnings(pvn3d_cli_options)
 endif()
 
@@ -108,7 +161,7 @@ if(PVN3D_BUILD_CLI)
   add_executable(pvn3d_cli ${cli_sources})
   set_target_properties(pvn3d_cli PROPERTIES OUTPUT_NAME pvn3d)
   # OpenCV only here (the overlay drawing): the library and the tests do not need it.
-  target_link_libraries(pvn3d_cli PRIVATE pvn3d pvn3d_cli_options ${OpenCV_LIBS})
+  target_link_libraries(pvn3d_cli PRIVATE pvn3d_internal pvn3d_cli_options ${OpenCV_LIBS})
   target_include_directories(pvn3d_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   pvn3d_warnings(pvn3d_cli)
 endif()

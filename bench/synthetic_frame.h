@@ -16,7 +16,7 @@ struct SyntheticFrame {
   CameraIntrinsics k;
   float units_per_metre = 0;
 
-  RgbImage rgb_view() const { return {width, height, rgb}; }
+  ColorImage rgb_view() const { return {width, height, rgb}; }
   DepthImage depth_view() const { return {width, height, depth}; }
 };
 

@@ -1,6 +1,6 @@
-# Compiles every shaders/*.comp to SPIR-V with glslangValidator and embeds the words in a static
-# library, with a registry (kernels/shader_library.h) that finds them by file name and one
-# constant per shader in the generated header kernels/shaders.h (`shaders::conv2d`), so that a
+# Compiles every shaders/*.comp to SPIR-V with glslangValidator and embeds the words in an object
+# library (part of libpvn3d), with a registry (kernels/shader_library.h) that finds them by file
+# name and one constant per shader in the generated header kernels/shaders.h (`shaders::conv2d`), so that a
 # kernel names its shader in a way the compiler checks. A shader that does not compile fails the
 # build with glslang's message.
 function(pvn3d_add_shader_library target shader_dir)
@@ -42,9 +42,10 @@ function(pvn3d_add_shader_library target shader_dir)
   configure_file("${PROJECT_SOURCE_DIR}/cmake/shader_library.cpp.in" "${registry}" @ONLY)
   set(header_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
   configure_file("${PROJECT_SOURCE_DIR}/cmake/shaders.h.in" "${header_dir}/kernels/shaders.h" @ONLY)
-  add_library(${target} STATIC ${generated} "${registry}")
-  target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}" "${header_dir}")
-  # kernels/shaders.h for whoever links the shaders.
-  target_include_directories(${target} INTERFACE "${header_dir}")
-  target_link_libraries(${target} PRIVATE pvn3d_runtime)
+  # Objects of the one pvn3d library (CMakeLists.txt), built like the rest of it.
+  add_library(${target} OBJECT ${generated} "${registry}")
+  target_include_directories(${target} PRIVATE "${header_dir}")
+  # kernels/shaders.h is found through pvn3d_usage (CMakeLists.txt: generated/).
+  target_link_libraries(${target} PRIVATE pvn3d_usage)
+  pvn3d_library_objects(${target})
 endfunction()

@@ -13,14 +13,12 @@
 
 #include "host/network_config.h"
 #include "host/weights.h"
+#include "pvn3d/error.h"
 #include "runtime/error.h"
 
 namespace pvn3d {
 
-class ModelError : public Error {
- public:
-  using Error::Error;
-};
+// ModelError (include/pvn3d/error.h): the model file is missing or malformed.
 
 using Vec3 = std::array<float, 3>;
 

@@ -21,6 +21,7 @@ class CommandBuffer {
   CommandBuffer& operator=(const CommandBuffer&) = delete;
 
   VkCommandBuffer handle() const { return cmd_; }
+  VkFence fence() const { return fence_; }
   // Starts recording; `one_time` for buffers submitted once (uploads).
   void begin(bool one_time);
   void end();

@@ -1,5 +1,6 @@
 #include "runtime/context.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -139,13 +140,83 @@ Context::Context(const ContextOptions& options) {
   }
 }
 
+Context::Context(const ExternalDevice& device, const ContextOptions& options) {
+  load_loader();
+  owns_device_ = false;
+  print_validation_ = options.print_validation;
+  variant_overrides_ = options.variant_overrides;
+  if (device.queue_mutex) queue_mutex_ = device.queue_mutex;
+  adopt_device(device, options);
+  pipelines_ = std::make_unique<PipelineCache>(*this);
+}
+
 Context::~Context() {
+  pipelines_.reset();
+  if (!owns_device_) return;  // the application's: its work and its objects are its own
   // Work still in flight (a plan destroyed after a timeout) must finish before its buffers go.
   if (device_) vkDeviceWaitIdle(device_);
-  pipelines_.reset();
   if (device_) vkDestroyDevice(device_, nullptr);
   if (messenger_) destroy_messenger_(instance_, messenger_, nullptr);
   if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+// The application's instance and device: checked (Vulkan 1.2, the queue can run compute), never
+// created or destroyed here.
+void Context::adopt_device(const ExternalDevice& ext, const ContextOptions& options) {
+  auto missing = [](const char* what) {
+    return Error(std::string("the application's Vulkan device: ") + what + " is VK_NULL_HANDLE");
+  };
+  if (!ext.instance) throw missing("instance");
+  if (!ext.physical_device) throw missing("physical_device");
+  if (!ext.device) throw missing("device");
+  instance_ = ext.instance;
+  load_instance_functions(instance_);
+  auto devices = physical_devices(instance_);
+  auto found = std::find(devices.begin(), devices.end(), ext.physical_device);
+  if (found == devices.end())
+    throw Error("the application's Vulkan device: physical_device is not one of its instance's " +
+                std::to_string(devices.size()) + " physical devices");
+  physical_device_ = ext.physical_device;
+  info_ = query_device_info(physical_device_, static_cast<uint32_t>(found - devices.begin()));
+  if (info_.api_version < VK_API_VERSION_1_2)
+    throw Error("the application's Vulkan device '" + info_.name + "' offers Vulkan " +
+                api_version_string(info_.api_version) + ", pvn3d needs 1.2");
+  uint32_t count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &count, families.data());
+  if (ext.queue_family >= count)
+    throw Error("the application's queue family " + std::to_string(ext.queue_family) +
+                " does not exist: device '" + info_.name + "' has " + std::to_string(count));
+  const VkQueueFamilyProperties& family = families[ext.queue_family];
+  if (!(family.queueFlags & VK_QUEUE_COMPUTE_BIT))
+    throw Error("the application's queue family " + std::to_string(ext.queue_family) +
+                " of device '" + info_.name + "' cannot run compute shaders");
+  if (ext.queue_index >= family.queueCount)
+    throw Error("the application's queue index " + std::to_string(ext.queue_index) +
+                " is outside queue family " + std::to_string(ext.queue_family) + " (" +
+                std::to_string(family.queueCount) + " queues)");
+  if (ext.push_descriptors && !info_.has_push_descriptor)
+    throw Error("the application says VK_KHR_push_descriptor is enabled, but device '" +
+                info_.name + "' does not offer it");
+  queue_family_ = ext.queue_family;
+  info_.compute_queue_family = static_cast<int>(ext.queue_family);
+  info_.timestamp_valid_bits = family.timestampValidBits;
+  device_ = ext.device;
+  vkGetPhysicalDeviceMemoryProperties(physical_device_, &memory_);
+  memory_limit_ =
+      options.device_memory_limit ? options.device_memory_limit : info_.device_local_bytes;
+  use_push_descriptors_ = options.push_descriptors && ext.push_descriptors;
+  if (!use_push_descriptors_) info_.limits.max_push_descriptors = 0;
+  vkGetDeviceQueue(device_, queue_family_, ext.queue_index, &queue_);
+  if (use_push_descriptors_) load_push_descriptor_fn();
+}
+
+void Context::load_push_descriptor_fn() {
+  push_descriptor_fn_ = reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(
+      vkGetDeviceProcAddr(device_, "vkCmdPushDescriptorSetKHR"));
+  if (push_descriptor_fn_ == nullptr)
+    throw Error("VK_KHR_push_descriptor is enabled but vkCmdPushDescriptorSetKHR is missing");
 }
 
 void Context::create_instance(const ContextOptions& options) {
@@ -245,12 +316,7 @@ void Context::create_device(const ContextOptions& options) {
   info.ppEnabledExtensionNames = extensions.data();
   PVN3D_VK_CHECK(vkCreateDevice(physical_device_, &info, nullptr, &device_));
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
-  if (use_push_descriptors_) {
-    push_descriptor_fn_ = reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(
-        vkGetDeviceProcAddr(device_, "vkCmdPushDescriptorSetKHR"));
-    if (push_descriptor_fn_ == nullptr)
-      throw Error("VK_KHR_push_descriptor is enabled but vkCmdPushDescriptorSetKHR is missing");
-  }
+  if (use_push_descriptors_) load_push_descriptor_fn();
 }
 
 uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
@@ -279,24 +345,37 @@ bool Context::format_supports(VkFormat format, VkFormatFeatureFlags buffer_featu
   return (props.bufferFeatures & buffer_features) == buffer_features;
 }
 
-void Context::submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const {
-  VkSubmitInfo submit{};
-  submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &cmd;
+void Context::submit(const VkSubmitInfo& batch, VkFence fence) const {
   // The fence is the caller's own; only vkQueueSubmit on the shared VkQueue must be externally
-  // synchronised. The wait happens outside the lock so that plans sharing this context overlap.
+  // synchronised. Waits happen outside the lock, so plans sharing this context overlap.
   PVN3D_VK_CHECK(vkResetFences(device_, 1, &fence));
-  {
-    std::lock_guard<std::mutex> lock(submit_mutex_);
-    PVN3D_VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
-  }
+  std::lock_guard<std::mutex> lock(*queue_mutex_);
+  PVN3D_VK_CHECK(vkQueueSubmit(queue_, 1, &batch, fence));
+}
+
+void Context::wait(VkFence fence, uint64_t timeout_ns) const {
   VkResult r = vkWaitForFences(device_, 1, &fence, VK_TRUE, timeout_ns);
   if (r == VK_TIMEOUT) {
     throw VulkanError(r, "vkWaitForFences timed out after " + std::to_string(timeout_ns / 1000000) +
                              " ms: the device did not finish the work in time");
   }
   vk_check(r, "vkWaitForFences");
+}
+
+bool Context::signalled(VkFence fence) const {
+  VkResult r = vkGetFenceStatus(device_, fence);
+  if (r == VK_NOT_READY) return false;
+  vk_check(r, "vkGetFenceStatus");
+  return true;
+}
+
+void Context::submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const {
+  VkSubmitInfo batch{};
+  batch.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  batch.commandBufferCount = 1;
+  batch.pCommandBuffers = &cmd;
+  submit(batch, fence);
+  wait(fence, timeout_ns);
 }
 
 std::string Context::variant_override(const std::string& family) const {

@@ -1,6 +1,9 @@
 // Context: one Vulkan instance, one chosen device and its compute queue. Everything else (buffers,
 // pipelines, plans) is made from a Context and must not outlive it. Destroy it before the process
 // exits, not from a static destructor: by then the validation layer's statics are gone.
+//
+// A Context either makes its own instance and device, or uses an application's (ExternalDevice):
+// then it owns neither, never destroys them and leaves the validation layers to the application.
 #pragma once
 
 #include <atomic>
@@ -51,12 +54,30 @@ struct ContextOptions {
   static ContextOptions from_environment();
 };
 
+// An application's own Vulkan objects (include/pvn3d/vulkan_interop.h). The instance and device
+// must have been created through the loader pvn3d opens (libvulkan.so.1), for Vulkan 1.2.
+struct ExternalDevice {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_device = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  uint32_t queue_family = 0;  // must support compute
+  uint32_t queue_index = 0;
+  // VK_KHR_push_descriptor is enabled on the device (descriptor pools are used otherwise).
+  bool push_descriptors = false;
+  // Held around every vkQueueSubmit to the queue, for applications that submit to the same
+  // queue from other threads; nullptr: the Context's own mutex.
+  std::mutex* queue_mutex = nullptr;
+};
+
 // Enumerates the devices through a temporary instance (no validation).
 std::vector<DeviceInfo> list_devices();
 
 class Context {
  public:
   explicit Context(const ContextOptions& options = ContextOptions::from_environment());
+  // On the application's device. Of `options`, only device_memory_limit, push_descriptors,
+  // variant_overrides and print_validation apply; validation is the application's.
+  Context(const ExternalDevice& device, const ContextOptions& options);
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -79,10 +100,19 @@ class Context {
   VkMemoryPropertyFlags memory_type_flags(uint32_t index) const;
   bool format_supports(VkFormat format, VkFormatFeatureFlags buffer_features) const;
 
-  // Submits one command buffer and waits for `fence` (the caller's, one per command buffer).
-  // Thread-safe: submissions to the queue are serialised, waits are not, so plans on several
-  // threads sharing this Context run concurrently. Throws on device loss or when the device
-  // takes longer than `timeout_ns`.
+  // Whether this Context made (and destroys) its instance and device.
+  bool owns_device() const { return owns_device_; }
+
+  // Submits one batch that signals `fence` (the caller's, reset here). Thread-safe: only the
+  // vkQueueSubmit itself is serialised (the queue must be externally synchronised), so plans on
+  // several threads sharing this Context run concurrently.
+  void submit(const VkSubmitInfo& batch, VkFence fence) const;
+  // Waits for `fence`; throws VulkanError on device loss or, with VK_TIMEOUT, when the device
+  // takes longer than `timeout_ns`. Nothing is locked while waiting.
+  void wait(VkFence fence, uint64_t timeout_ns) const;
+  // Whether `fence` is signalled (never blocks); throws on device loss.
+  bool signalled(VkFence fence) const;
+  // submit() of one command buffer, then wait().
   void submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const;
 
   PipelineCache& pipelines() const { return *pipelines_; }
@@ -104,6 +134,8 @@ class Context {
                                                    void* user);
   void create_instance(const ContextOptions& options);
   void create_device(const ContextOptions& options);
+  void adopt_device(const ExternalDevice& device, const ContextOptions& options);
+  void load_push_descriptor_fn();
 
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
@@ -114,6 +146,7 @@ class Context {
   uint32_t queue_family_ = 0;
   DeviceInfo info_;
   VkPhysicalDeviceMemoryProperties memory_{};
+  bool owns_device_ = true;
   bool validation_ = false;
   bool print_validation_ = true;
   bool use_push_descriptors_ = false;
@@ -124,6 +157,7 @@ class Context {
   uint64_t memory_limit_ = 0;
   mutable std::atomic<uint64_t> memory_in_use_{0};
   mutable std::mutex submit_mutex_;
+  std::mutex* queue_mutex_ = &submit_mutex_;  // the application's, for an ExternalDevice
   mutable std::mutex message_mutex_;
   std::vector<std::string> messages_;
   std::atomic<size_t> message_count_{0};

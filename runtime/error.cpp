@@ -4,6 +4,16 @@
 
 namespace pvn3d {
 
+// Out of line, so that each class has one typeinfo, exported from a shared libpvn3d: an app
+// catches what the library throws.
+Error::Error(const std::string& message) : std::runtime_error(message) {}
+Error::~Error() = default;
+VulkanError::VulkanError(int32_t result, const std::string& message)
+    : Error(message), result_(result) {}
+VulkanError::~VulkanError() = default;
+GraphError::GraphError(const std::string& message) : Error(message) {}
+GraphError::~GraphError() = default;
+
 const char* vk_result_name(VkResult result) {
   switch (result) {
 #define PVN3D_RESULT(r) \

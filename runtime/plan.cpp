@@ -43,7 +43,10 @@ size_t texel_bytes(VkFormat format) {
 // the device's limits, inserts barriers where the hazard tracker says so, and records it.
 class Plan::Recorder : public OpRecorder {
  public:
-  Recorder(Plan& plan, HazardTracker& hazards) : plan_(plan), hazards_(hazards) {}
+  // Records into `cmd`; `count` adds the dispatches and barriers to the plan's totals (once, for
+  // the first slot: every slot records the same).
+  Recorder(Plan& plan, HazardTracker& hazards, VkCommandBuffer cmd, bool count)
+      : plan_(plan), hazards_(hazards), cmd_(cmd), count_(count) {}
 
   void begin_node(const NodeRecord& node) { node_ = &node; }
 
@@ -72,13 +75,13 @@ class Plan::Recorder : public OpRecorder {
     for (uint32_t b = 0; b < bindings.size(); ++b)
       describe(b, bindings[b], d);
 
-    VkCommandBuffer cmd = plan_.cmd_->handle();
+    VkCommandBuffer cmd = cmd_;
     // A barrier only where this dispatch touches memory an earlier one wrote (or reads what
     // this one overwrites): the tracker knows every range since the last barrier.
     if (hazards_.needs_barrier(d.reads, d.writes)) {
       compute_barrier(cmd);
       hazards_.barrier();
-      ++plan_.barriers_;
+      if (count_) ++plan_.barriers_;
     }
     hazards_.add(d.reads, d.writes);
 
@@ -89,7 +92,7 @@ class Plan::Recorder : public OpRecorder {
       vkCmdPushConstants(cmd, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                          iface.push_constant_bytes, push.data());
     vkCmdDispatch(cmd, groups[0], groups[1], groups[2]);
-    ++plan_.dispatches_;
+    if (count_) ++plan_.dispatches_;
   }
 
  private:
@@ -214,11 +217,17 @@ class Plan::Recorder : public OpRecorder {
 
   Plan& plan_;
   HazardTracker& hazards_;
+  VkCommandBuffer cmd_;
+  bool count_;
   const NodeRecord* node_ = nullptr;
 };
 
 Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
     : ctx_(ctx), graph_(std::move(graph)), options_(options), views_(ctx) {
+  if (options_.slots < 1 || options_.slots > kMaxSlots)
+    throw Error("a plan has 1 to " + std::to_string(kMaxSlots) + " slots, not " +
+                std::to_string(options_.slots));
+  slots_.resize(static_cast<size_t>(options_.slots));
   graph_.infer_all();
   if (!ctx_.uses_push_descriptors()) descriptors_ = std::make_unique<DescriptorArena>(ctx_);
   const MemoryLayout layout = lay_out_memory(compute_lifetimes());
@@ -229,7 +238,15 @@ Plan::Plan(Context& ctx, Graph graph, PlanOptions options)
   record();
 }
 
-Plan::~Plan() = default;
+// Work still in flight (a frame never waited for, or one that timed out) must finish before its
+// command buffers and memory go; a lost device returns at once.
+Plan::~Plan() {
+  for (const Slot& s : slots_) {
+    if (!s.in_flight) continue;
+    const VkFence fence = s.cmd->fence();
+    vkWaitForFences(ctx_.device(), 1, &fence, VK_TRUE, UINT64_MAX);
+  }
+}
 
 // When each tensor's memory is in use: step 0 is the upload, step i + 1 node i, the last step the
 // read-back. Also refuses reads of tensors nothing has written and registers inputs and outputs.
@@ -271,6 +288,12 @@ Plan::Lifetimes Plan::compute_lifetimes() {
       use(root, step);
       written[root.index] = true;
     }
+  }
+  for (const std::string& name : options_.streamed_inputs) {
+    auto it = inputs_.find(name);
+    if (it == inputs_.end())
+      throw GraphError("streamed input '" + name + "' is not an input of the graph");
+    it->second.streamed = true;
   }
   for (const auto& [name, t] : graph_.outputs()) {
     TensorId root = graph_.root(t).first;
@@ -318,7 +341,7 @@ Plan::MemoryLayout Plan::lay_out_memory(const Lifetimes& life) const {
 // Refuses before allocating anything when the whole plan cannot fit: a clear message now rather
 // than an out-of-memory error half-way through, or later on the first frame.
 void Plan::check_memory_budget(const MemoryLayout& layout) const {
-  const uint64_t staging = layout.upload_bytes + layout.readback_bytes;
+  const uint64_t staging = (layout.upload_bytes + layout.readback_bytes) * slots_.size();
   const uint64_t needed =
       layout.activations.planned_bytes() + layout.constants.planned_bytes() + staging;
   const uint64_t limit = ctx_.device_memory_limit(), in_use = ctx_.device_memory_in_use();
@@ -366,17 +389,20 @@ void Plan::allocate(const MemoryLayout& layout) {
     io.staging_offset = offset;
     offset = align_up(offset + io.desc.bytes(), kStagingAlignment);
   }
-  if (layout.upload_bytes)
-    upload_ = Buffer(ctx_, layout.upload_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                     MemoryUse::kUpload, "input staging");
-  if (layout.readback_bytes)
-    readback_ = Buffer(ctx_, layout.readback_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                       MemoryUse::kReadback, "output staging");
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    const std::string of = slots_.size() > 1 ? " (slot " + std::to_string(i) + ")" : "";
+    if (layout.upload_bytes)
+      slots_[i].upload = Buffer(ctx_, layout.upload_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                MemoryUse::kUpload, "input staging" + of);
+    if (layout.readback_bytes)
+      slots_[i].readback = Buffer(ctx_, layout.readback_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  MemoryUse::kReadback, "output staging" + of);
+  }
 
   memory_.planned_bytes = act.planned_bytes();
   memory_.naive_bytes = act.naive_bytes;
   memory_.constant_bytes = consts.planned_bytes();
-  memory_.staging_bytes = layout.upload_bytes + layout.readback_bytes;
+  memory_.staging_bytes = (layout.upload_bytes + layout.readback_bytes) * slots_.size();
   memory_.arena_count = act.arena_bytes.size();
 }
 
@@ -417,34 +443,44 @@ void Plan::upload_constants() {
 }
 
 void Plan::record() {
-  cmd_ = std::make_unique<CommandBuffer>(ctx_);
-  if (options_.profile)
-    timestamps_ =
-        std::make_unique<TimestampPool>(ctx_, static_cast<uint32_t>(2 * graph_.num_nodes()));
-  VkCommandBuffer cmd = cmd_->handle();
-  cmd_->begin(false);
-  if (timestamps_) timestamps_->reset(cmd);
+  for (size_t i = 0; i < slots_.size(); ++i)
+    record_slot(slots_[i], i == 0);
+}
 
-  // The previous run (and the constant upload) must be finished with everything before this run
-  // overwrites inputs and activations.
+// One slot's command buffer: its staging copied in, every node, its outputs copied back.
+void Plan::record_slot(Slot& slot, bool count) {
+  slot.cmd = std::make_unique<CommandBuffer>(ctx_);
+  if (std::any_of(inputs_.begin(), inputs_.end(), [](const auto& io) { return io.second.streamed; }))
+    slot.streams = std::make_unique<CommandBuffer>(ctx_);
+  if (options_.profile)
+    slot.timestamps =
+        std::make_unique<TimestampPool>(ctx_, static_cast<uint32_t>(2 * graph_.num_nodes()));
+  VkCommandBuffer cmd = slot.cmd->handle();
+  slot.cmd->begin(false);
+  if (slot.timestamps) slot.timestamps->reset(cmd);
+
+  // The previous run (of any slot, the streamed inputs' copies and the constant upload) must be
+  // finished with everything before this run overwrites inputs and activations.
   constexpr VkAccessFlags kAll = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                                  VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
   constexpr VkPipelineStageFlags kStages =
       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
   memory_barrier(cmd, kStages, kAll, kStages, kAll);
 
-  if (!inputs_.empty()) {
-    for (const auto& [name, io] : inputs_) {
-      Location loc = locate(io.tensor);
-      VkBufferCopy region{io.staging_offset, loc.offset, loc.bytes};
-      vkCmdCopyBuffer(cmd, upload_.handle(), buffers_[loc.buffer_id].handle(), 1, &region);
-    }
+  bool copied = false;
+  for (const auto& [name, io] : inputs_) {
+    if (io.streamed) continue;
+    Location loc = locate(io.tensor);
+    VkBufferCopy region{io.staging_offset, loc.offset, loc.bytes};
+    vkCmdCopyBuffer(cmd, slot.upload.handle(), buffers_[loc.buffer_id].handle(), 1, &region);
+    copied = true;
+  }
+  if (copied)
     memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  }
 
   HazardTracker hazards;
-  Recorder rec(*this, hazards);
+  Recorder rec(*this, hazards, cmd, count);
   for (size_t i = 0; i < graph_.num_nodes(); ++i) {
     const NodeRecord& n = graph_.node(i);
     std::vector<BoundTensor> ins, outs;
@@ -452,7 +488,7 @@ void Plan::record() {
       ins.push_back({t, graph_.desc(t)});
     for (TensorId t : n.outputs)
       outs.push_back({t, graph_.desc(t)});
-    if (timestamps_) timestamps_->write(cmd, static_cast<uint32_t>(2 * i));
+    if (slot.timestamps) slot.timestamps->write(cmd, static_cast<uint32_t>(2 * i));
     rec.begin_node(n);
     try {
       n.op->record(rec, ins, outs);
@@ -463,7 +499,7 @@ void Plan::record() {
     } catch (const std::exception& e) {
       throw GraphError("node '" + n.name + "' (" + n.op->type() + "): " + e.what());
     }
-    if (timestamps_) timestamps_->write(cmd, static_cast<uint32_t>(2 * i + 1));
+    if (slot.timestamps) slot.timestamps->write(cmd, static_cast<uint32_t>(2 * i + 1));
   }
 
   if (!outputs_.empty()) {
@@ -473,12 +509,32 @@ void Plan::record() {
     for (const auto& [name, io] : outputs_) {
       Location loc = locate(io.tensor);
       VkBufferCopy region{loc.offset, io.staging_offset, loc.bytes};
-      vkCmdCopyBuffer(cmd, buffers_[loc.buffer_id].handle(), readback_.handle(), 1, &region);
+      vkCmdCopyBuffer(cmd, buffers_[loc.buffer_id].handle(), slot.readback.handle(), 1, &region);
     }
     memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                    VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   }
-  cmd_->end();
+  slot.cmd->end();
+}
+
+// The copies of the streamed inputs for one submission. Earlier runs read (and may have written)
+// those tensors: they must be done with them first. The slot's command buffer, submitted right
+// after in the same batch, starts with a barrier that makes the copies visible to its shaders.
+void Plan::record_streams(Slot& slot, std::span<const StreamSource> streams) {
+  VkCommandBuffer cmd = slot.streams->handle();
+  slot.streams->begin(true);
+  memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                     VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+  for (const StreamSource& src : streams) {
+    const Location loc = locate(inputs_.at(src.input).tensor);
+    const VkBuffer from =
+        src.buffer ? src.buffer : slot.stream_staging.at(src.input).handle();
+    VkBufferCopy region{src.buffer ? src.offset : 0, loc.offset, src.bytes};
+    vkCmdCopyBuffer(cmd, from, buffers_[loc.buffer_id].handle(), 1, &region);
+  }
+  slot.streams->end();
 }
 
 template <typename Map>
@@ -494,8 +550,24 @@ auto& Plan::find_io(Map& ios, const std::string& name, const char* what) {
   return it->second;
 }
 
+void Plan::select_slot(int slot) {
+  if (slot < 0 || slot >= static_cast<int>(slots_.size()))
+    throw Error("slot " + std::to_string(slot) + " does not exist (the plan has " +
+                std::to_string(slots_.size()) + ")");
+  current_ = slot;
+}
+
+Plan::Slot& Plan::slot_for_writing(const char* what) {
+  Slot& slot = slots_[static_cast<size_t>(current_)];
+  if (slot.in_flight)
+    throw Error(std::string(what) + " of slot " + std::to_string(current_) +
+                " while its submission is in flight: wait() first");
+  return slot;
+}
+
 void Plan::write_input(const std::string& name, const void* data, size_t bytes, DType dtype) {
   Io& io = find_io(inputs_, name, "input");
+  if (io.streamed) throw Error("input '" + name + "' is streamed: use stream_staging()");
   if (io.desc.dtype != dtype)
     throw Error("input '" + name + "' is " + io.desc.str() + " but was given " + dtype_name(dtype) +
                 " values");
@@ -503,8 +575,9 @@ void Plan::write_input(const std::string& name, const void* data, size_t bytes, 
     throw Error("input '" + name + "' is " + io.desc.str() + " (" +
                 std::to_string(io.desc.shape.numel()) + " values) but was given " +
                 std::to_string(bytes / dtype_size(dtype)));
-  std::memcpy(static_cast<char*>(upload_.mapped()) + io.staging_offset, data, bytes);
-  io.set = true;
+  Slot& slot = slot_for_writing("input written");
+  std::memcpy(static_cast<char*>(slot.upload.mapped()) + io.staging_offset, data, bytes);
+  slot.inputs_set.insert(name);
 }
 
 void Plan::set_input(const std::string& name, std::span<const float> values) {
@@ -515,13 +588,112 @@ void Plan::set_input(const std::string& name, std::span<const int32_t> values) {
   write_input(name, values.data(), values.size_bytes(), DType::kI32);
 }
 
-void Plan::run() {
+std::span<std::byte> Plan::stream_staging(const std::string& name, size_t bytes) {
+  const Io& io = find_io(inputs_, name, "input");
+  if (!io.streamed) throw Error("input '" + name + "' is not streamed: use set_input()");
+  if (bytes == 0 || bytes > io.desc.bytes())
+    throw Error("streamed input '" + name + "' holds " + std::to_string(io.desc.bytes()) +
+                " bytes, asked for " + std::to_string(bytes));
+  Slot& slot = slot_for_writing("streamed input written");
+  Buffer& staging = slot.stream_staging[name];
+  // Grown to what is asked, never shrunk: frames of one camera keep one size.
+  if (!staging.handle() || staging.size() < bytes)
+    staging = Buffer(ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::kUpload,
+                     "streamed input '" + name + "' staging");
+  return {static_cast<std::byte*>(staging.mapped()), bytes};
+}
+
+void Plan::submit(std::span<const StreamSource> streams, const SubmitSync& sync) {
+  Slot& slot = slot_for_writing("submission");
   for (const auto& [name, io] : inputs_)
-    if (!io.set) throw Error("input '" + name + "' was never set");
-  if (upload_.handle()) upload_.flush();
-  cmd_->submit_and_wait(options_.timeout_ns);
-  if (readback_.handle()) readback_.invalidate();
-  ++runs_;
+    if (!io.streamed && !slot.inputs_set.count(name))
+      throw Error("input '" + name + "' was never set" +
+                  (slots_.size() > 1 ? " in slot " + std::to_string(current_) : std::string()));
+  std::set<std::string> given;
+  for (const StreamSource& src : streams) {
+    const Io& io = find_io(inputs_, src.input, "input");
+    if (!io.streamed) throw Error("input '" + src.input + "' is not streamed");
+    if (!given.insert(src.input).second)
+      throw Error("streamed input '" + src.input + "' has two sources");
+    if (src.bytes == 0 || src.bytes > io.desc.bytes())
+      throw Error("streamed input '" + src.input + "' holds " + std::to_string(io.desc.bytes()) +
+                  " bytes, the submission copies " + std::to_string(src.bytes));
+    if (!src.buffer) {
+      auto it = slot.stream_staging.find(src.input);
+      if (it == slot.stream_staging.end() || it->second.size() < src.bytes)
+        throw Error("streamed input '" + src.input + "': " + std::to_string(src.bytes) +
+                    " bytes asked from a staging that holds fewer (stream_staging() first)");
+      it->second.flush();
+    }
+  }
+  for (const auto& [name, io] : inputs_)
+    if (io.streamed && !given.count(name))
+      throw Error("streamed input '" + name + "' has no source in this submission");
+  if (slot.upload.handle()) slot.upload.flush();
+
+  std::vector<VkCommandBuffer> cmds;
+  if (slot.streams) {
+    record_streams(slot, streams);
+    cmds.push_back(slot.streams->handle());
+  }
+  cmds.push_back(slot.cmd->handle());
+
+  std::vector<VkSemaphore> waits, signals;
+  std::vector<VkPipelineStageFlags> stages;
+  std::vector<uint64_t> wait_values, signal_values;
+  bool timeline = false;
+  for (const SemaphoreOp& w : sync.wait) {
+    waits.push_back(w.semaphore);
+    stages.push_back(w.stage);
+    wait_values.push_back(w.value);
+    timeline = timeline || w.value != 0;
+  }
+  for (const SemaphoreOp& g : sync.signal) {
+    signals.push_back(g.semaphore);
+    signal_values.push_back(g.value);
+    timeline = timeline || g.value != 0;
+  }
+  VkTimelineSemaphoreSubmitInfo values{};
+  values.sType = VK_STRUCTURE_TYPE_TIMELINE_SEMAPHORE_SUBMIT_INFO;
+  values.waitSemaphoreValueCount = static_cast<uint32_t>(wait_values.size());
+  values.pWaitSemaphoreValues = wait_values.data();
+  values.signalSemaphoreValueCount = static_cast<uint32_t>(signal_values.size());
+  values.pSignalSemaphoreValues = signal_values.data();
+  VkSubmitInfo batch{};
+  batch.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  batch.pNext = timeline ? &values : nullptr;
+  batch.waitSemaphoreCount = static_cast<uint32_t>(waits.size());
+  batch.pWaitSemaphores = waits.data();
+  batch.pWaitDstStageMask = stages.data();
+  batch.commandBufferCount = static_cast<uint32_t>(cmds.size());
+  batch.pCommandBuffers = cmds.data();
+  batch.signalSemaphoreCount = static_cast<uint32_t>(signals.size());
+  batch.pSignalSemaphores = signals.data();
+  ctx_.submit(batch, slot.cmd->fence());
+  slot.in_flight = true;
+}
+
+void Plan::wait() {
+  Slot& slot = slots_[static_cast<size_t>(current_)];
+  if (!slot.in_flight) return;
+  ctx_.wait(slot.cmd->fence(), options_.timeout_ns);
+  slot.in_flight = false;
+  if (slot.readback.handle()) slot.readback.invalidate();
+  ++slot.runs;
+}
+
+bool Plan::poll() const {
+  const Slot& slot = slots_[static_cast<size_t>(current_)];
+  return !slot.in_flight || ctx_.signalled(slot.cmd->fence());
+}
+
+bool Plan::in_flight() const {
+  return slots_[static_cast<size_t>(current_)].in_flight;
+}
+
+void Plan::run() {
+  submit();
+  wait();
 }
 
 void Plan::copy_output(const std::string& name, void* out, size_t bytes, DType dtype) const {
@@ -531,8 +703,11 @@ void Plan::copy_output(const std::string& name, void* out, size_t bytes, DType d
   if (bytes != io.desc.bytes())
     throw Error("output '" + name + "' has " + std::to_string(io.desc.shape.numel()) +
                 " values but the destination holds " + std::to_string(bytes / dtype_size(dtype)));
-  if (runs_ == 0) throw Error("output '" + name + "' read before the first run");
-  std::memcpy(out, static_cast<const char*>(readback_.mapped()) + io.staging_offset, bytes);
+  const Slot& slot = slots_[static_cast<size_t>(current_)];
+  if (slot.in_flight)
+    throw Error("output '" + name + "' read while its submission is in flight: wait() first");
+  if (slot.runs == 0) throw Error("output '" + name + "' read before the first run");
+  std::memcpy(out, static_cast<const char*>(slot.readback.mapped()) + io.staging_offset, bytes);
 }
 
 void Plan::read_output(const std::string& name, std::span<float> out) const {
@@ -549,14 +724,19 @@ std::vector<float> Plan::output(const std::string& name) const {
   return v;
 }
 
+const TensorDesc& Plan::input_desc(const std::string& name) const {
+  return find_io(inputs_, name, "input").desc;
+}
+
 const TensorDesc& Plan::output_desc(const std::string& name) const {
   return find_io(outputs_, name, "output").desc;
 }
 
 std::vector<NodeProfile> Plan::profile() const {
   std::vector<NodeProfile> out;
-  if (!timestamps_ || runs_ == 0) return out;
-  std::vector<double> ns = timestamps_->read_ns();
+  const Slot& slot = slots_[static_cast<size_t>(current_)];
+  if (!slot.timestamps || slot.runs == 0 || slot.in_flight) return out;
+  std::vector<double> ns = slot.timestamps->read_ns();
   for (size_t i = 0; i < graph_.num_nodes(); ++i) {
     const NodeRecord& n = graph_.node(i);
     std::vector<TensorDesc> ins, outs;

@@ -81,6 +81,7 @@ namespace pvn3d::vkfn {
   X(vkCreateFence)                            \
   X(vkDestroyFence)                           \
   X(vkWaitForFences)                          \
+  X(vkGetFenceStatus)                         \
   X(vkResetFences)
 
 #define PVN3D_VK_DECLARE(name) extern PFN_##name name;

@@ -5,7 +5,7 @@ add_library(pvn3d_test_support STATIC support/device_test.cpp support/compare.cp
             support/point_reference.cpp support/golden.cpp
             support/network_golden.cpp support/real_depth_scene.cpp
             support/knn_reference.cpp)
-target_link_libraries(pvn3d_test_support PUBLIC pvn3d GTest::gtest)
+target_link_libraries(pvn3d_test_support PUBLIC pvn3d_internal GTest::gtest)
 # Where the committed test data and models are (not __FILE__: compiler caches rewrite it).
 target_compile_definitions(pvn3d_test_support PUBLIC
                            PVN3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -245,13 +245,13 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.make_bad_inputs EXIT 0 SETUP bad_inputs EXPECT "make_bad_inputs: wrote"
                      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/make_bad_inputs.py
                              ${data} ${bad})
-  # Sizes: a model claiming 65536 x 65536 is refused when read; an image bigger than the model is
-  # refused from its header (this one has no pixel data to decode).
+  # Sizes: a model claiming 65536 x 65536 is refused when read; an image bigger than an estimator
+  # takes is refused from its header (this one has no pixel data to decode).
   pvn3d_process_test(cli.model_claiming_a_huge_image EXIT 1 REQUIRES bad_inputs TIMEOUT 30
                      EXPECT "model_65536.pvn3d: network config: image 65536 x 65536 \\(width x height\\) must be 1 to 4096 pixels per side"
                      COMMAND ${cli} info ${bad}/model_65536.pvn3d)
   pvn3d_process_test(cli.estimate_image_bigger_than_the_model EXIT 1 REQUIRES bad_inputs TIMEOUT 60
-                     EXPECT "rgb_16384.png: the image is 16384 x 16384 but the model takes 64 x 48"
+                     EXPECT "rgb_16384.png: the image is 16384 x 16384 = 268435456 pixels, more than the 2764800 an estimator takes"
                      COMMAND ${cli} estimate --model ${golden_model} --rgb ${bad}/rgb_16384.png
                              --depth ${bad}/depth_16384.png --camera ${bad}/camera_16384.json)
   pvn3d_process_test(cli.estimate_depth_with_a_flipped_byte EXIT 1 REQUIRES bad_inputs
@@ -440,11 +440,11 @@ endif()
 # The Python tools (tools/tests: reference model, point ops, converter, golden files) with Debian's
 # python3-torch. pvn3d_config_dump gives them the C++ configurations and weight lists to match.
 add_executable(pvn3d_config_dump tools/config_dump.cpp)
-target_link_libraries(pvn3d_config_dump PRIVATE pvn3d)
+target_link_libraries(pvn3d_config_dump PRIVATE pvn3d_internal)
 pvn3d_warnings(pvn3d_config_dump)
 # The device's point-sampling permutation, for tools/eval_reference.py.
 add_executable(pvn3d_sample_order tools/sample_order.cpp)
-target_link_libraries(pvn3d_sample_order PRIVATE pvn3d_kernels)
+target_link_libraries(pvn3d_sample_order PRIVATE pvn3d_internal)
 pvn3d_warnings(pvn3d_sample_order)
 # PVN3D_CLI and PVN3D_CONFORMANCE_TESTS: the binaries test_run_model.py, test_info.py and
 # test_conformance_report.py run (unset when run by hand without a build: those tests skip).

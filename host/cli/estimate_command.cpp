@@ -54,7 +54,7 @@ int estimate_command(int argc, char** argv) {
                                         "estimate (the reason is printed, --out written)"));
   EstimateArgs e;
   app.add_option("--model", e.model, "the model file (.pvn3d)")->type_name("M")->required();
-  app.add_option("--rgb", e.rgb, "the colour image (PNG or JPEG, 8-bit RGB, the model's size)")
+  app.add_option("--rgb", e.rgb, "the colour image (PNG or JPEG, 8-bit RGB, any size: cropped to the model's aspect ratio and resized to its size)")
       ->type_name("R.png")
       ->required();
   app.add_option("--depth", e.depth, "the depth image (16-bit single-channel PNG)")
@@ -180,16 +180,18 @@ int estimate_command(int argc, char** argv) {
   // Compared before decoding: a small file can inflate to gigabytes.
   for (const auto& [option, path, h] :
        {std::tuple{"--rgb", e.rgb, rgb_header}, std::tuple{"--depth", e.depth, depth_header}})
-    if (h.width != model.width || h.height != model.height)
+    if (static_cast<int64_t>(h.width) * h.height > options.max_frame_pixels)
       throw FileError(path, "the image is " + std::to_string(h.width) + " x " +
-                                std::to_string(h.height) + " but the model takes " +
-                                std::to_string(model.width) + " x " + std::to_string(model.height) +
-                                " (" + option + ")");
+                                std::to_string(h.height) + " = " +
+                                std::to_string(static_cast<int64_t>(h.width) * h.height) +
+                                " pixels, more than the " +
+                                std::to_string(options.max_frame_pixels) +
+                                " an estimator takes (" + option + ")");
   const Image8 rgb = decode_image8(rgb_bytes, 3, e.rgb);
   const Image16 depth = decode_png16(depth_bytes, e.depth);
 
   const CameraIntrinsics k{camera.fx, camera.fy, camera.cx, camera.cy};
-  const RgbImage rgb_view{rgb.width, rgb.height, rgb.data};
+  const ColorImage rgb_view{rgb.width, rgb.height, rgb.data};
   const DepthImage depth_view{depth.width, depth.height, depth.data};
   const FrameResult r = estimator.estimate(rgb_view, depth_view, k, units_per_metre);
 

@@ -39,7 +39,7 @@ struct Projector {
 
 }  // namespace
 
-std::vector<uint8_t> encode_overlay(const std::string& path, const RgbImage& rgb,
+std::vector<uint8_t> encode_overlay(const std::string& path, const ColorImage& rgb,
                                     const CameraIntrinsics& k,
                                     const std::vector<ObjectPose>& objects,
                                     const std::vector<ObjectSummary>& info) {

@@ -13,7 +13,7 @@ namespace pvn3d::cli {
 
 // The image file's bytes, of the type `path`'s extension names (written by the caller, after
 // every output is ready, with host/io/files.h write_file_atomically).
-std::vector<uint8_t> encode_overlay(const std::string& path, const RgbImage& rgb,
+std::vector<uint8_t> encode_overlay(const std::string& path, const ColorImage& rgb,
                                     const CameraIntrinsics& k,
                                     const std::vector<ObjectPose>& objects,
                                     const std::vector<ObjectSummary>& info);

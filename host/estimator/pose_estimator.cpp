@@ -1,18 +1,16 @@
 // PoseEstimator (include/pvn3d/pose_estimator.h): preprocessing, network and voting on one graph,
-// compiled once; per frame: upload, replay, read back, fit.
+// compiled once; per frame: upload, submit, and on wait() read back and fit.
 #include "pvn3d/pose_estimator.h"
 
-#include <chrono>
+#include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
+#include "host/estimator/device_handle.h"
+#include "host/estimator/estimator_impl.h"
+#include "host/estimator/frame_layouts.h"
 #include "host/io/camera_json.h"
-#include "host/model_file.h"
 #include "host/network.h"
-#include "host/pose/icp_refiner.h"
-#include "host/pose/post_processor.h"
-#include "host/preprocess/preprocessor.h"
-#include "runtime/context.h"
-#include "runtime/plan.h"
 
 namespace pvn3d {
 
@@ -25,8 +23,11 @@ constexpr const char* kStagePreprocess = "preprocess";
 constexpr const char* kStageNetwork = "network";
 constexpr const char* kStageVoting = "voting";
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+// Bytes per pixel the frame tensors keep room for: RGBA8 colour, f32 depth.
+constexpr int64_t kFrameBytesPerPixel = 4;
+
+double ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
 ContextOptions context_options(const std::string& device, bool validation) {
@@ -58,6 +59,19 @@ NetworkConfig effective_config(const Model& model, const EstimatorOptions& optio
   return c;
 }
 
+void check_options(const EstimatorOptions& o) {
+  if (o.frames_in_flight < 1 || o.frames_in_flight > 4)
+    throw std::invalid_argument("frames_in_flight = " + std::to_string(o.frames_in_flight) +
+                                " must be 1 to 4");
+  constexpr int64_t kMaxPixels = (int64_t{1} << 31) / kFrameBytesPerPixel - 1;
+  if (o.max_frame_pixels < 1 || o.max_frame_pixels > kMaxPixels)
+    throw std::invalid_argument("max_frame_pixels = " + std::to_string(o.max_frame_pixels) +
+                                " must be 1 to " + std::to_string(kMaxPixels));
+  if (o.device_timeout_ms > UINT64_MAX / 1000000)
+    throw std::invalid_argument("device_timeout_ms = " + std::to_string(o.device_timeout_ms) +
+                                " is too large to count in nanoseconds");
+}
+
 pose::PostProcessOptions post_options(const EstimatorOptions& o, const DeviceInfo& device) {
   pose::PostProcessOptions p;
   p.multi_instance = o.multi_instance;
@@ -75,136 +89,233 @@ std::array<double, 3> to_array(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-std::shared_ptr<Context> open_device(const std::string& device, bool validation,
-                                     uint64_t memory_limit_bytes) {
-  ContextOptions o = context_options(device, validation);
-  o.device_memory_limit = memory_limit_bytes;
-  return std::make_shared<Context>(o);
+Device device_from_context(std::shared_ptr<Context> context) {
+  if (!context) return Device();
+  return Device(std::make_shared<Device::Impl>(Device::Impl{std::move(context)}));
 }
 
-struct PoseEstimator::Impl {
-  std::shared_ptr<Context> ctx;
-  Model model;
-  NetworkConfig config;
-  EstimatorOptions options;
-  ModelSummary summary;
-  std::unique_ptr<preprocess::Preprocessor> pre;
-  std::unique_ptr<pose::PostProcessor> post;
-  std::unique_ptr<Plan> plan;
-  std::unique_ptr<pose::IcpRefiner> icp;
+std::shared_ptr<Context> context_of(const Device& device) {
+  return device ? device.impl()->context : nullptr;
+}
 
-  Impl(const std::string& path, const EstimatorOptions& o, std::shared_ptr<Context> c)
-      : ctx(std::move(c)), model(load_model(path)), config(effective_config(model, o)), options(o) {
-    if (!ctx) ctx = open_device(o.device, o.validation);
-    summary.config = config.name;
-    summary.width = config.width;
-    summary.height = config.height;
-    summary.num_points = config.num_points;
-    summary.classes = model.classes;
-    summary.parameters = model.parameter_count();
-    summary.source = model.source;
-    for (const ObjectInfo& o : model.objects)
-      summary.objects.push_back(
-          {o.name, o.keypoints, o.corners, o.center, o.radius, o.diameter, o.symmetric});
+std::string Device::name() const {
+  if (!impl_) throw StateError("this pvn3d::Device is empty: make one with open_device()");
+  return impl_->context->info().name;
+}
 
-    preprocess::PreprocessOptions pre_options;
-    pre_options.sample_seed = o.sample_seed;
-    pre = std::make_unique<preprocess::Preprocessor>(config, model.input, pre_options);
-    post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
-                                                 post_options(o, ctx->info()));
-    Graph g;
-    g.set_stage(kStagePreprocess);
-    const preprocess::PreprocessTensors in = pre->build(g, "input");
-    g.set_stage(kStageNetwork);
-    const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose,
-                                             network_options_for(*ctx));
-    g.set_stage(kStageVoting);
-    post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz}, "pose");
-    // The weights are on the device once the plan exists; the host copy is not needed again.
-    model.weights = WeightStore();
-    plan = std::make_unique<Plan>(*ctx, std::move(g), PlanOptions{.profile = o.profile});
+Device open_device(const DeviceOptions& options) {
+  ContextOptions o = context_options(options.device, options.validation);
+  o.device_origin = "DeviceOptions::device";
+  o.device_memory_limit = options.memory_limit_bytes;
+  return device_from_context(std::make_shared<Context>(o));
+}
+
+Device open_device(const std::string& device, bool validation, uint64_t memory_limit_bytes) {
+  return open_device(DeviceOptions{device, validation, memory_limit_bytes});
+}
+
+PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
+                          std::shared_ptr<Context> c)
+    : ctx(std::move(c)), model(load_model(path)), config(effective_config(model, o)), options(o) {
+  check_options(o);
+  if (!ctx) ctx = std::make_shared<Context>(context_options(o.device, o.validation));
+  summary.config = config.name;
+  summary.width = config.width;
+  summary.height = config.height;
+  summary.num_points = config.num_points;
+  summary.classes = model.classes;
+  summary.parameters = model.parameter_count();
+  summary.source = model.source;
+  for (const ObjectInfo& obj : model.objects)
+    summary.objects.push_back({obj.name, obj.keypoints, obj.corners, obj.center, obj.radius,
+                               obj.diameter, obj.symmetric});
+
+  preprocess::PreprocessOptions pre_options;
+  pre_options.sample_seed = o.sample_seed;
+  pre_options.max_frame_bytes = o.max_frame_pixels * kFrameBytesPerPixel;
+  pre = std::make_unique<preprocess::Preprocessor>(config, model.input, pre_options);
+  post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
+                                               post_options(o, ctx->info()));
+  Graph g;
+  g.set_stage(kStagePreprocess);
+  const preprocess::PreprocessTensors in = pre->build(g, "input");
+  g.set_stage(kStageNetwork);
+  const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose,
+                                           network_options_for(*ctx));
+  g.set_stage(kStageVoting);
+  post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz}, "pose");
+  // The weights are on the device once the plan exists; the host copy is not needed again.
+  model.weights = WeightStore();
+  PlanOptions plan_options;
+  plan_options.profile = o.profile;
+  plan_options.timeout_ns = o.device_timeout_ms * 1000000;
+  plan_options.slots = o.frames_in_flight;
+  plan_options.streamed_inputs = pre->streamed_inputs();
+  plan = std::make_unique<Plan>(*ctx, std::move(g), plan_options);
+  for (int s = 0; s < plan->slots(); ++s) {
+    plan->select_slot(s);
     pre->initialize(*plan);
-
-    if (o.icp) {
-      std::vector<std::vector<Eigen::Vector3f>> points(static_cast<size_t>(config.num_classes));
-      if (o.icp_model_points.size() > points.size())
-        throw std::invalid_argument("icp_model_points has " +
-                                    std::to_string(o.icp_model_points.size()) +
-                                    " classes, the model " + std::to_string(points.size()));
-      for (size_t c = 0; c < o.icp_model_points.size(); ++c)
-        for (const auto& p : o.icp_model_points[c])
-          points[c].emplace_back(p[0], p[1], p[2]);
-      icp = std::make_unique<pose::IcpRefiner>(*ctx, points, config.num_points, post->per_class(),
-                                               pose::IcpOptions{.iterations = o.icp_iterations});
-    }
   }
+  slots.resize(static_cast<size_t>(plan->slots()));
 
-  void check_sizes(const RgbImage& rgb, const DepthImage& depth) const {
-    auto check = [&](int w, int h, size_t n, size_t per_pixel, const char* what) {
-      if (w != config.width || h != config.height)
-        throw std::invalid_argument(std::string(what) + " is " + std::to_string(w) + " x " +
-                                    std::to_string(h) + " but the model takes " +
-                                    std::to_string(config.width) + " x " +
-                                    std::to_string(config.height));
-      if (n != static_cast<size_t>(w) * h * per_pixel)
-        throw std::invalid_argument(std::string(what) + " holds " + std::to_string(n) +
-                                    " values, " + std::to_string(w) + " x " + std::to_string(h) +
-                                    " x " + std::to_string(per_pixel) + " expected");
+  if (o.icp) {
+    std::vector<std::vector<Eigen::Vector3f>> points(static_cast<size_t>(config.num_classes));
+    if (o.icp_model_points.size() > points.size())
+      throw std::invalid_argument("icp_model_points has " +
+                                  std::to_string(o.icp_model_points.size()) +
+                                  " classes, the model " + std::to_string(points.size()));
+    for (size_t c = 0; c < o.icp_model_points.size(); ++c)
+      for (const auto& p : o.icp_model_points[c])
+        points[c].emplace_back(p[0], p[1], p[2]);
+    icp = std::make_unique<pose::IcpRefiner>(*ctx, points, config.num_points, post->per_class(),
+                                             pose::IcpOptions{.iterations = o.icp_iterations});
+  }
+}
+
+void PoseEstimator::Impl::check_usable() const {
+  if (!failure.empty())
+    throw StateError("this PoseEstimator failed earlier and cannot be used again (" + failure +
+                     "); make a new one");
+}
+
+int PoseEstimator::Impl::begin_frame(const kernels::FrameLayout& color,
+                                     const kernels::FrameLayout& depth,
+                                     const CameraIntrinsics& k, float depth_scale) {
+  const auto free = std::find_if(slots.begin(), slots.end(), [](const Slot& s) {
+    return s.ticket == 0;
+  });
+  if (free == slots.end()) {
+    std::string tickets;
+    for (const Slot& s : slots)
+      tickets += (tickets.empty() ? "" : ", ") + std::to_string(s.ticket);
+    throw std::invalid_argument(std::to_string(slots.size()) +
+                                " frames are in flight already (tickets " + tickets +
+                                "): wait() for one before submitting another");
+  }
+  if (color.width != depth.width || color.height != depth.height)
+    throw std::invalid_argument("the colour image is " + std::to_string(color.width) + " x " +
+                                std::to_string(color.height) + " but the depth image " +
+                                std::to_string(depth.width) + " x " +
+                                std::to_string(depth.height));
+  if (color.width * color.height > options.max_frame_pixels)
+    throw std::invalid_argument(
+        "the frame is " + std::to_string(color.width) + " x " + std::to_string(color.height) +
+        " = " + std::to_string(color.width * color.height) +
+        " pixels, more than EstimatorOptions::max_frame_pixels = " +
+        std::to_string(options.max_frame_pixels));
+  // Finite, positive but absurd intrinsics or depth scales gave a "usable" frame with no object.
+  const std::string implausible =
+      implausible_camera(k.fx, k.fy, k.cx, k.cy, depth_scale, static_cast<int>(color.width),
+                         static_cast<int>(color.height));
+  if (!implausible.empty()) throw std::invalid_argument("camera: " + implausible);
+  const int s = static_cast<int>(free - slots.begin());
+  plan->select_slot(s);
+  pre->set_frame_layout(*plan, color, depth, {k.fx, k.fy, k.cx, k.cy}, depth_scale);
+  return s;
+}
+
+Ticket PoseEstimator::Impl::submit_host(const Frame& f) {
+  return guarded([&] {
+    const auto start = Clock::now();
+    const kernels::FrameLayout color = color_layout(f.color);
+    const kernels::FrameLayout depth = depth_layout(f.depth);
+    const int s = begin_frame(color, depth, f.camera, f.depth_scale);
+    // The frames go as they lie in memory, row padding and all: one copy each.
+    const auto copy = [&](const std::string& input, const void* data, int64_t bytes) {
+      const std::span<std::byte> to = plan->stream_staging(input, static_cast<size_t>(bytes));
+      std::memcpy(to.data(), data, to.size());
+      return StreamSource{input, VK_NULL_HANDLE, 0, static_cast<VkDeviceSize>(bytes)};
     };
-    check(rgb.width, rgb.height, rgb.pixels.size(), 3, "the RGB image");
-    check(depth.width, depth.height, depth.pixels.size(), 1, "the depth image");
-  }
+    const void* depth_data = f.depth.type() == DepthType::kU16
+                                 ? static_cast<const void*>(f.depth.pixels.data())
+                                 : static_cast<const void*>(f.depth.values.data());
+    const StreamSource streams[] = {
+        copy(pre->color_frame_input(), f.color.pixels.data(), color.bytes()),
+        copy(pre->depth_frame_input(), depth_data, depth.bytes())};
+    const double upload_ms = ms_between(start, Clock::now());
+    const Ticket t = submit_slot(s, streams, {});
+    slots[static_cast<size_t>(s)].start = start;
+    slots[static_cast<size_t>(s)].upload_ms = upload_ms;
+    return t;
+  });
+}
 
-  FrameResult estimate(const RgbImage& rgb, const DepthImage& depth, const CameraIntrinsics& k,
-                       float depth_scale) {
-    const auto t_start = Clock::now();
-    check_sizes(rgb, depth);
-    // Finite, positive but absurd intrinsics or depth scales gave a "usable" frame with no object.
-    const std::string implausible =
-        implausible_camera(k.fx, k.fy, k.cx, k.cy, depth_scale, config.width, config.height);
-    if (!implausible.empty()) throw std::invalid_argument("camera: " + implausible);
+Ticket PoseEstimator::Impl::submit_slot(int s, std::span<const StreamSource> streams,
+                                        const SubmitSync& sync) {
+  plan->select_slot(s);
+  Slot& slot = slots[static_cast<size_t>(s)];
+  slot.start = Clock::now();
+  slot.upload_ms = 0;
+  plan->submit(streams, sync);
+  slot.submitted = Clock::now();
+  slot.ticket = next_ticket++;
+  return Ticket{slot.ticket};
+}
+
+int PoseEstimator::Impl::slot_of(Ticket ticket, const char* what) const {
+  for (size_t s = 0; s < slots.size(); ++s)
+    if (ticket.id != 0 && slots[s].ticket == ticket.id) return static_cast<int>(s);
+  throw std::invalid_argument(std::string(what) + ": ticket " + std::to_string(ticket.id) +
+                              " is not in flight (already waited for, or not submitted by this "
+                              "estimator)");
+}
+
+bool PoseEstimator::Impl::poll(Ticket ticket) {
+  return guarded([&] {
+    plan->select_slot(slot_of(ticket, "poll"));
+    return plan->poll();
+  });
+}
+
+std::vector<ObjectPose> PoseEstimator::Impl::to_object_poses(
+    const std::vector<pose::InstancePose>& poses) const {
+  std::vector<ObjectPose> out;
+  for (const pose::InstancePose& p : poses) {
+    ObjectPose o;
+    o.class_id = p.class_id;
+    o.class_name = model.classes.at(static_cast<size_t>(p.class_id));
+    o.instance = p.instance;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        o.rotation[i][j] = p.pose.rotation(i, j);
+    o.translation = to_array(p.pose.translation);
+    o.points = p.num_points;
+    o.inliers = p.num_inliers;
+    o.score = p.num_points > 0 ? static_cast<double>(p.num_inliers) / p.num_points : 0.0;
+    o.center = to_array(p.center);
+    for (const auto& kp : p.keypoints)
+      o.keypoints.push_back(to_array(kp));
+    o.fit_rmse = p.fit_rmse;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+FrameResult PoseEstimator::Impl::wait(Ticket ticket) {
+  return guarded([&] {
+    const int s = slot_of(ticket, "wait");
+    Slot& slot = slots[static_cast<size_t>(s)];
+    plan->select_slot(s);
+    plan->wait();
     FrameResult r;
     auto t = Clock::now();
-    pre->set_frame(*plan, rgb.pixels, depth.pixels, {k.fx, k.fy, k.cx, k.cy}, depth_scale);
-    r.times.upload_ms = ms_since(t);
-
-    t = Clock::now();
-    plan->run();
-    r.times.device_ms = ms_since(t);
-
-    t = Clock::now();
+    r.times.upload_ms = slot.upload_ms;
+    r.times.device_ms = ms_between(slot.submitted, t);
     const preprocess::FrameInfo info = pre->read_info(*plan);
     r.valid_points = info.valid_points;
     r.usable = info.usable;
     r.reason = info.reason;
     std::vector<pose::InstancePose> poses;
     if (info.usable) poses = post->read(*plan);  // reads back the modes and fits (Kabsch)
-    r.times.fitting_ms = ms_since(t);
-
+    const auto fitted = Clock::now();
+    r.times.fitting_ms = ms_between(t, fitted);
     if (icp && !poses.empty()) {
-      t = Clock::now();
       icp->refine(post->read_points(*plan), poses);
-      r.times.icp_ms = ms_since(t);
+      r.times.icp_ms = ms_between(fitted, Clock::now());
     }
-    for (const pose::InstancePose& p : poses) {
-      ObjectPose o;
-      o.class_id = p.class_id;
-      o.class_name = model.classes.at(static_cast<size_t>(p.class_id));
-      o.instance = p.instance;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          o.rotation[i][j] = p.pose.rotation(i, j);
-      o.translation = to_array(p.pose.translation);
-      o.points = p.num_points;
-      o.inliers = p.num_inliers;
-      o.score = p.num_points > 0 ? static_cast<double>(p.num_inliers) / p.num_points : 0.0;
-      o.center = to_array(p.center);
-      for (const auto& kp : p.keypoints)
-        o.keypoints.push_back(to_array(kp));
-      o.fit_rmse = p.fit_rmse;
-      r.objects.push_back(std::move(o));
-    }
+    r.objects = to_object_poses(poses);
     if (options.profile) {
+      last_nodes.clear();
       for (const NodeProfile& n : plan->profile()) {
         if (n.stage == kStagePreprocess)
           r.times.preprocess_ms += n.ms;
@@ -212,47 +323,83 @@ struct PoseEstimator::Impl {
           r.times.voting_ms += n.ms;
         else
           r.times.network_ms += n.ms;
+        last_nodes.push_back({n.name, n.type, n.ms, n.flops});
       }
     }
-    r.times.total_ms = ms_since(t_start);
+    slot.ticket = 0;
+    r.times.total_ms = ms_between(slot.start, Clock::now());
     return r;
-  }
-};
+  });
+}
 
 PoseEstimator::PoseEstimator(const std::string& model_path, const EstimatorOptions& options)
-    : PoseEstimator(model_path, options, nullptr) {}
+    : PoseEstimator(model_path, options, Device()) {}
 
 PoseEstimator::PoseEstimator(const std::string& model_path, const EstimatorOptions& options,
-                             std::shared_ptr<Context> device)
-    : impl_(std::make_unique<Impl>(model_path, options, std::move(device))) {}
+                             const Device& device)
+    : impl_(std::make_unique<Impl>(model_path, options, context_of(device))) {}
 
 PoseEstimator::~PoseEstimator() = default;
 PoseEstimator::PoseEstimator(PoseEstimator&&) noexcept = default;
 PoseEstimator& PoseEstimator::operator=(PoseEstimator&&) noexcept = default;
 
-FrameResult PoseEstimator::estimate(const RgbImage& rgb, const DepthImage& depth,
-                                    const CameraIntrinsics& k, float depth_scale) {
-  return impl_->estimate(rgb, depth, k, depth_scale);
+PoseEstimator::Impl& PoseEstimator::impl() const {
+  if (!impl_)
+    throw StateError(
+        "this PoseEstimator was moved from: it holds no model or device any more; use the "
+        "estimator it was moved to");
+  return *impl_;
+}
+
+FrameResult PoseEstimator::estimate(const Frame& frame) {
+  return wait(submit(frame));
+}
+
+FrameResult PoseEstimator::estimate(const ColorImage& color, const DepthImage& depth,
+                                    const CameraIntrinsics& camera, float depth_scale) {
+  return estimate(Frame{color, depth, camera, depth_scale});
+}
+
+Ticket PoseEstimator::submit(const Frame& frame) {
+  return impl().submit_host(frame);
+}
+
+Ticket PoseEstimator::submit(const ColorImage& color, const DepthImage& depth,
+                             const CameraIntrinsics& camera, float depth_scale) {
+  return submit(Frame{color, depth, camera, depth_scale});
+}
+
+bool PoseEstimator::poll(Ticket ticket) {
+  return impl().poll(ticket);
+}
+
+FrameResult PoseEstimator::wait(Ticket ticket) {
+  return impl().wait(ticket);
 }
 
 const ModelSummary& PoseEstimator::model() const {
-  return impl_->summary;
+  return impl().summary;
+}
+
+Device PoseEstimator::device() const {
+  return device_from_context(impl().ctx);
 }
 
 std::string PoseEstimator::device_name() const {
-  return impl_->ctx->info().name;
+  return impl().ctx->info().name;
 }
 
 MemorySummary PoseEstimator::memory() const {
-  const MemoryReport& m = impl_->plan->memory();
+  const MemoryReport& m = impl().plan->memory();
   return {m.planned_bytes, m.naive_bytes, m.constant_bytes, m.staging_bytes};
 }
 
 std::vector<NodeTime> PoseEstimator::node_times() const {
-  std::vector<NodeTime> out;
-  for (const NodeProfile& n : impl_->plan->profile())
-    out.push_back({n.name, n.type, n.ms, n.flops});
-  return out;
+  return impl().last_nodes;
+}
+
+const char* version() noexcept {
+  return PVN3D_VERSION_STRING;
 }
 
 }  // namespace pvn3d

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/estimator/device_handle.h"
 #include "host/eval/pose_confidence.h"
 #include "host/eval/pose_predictor.h"
 #include "pvn3d/pose_estimator.h"
@@ -18,7 +19,7 @@ constexpr float kUnitsPerMetre = 10000.0f;
 class ModelPredictor final : public PosePredictor {
  public:
   explicit ModelPredictor(const PredictorOptions& o)
-      : estimator_(o.context ? PoseEstimator(o.model_path, options(o), o.context)
+      : estimator_(o.context ? PoseEstimator(o.model_path, options(o), device_from_context(o.context))
                              : PoseEstimator(o.model_path, options(o))),
         name_("pvn3d:" + o.model_path) {}
 

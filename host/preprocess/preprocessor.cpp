@@ -21,17 +21,26 @@ Preprocessor::Preprocessor(const NetworkConfig& config, const InputSpec& spec,
 PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
   prefix_ = prefix;
   PreprocessTensors t;
-  const TensorId bytes = g.input(name("rgb"), i32({packed_rgb_words(h_, w_)}));
-  const TensorId raw = options_.depth_format == DepthFormat::kU16
-                           ? g.input(name("depth"), i32({packed_depth_words(h_, w_)}))
-                           : g.input(name("depth"), f32({h_, w_}));
   const TensorId camera = g.input(name("camera"), f32({kCameraWords}));
   const TensorId order = g.input(name("sample_order"), i32({h_ * w_}));
-
-  t.rgb =
-      add_unpack_rgb(g, name("image"), bytes, h_, w_, spec_.channel_order == ChannelOrder::kBgr);
-  TensorId metres =
-      add_depth_to_metres(g, name("metres"), raw, camera, h_, w_, options_.depth_format);
+  TensorId metres;
+  if (options_.max_frame_bytes > 0) {
+    const int64_t words = (options_.max_frame_bytes + 3) / 4;
+    const TensorId color = g.input(color_frame_input(), i32({words}));
+    const TensorId depth = g.input(depth_frame_input(), i32({words}));
+    const TensorId color_geometry = g.input(name("color_geometry"), i32({kFrameWords}));
+    const TensorId depth_geometry = g.input(name("depth_geometry"), i32({kFrameWords}));
+    t.rgb = add_resample_color(g, name("image"), color, color_geometry, h_, w_);
+    metres = add_resample_depth(g, name("metres"), depth, depth_geometry, camera, h_, w_);
+  } else {
+    const TensorId bytes = g.input(name("rgb"), i32({packed_rgb_words(h_, w_)}));
+    const TensorId raw = options_.depth_format == DepthFormat::kU16
+                             ? g.input(name("depth"), i32({packed_depth_words(h_, w_)}))
+                             : g.input(name("depth"), f32({h_, w_}));
+    t.rgb =
+        add_unpack_rgb(g, name("image"), bytes, h_, w_, spec_.channel_order == ChannelOrder::kBgr);
+    metres = add_depth_to_metres(g, name("metres"), raw, camera, h_, w_, options_.depth_format);
+  }
   if (spec_.fill_depth_holes) metres = add_fill_depth(g, name("filled"), metres);
   const TensorId points = add_backproject(g, name("points"), metres, camera);
   const SampledPoints s = add_sample_points(g, name("sample"), points, order, n_, spec_.min_points);
@@ -87,6 +96,37 @@ void Preprocessor::set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc,
                                 " pixels, the model wants " + std::to_string(h_ * w_));
   set_common(plan, rgb_hwc, k, depth_scale);
   plan.set_input(name("depth"), depth);
+}
+
+std::vector<std::string> Preprocessor::streamed_inputs() const {
+  if (options_.max_frame_bytes <= 0) return {};
+  return {color_frame_input(), depth_frame_input()};
+}
+
+void Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const FrameLayout& depth,
+                                    const Intrinsics& frame_k, float depth_scale) const {
+  if (options_.max_frame_bytes <= 0)
+    throw std::invalid_argument("this preprocessor takes frames of the model's size only");
+  if (color.width != depth.width || color.height != depth.height)
+    throw std::invalid_argument("the colour image is " + std::to_string(color.width) + " x " +
+                                std::to_string(color.height) + " but the depth image " +
+                                std::to_string(depth.width) + " x " +
+                                std::to_string(depth.height));
+  const FrameMapping m = frame_mapping(color.width, color.height, w_, h_);
+  const auto color_geometry =
+      frame_geometry_tensor(color, m, spec_.channel_order == ChannelOrder::kBgr);
+  const auto depth_geometry = frame_geometry_tensor(depth, m, false);
+  for (const auto& [layout, what] : {std::pair{&color, "colour"}, std::pair{&depth, "depth"}})
+    if (layout->bytes() > options_.max_frame_bytes)
+      throw std::invalid_argument(std::string("the ") + what + " image spans " +
+                                  std::to_string(layout->bytes()) + " bytes, more than the " +
+                                  std::to_string(options_.max_frame_bytes) +
+                                  " this estimator was built for (EstimatorOptions::"
+                                  "max_frame_pixels x 4)");
+  validate_camera(frame_k, depth_scale);
+  plan.set_input(name("camera"), camera_tensor(model_intrinsics(m, frame_k), depth_scale));
+  plan.set_input(name("color_geometry"), color_geometry);
+  plan.set_input(name("depth_geometry"), depth_geometry);
 }
 
 FrameInfo Preprocessor::read_info(const Plan& plan) const {

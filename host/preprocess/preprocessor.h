@@ -9,6 +9,12 @@
 //                         as the model's InputSpec says)
 //        --assemble_cloud--> [9, N] xyz, colour, normals; choose [N] i32
 //
+// Frames of any size and layout (PreprocessOptions::max_frame_bytes > 0): the colour and depth
+// bytes are streamed inputs of the plan (streamed_inputs()), copied per frame as they lie in
+// memory, and resample_color / resample_depth (kernels/frame_resample.h) bring them to the model's
+// size in place of unpack_rgb and depth_to_metres; set_frame_layout() writes their geometry and
+// the intrinsics adjusted to the model's size.
+//
 // Per frame the host only uploads the image bytes, the depth and the camera tensor (intrinsics
 // may change per frame); the sampling permutation is uploaded once (initialize()), so a frame's
 // sample is a deterministic function of its valid pixels. Fewer valid points than the model's
@@ -28,6 +34,7 @@
 #include "host/model_file.h"
 #include "host/network_config.h"
 #include "kernels/camera.h"
+#include "kernels/frame_resample.h"
 #include "kernels/image_ops.h"
 #include "runtime/graph.h"
 #include "runtime/plan.h"
@@ -38,6 +45,9 @@ struct PreprocessOptions {
   kernels::DepthFormat depth_format = kernels::DepthFormat::kU16;
   uint32_t sample_seed = 0;  // seeds the sampling permutation
   int normals_k = 50;
+  // 0: frames come at the model's size, packed (set_frame()). > 0: frames come in any layout and
+  // size that spans at most this many bytes, colour and depth each (set_frame_layout()).
+  int64_t max_frame_bytes = 0;
 };
 
 struct PreprocessTensors {
@@ -74,6 +84,18 @@ class Preprocessor {
   void set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc, std::span<const float> depth,
                  const kernels::Intrinsics& k, float depth_scale) const;
   FrameInfo read_info(const Plan& plan) const;
+
+  // Frames of any size (max_frame_bytes > 0). The streamed inputs for PlanOptions; the names the
+  // frame's colour and depth bytes go to (Plan::stream_staging() or a StreamSource).
+  std::vector<std::string> streamed_inputs() const;
+  std::string color_frame_input() const { return name("color_frame"); }
+  std::string depth_frame_input() const { return name("depth_frame"); }
+  // Per frame: the frames' layouts and the intrinsics at the frame's size. Throws
+  // std::invalid_argument for a layout the geometry cannot express, a frame larger than
+  // max_frame_bytes, colour and depth of different sizes, or bad intrinsics.
+  void set_frame_layout(Plan& plan, const kernels::FrameLayout& color,
+                        const kernels::FrameLayout& depth, const kernels::Intrinsics& frame_k,
+                        float depth_scale) const;
 
   // The permutation initialize() uploads (tests reproduce the sample with it).
   const std::vector<int32_t>& sample_order() const { return order_; }

@@ -29,7 +29,7 @@ struct Frame {
     return {read_image8((dir / "rgb.png").string(), 3), read_png16((dir / "depth.png").string()),
             read_camera_json((dir / "camera.json").string())};
   }
-  RgbImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
+  ColorImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
   DepthImage depth_view() const { return {depth.width, depth.height, depth.data}; }
   CameraIntrinsics k() const { return {camera.fx, camera.fy, camera.cx, camera.cy}; }
   float scale() const { return *camera.units_per_metre; }
@@ -49,7 +49,7 @@ std::string tiny_model_path() {
 class Estimator : public DeviceTest {
  protected:
   PoseEstimator make(EstimatorOptions options = {}) {
-    return PoseEstimator(tiny_model_path(), options, shared_context());
+    return PoseEstimator(tiny_model_path(), options, shared_device());
   }
 };
 
@@ -112,7 +112,7 @@ TEST_F(Estimator, AFrameWithoutDepthIsNotUsableAndSaysWhy) {
 TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
   const Frame f = Frame::load();
   PoseEstimator est = make();
-  auto message = [&](const RgbImage& rgb, const DepthImage& depth, CameraIntrinsics k, float s) {
+  auto message = [&](const ColorImage& rgb, const DepthImage& depth, CameraIntrinsics k, float s) {
     try {
       est.estimate(rgb, depth, k, s);
     } catch (const std::invalid_argument& e) {
@@ -159,7 +159,7 @@ TEST_F(Estimator, FewerPointsThanTheFirstCentresAreRefused) {
 }
 
 TEST_F(Estimator, AMissingModelIsAModelError) {
-  EXPECT_THROW(PoseEstimator("/nonexistent/model.pvn3d", {}, shared_context()), ModelError);
+  EXPECT_THROW(PoseEstimator("/nonexistent/model.pvn3d", {}, shared_device()), ModelError);
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ struct Frame {
   Image8 rgb;
   Image16 depth;
   CameraFile camera;
-  RgbImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
+  ColorImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
   DepthImage depth_view() const { return {depth.width, depth.height, depth.data}; }
   CameraIntrinsics k() const { return {camera.fx, camera.fy, camera.cx, camera.cy}; }
 };
@@ -67,7 +67,7 @@ bool same_poses(const FrameResult& a, const FrameResult& b) {
 
 TEST_F(DeviceTest, ThousandFramesDoNotGrowMemory) {
   const Frame f = load_frame();
-  PoseEstimator est(model_path(), {}, shared_context());
+  PoseEstimator est(model_path(), {}, shared_device());
   const float scale = *f.camera.units_per_metre;
   FrameResult first;
   for (int i = 0; i < 100; ++i)
@@ -92,13 +92,13 @@ TEST_F(DeviceTest, TwoEstimatorsOnTwoThreadsMatchOne) {
   const float scale = *f.camera.units_per_metre;
   FrameResult alone;
   {
-    PoseEstimator est(model_path(), {}, shared_context());
+    PoseEstimator est(model_path(), {}, shared_device());
     alone = est.estimate(f.rgb_view(), f.depth_view(), f.k(), scale);
   }
   ASSERT_TRUE(alone.usable);
   std::atomic<int> mismatches{0}, frames{0};
   auto worker = [&] {
-    PoseEstimator est(model_path(), {}, shared_context());
+    PoseEstimator est(model_path(), {}, shared_device());
     for (int i = 0; i < 25; ++i) {
       const FrameResult r = est.estimate(f.rgb_view(), f.depth_view(), f.k(), scale);
       if (!same_poses(r, alone)) ++mismatches;

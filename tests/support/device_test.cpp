@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "host/estimator/device_handle.h"
 #include "runtime/plan.h"
 
 namespace pvn3d::test {
@@ -94,6 +95,9 @@ Context& context() {
 std::shared_ptr<Context> shared_context() {
   make(true);
   return shared(true);
+}
+Device shared_device() {
+  return device_from_context(shared_context());
 }
 Context& pool_context() {
   return make(false);

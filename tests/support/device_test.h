@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "pvn3d/pose_estimator.h"
 #include "runtime/context.h"
 #include "runtime/graph.h"
 
@@ -26,8 +27,9 @@ namespace pvn3d::test {
 
 // The shared validated context (push descriptors where the device has them).
 Context& context();
-// The same context as a shared pointer (for PoseEstimator, which shares its device).
+// The same context as a shared pointer, and as the Device handle PoseEstimator shares.
 std::shared_ptr<Context> shared_context();
+Device shared_device();
 // A second validated context that uses descriptor pools instead of push descriptors.
 Context& pool_context();
 
