@@ -13,6 +13,7 @@ option(PVN3D_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PVN3D_BUILD_BENCH "Build the benchmark tools" ON)
 option(PVN3D_BUILD_CLI "Build the pvn3d command-line tool" ON)
 option(PVN3D_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(PVN3D_BUILD_PYTHON "Build the Python module pvn3d (pybind11-dev, python3-dev)" ON)
 # BUILD_SHARED_LIBS (CMake's own option, OFF by default) makes libpvn3d a shared library.
 option(BUILD_SHARED_LIBS "Build libpvn3d as a shared library (static by default)" OFF)
 set(PVN3D_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
@@ -148,6 +149,8 @@ else()
   target_link_libraries(pvn3d_internal INTERFACE pvn3d pvn3d_usage)
 endif()
 
+include(cmake/install.cmake)
+
 if(PVN3D_BUILD_CLI OR PVN3D_BUILD_BENCH)
   # Option parsing and messages shared by pvn3d and every bench tool (host/cli/cli_options.h).
   add_library(pvn3d_cli_options STATIC host/cli/cli_options.cpp)
@@ -172,6 +175,10 @@ endif()
 
 if(PVN3D_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+
+if(PVN3D_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(PVN3D_BUILD_TESTS)

@@ -114,16 +114,15 @@ int64_t bytes_per_pixel(FramePixels p) {
     case FramePixels::kDepthF32:
       return 4;
   }
-  throw std::invalid_argument("unknown frame pixel layout " +
-                              std::to_string(static_cast<int>(p)));
+  throw std::invalid_argument("unknown frame pixel layout " + std::to_string(static_cast<int>(p)));
 }
 
 int64_t FrameLayout::bytes() const {
   return (height - 1) * row_stride + width * bytes_per_pixel(pixels);
 }
 
-std::array<int32_t, kFrameWords> frame_geometry_tensor(const FrameLayout& f,
-                                                       const FrameMapping& m, bool swap) {
+std::array<int32_t, kFrameWords> frame_geometry_tensor(const FrameLayout& f, const FrameMapping& m,
+                                                       bool swap) {
   expect_side(f.width, kMaxFrameSide, "the frame's width");
   expect_side(f.height, kMaxFrameSide, "the frame's height");
   const int64_t bpp = bytes_per_pixel(f.pixels);
@@ -198,8 +197,7 @@ TensorId add_resample_color(Graph& g, const std::string& name, TensorId frame, T
 
 TensorId add_resample_depth(Graph& g, const std::string& name, TensorId frame, TensorId geometry,
                             TensorId camera, int64_t height, int64_t width) {
-  return g.add1(name, std::make_shared<ResampleDepthOp>(height, width),
-                {frame, geometry, camera});
+  return g.add1(name, std::make_shared<ResampleDepthOp>(height, width), {frame, geometry, camera});
 }
 
 std::vector<float> resample_color_reference(std::span<const uint8_t> frame,

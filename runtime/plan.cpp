@@ -439,7 +439,9 @@ void Plan::upload_constants() {
     vkCmdCopyBuffer(cmd.handle(), staging[s].handle(), buffers_[b].handle(), 1, &region);
   }
   cmd.end();
-  cmd.submit_and_wait(options_.timeout_ns);
+  // Not a run: PlanOptions::timeout_ns bounds runs (an estimator's frames), which may be far
+  // shorter than copying a large model's weights.
+  cmd.submit_and_wait(std::max(options_.timeout_ns, kDefaultSubmitTimeoutNs));
 }
 
 void Plan::record() {
@@ -450,7 +452,8 @@ void Plan::record() {
 // One slot's command buffer: its staging copied in, every node, its outputs copied back.
 void Plan::record_slot(Slot& slot, bool count) {
   slot.cmd = std::make_unique<CommandBuffer>(ctx_);
-  if (std::any_of(inputs_.begin(), inputs_.end(), [](const auto& io) { return io.second.streamed; }))
+  if (std::any_of(inputs_.begin(), inputs_.end(),
+                  [](const auto& io) { return io.second.streamed; }))
     slot.streams = std::make_unique<CommandBuffer>(ctx_);
   if (options_.profile)
     slot.timestamps =
@@ -529,8 +532,7 @@ void Plan::record_streams(Slot& slot, std::span<const StreamSource> streams) {
                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
   for (const StreamSource& src : streams) {
     const Location loc = locate(inputs_.at(src.input).tensor);
-    const VkBuffer from =
-        src.buffer ? src.buffer : slot.stream_staging.at(src.input).handle();
+    const VkBuffer from = src.buffer ? src.buffer : slot.stream_staging.at(src.input).handle();
     VkBufferCopy region{src.buffer ? src.offset : 0, loc.offset, src.bytes};
     vkCmdCopyBuffer(cmd, from, buffers_[loc.buffer_id].handle(), 1, &region);
   }

@@ -46,7 +46,7 @@ struct PlanOptions {
   // Frames in flight, 1 to kMaxSlots (see "Slots" above).
   int slots = 1;
   // Inputs copied per submission (see "Streamed inputs" above).
-  std::vector<std::string> streamed_inputs;
+  std::vector<std::string> streamed_inputs{};
 };
 
 constexpr int kMaxSlots = 8;

@@ -19,6 +19,8 @@ packages=(
   python3-yaml
   # tools/train.py: the loss and validation curves as a PNG
   python3-matplotlib
+  # the Python module (python/, `import pvn3d`) and its pytest tests, on /usr/bin/python3
+  pybind11-dev python3-dev python3-pytest
 )
 
 missing=()

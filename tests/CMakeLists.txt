@@ -38,6 +38,13 @@ endfunction()
 
 file(GLOB unit_sources CONFIGURE_DEPENDS unit/*.cpp runtime/*.cpp)
 pvn3d_test_binary(pvn3d_unit_tests unit ${unit_sources})
+# The external-device test's own compute shader (the application's, not pvn3d's), as SPIR-V words.
+set(copy_words_spv "${PROJECT_BINARY_DIR}/generated/tests/copy_words_spv.h")
+add_custom_command(OUTPUT "${copy_words_spv}"
+                   COMMAND ${PVN3D_GLSLANG} -V --target-env vulkan1.2 --quiet --vn kCopyWordsSpirv
+                           -o "${copy_words_spv}" "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp"
+                   DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp" VERBATIM)
+target_sources(pvn3d_unit_tests PRIVATE "${copy_words_spv}")
 file(GLOB conformance_sources CONFIGURE_DEPENDS conformance/*.cpp)
 pvn3d_test_binary(pvn3d_conformance_tests conformance ${conformance_sources})
 file(GLOB slow_sources CONFIGURE_DEPENDS slow/*.cpp)
@@ -505,4 +512,28 @@ if(PVN3D_SANITIZE MATCHES "address")
                        ENVIRONMENT "PVN3D_VALIDATION=1"
                        PASS_REGULAR_EXPRESSION "Direct leak of 4096 byte.*leak_on_purpose"
                        FAIL_REGULAR_EXPRESSION "validation (error|warning)")
+endif()
+
+# --- embedding: the C API from a program compiled as C11 ----------------------------------------
+# It links pvn3d, the library an app links (not the internal objects), and runs the shipped model
+# on the shipped scene against the scene's ground truth.
+add_executable(pvn3d_c_api_test c_api/c_api_test.c)
+set_target_properties(pvn3d_c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON
+                      C_EXTENSIONS OFF LINKER_LANGUAGE CXX)
+target_link_libraries(pvn3d_c_api_test PRIVATE pvn3d m)
+target_include_directories(pvn3d_c_api_test SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
+target_compile_options(pvn3d_c_api_test PRIVATE -Wall -Wextra -Werror -pedantic)
+set(scene_frame "${sample_scene}/test/000000")
+pvn3d_process_test(c_api.shipped_scene EXIT 0 EXPECT "c_api_test: PASSED" TIMEOUT 300
+                   COMMAND $<TARGET_FILE:pvn3d_c_api_test> ${shipped_model}
+                           ${scene_frame}/rgb/000000.png ${scene_frame}/depth/000000.png
+                           ${sample_scene}/camera.json ${scene_frame}/scene_gt.json)
+
+# --- embedding: the Python module with pytest on Debian's python3 (python/tests) ----------------
+if(TARGET pvn3d_python)
+  pvn3d_process_test(python.module EXIT 0 EXPECT "[0-9]+ passed" TIMEOUT 600
+                     ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
+                         "PVN3D_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                     COMMAND /usr/bin/python3 -m pytest -p no:cacheprovider -q
+                             ${PROJECT_SOURCE_DIR}/python/tests)
 endif()

@@ -54,7 +54,9 @@ int estimate_command(int argc, char** argv) {
                                         "estimate (the reason is printed, --out written)"));
   EstimateArgs e;
   app.add_option("--model", e.model, "the model file (.pvn3d)")->type_name("M")->required();
-  app.add_option("--rgb", e.rgb, "the colour image (PNG or JPEG, 8-bit RGB, any size: cropped to the model's aspect ratio and resized to its size)")
+  app.add_option("--rgb", e.rgb,
+                 "the colour image (PNG or JPEG, 8-bit RGB, any size: cropped to the model's "
+                 "aspect ratio and resized to its size)")
       ->type_name("R.png")
       ->required();
   app.add_option("--depth", e.depth, "the depth image (16-bit single-channel PNG)")
@@ -181,12 +183,11 @@ int estimate_command(int argc, char** argv) {
   for (const auto& [option, path, h] :
        {std::tuple{"--rgb", e.rgb, rgb_header}, std::tuple{"--depth", e.depth, depth_header}})
     if (static_cast<int64_t>(h.width) * h.height > options.max_frame_pixels)
-      throw FileError(path, "the image is " + std::to_string(h.width) + " x " +
-                                std::to_string(h.height) + " = " +
-                                std::to_string(static_cast<int64_t>(h.width) * h.height) +
-                                " pixels, more than the " +
-                                std::to_string(options.max_frame_pixels) +
-                                " an estimator takes (" + option + ")");
+      throw FileError(path,
+                      "the image is " + std::to_string(h.width) + " x " + std::to_string(h.height) +
+                          " = " + std::to_string(static_cast<int64_t>(h.width) * h.height) +
+                          " pixels, more than the " + std::to_string(options.max_frame_pixels) +
+                          " an estimator takes (" + option + ")");
   const Image8 rgb = decode_image8(rgb_bytes, 3, e.rgb);
   const Image16 depth = decode_png16(depth_bytes, e.depth);
 

@@ -28,8 +28,7 @@ const char* format_name(FramePixels p) {
   return "?";
 }
 
-FrameLayout layout(int width, int height, FramePixels pixels, size_t row_stride,
-                   const char* what) {
+FrameLayout layout(int width, int height, FramePixels pixels, size_t row_stride, const char* what) {
   for (const auto& [side, name] : {std::pair{width, "width"}, std::pair{height, "height"}})
     if (side < 1 || side > kernels::kMaxFrameSide)
       throw std::invalid_argument(std::string(what) + ": " + name + " " + std::to_string(side) +
@@ -113,9 +112,9 @@ FrameLayout depth_layout(const DepthImage& image) {
   if (image.pixels.empty() && image.values.empty())
     throw std::invalid_argument("the depth image is empty (neither u16 pixels nor float values)");
   const FrameLayout f = depth_layout(image.width, image.height, image.type(), image.row_stride);
-  expect_holds(image.type() == DepthType::kU16 ? image.pixels.size_bytes()
-                                               : image.values.size_bytes(),
-               f, "the depth image");
+  expect_holds(
+      image.type() == DepthType::kU16 ? image.pixels.size_bytes() : image.values.size_bytes(), f,
+      "the depth image");
   return f;
 }
 

@@ -179,11 +179,10 @@ void PoseEstimator::Impl::check_usable() const {
 }
 
 int PoseEstimator::Impl::begin_frame(const kernels::FrameLayout& color,
-                                     const kernels::FrameLayout& depth,
-                                     const CameraIntrinsics& k, float depth_scale) {
-  const auto free = std::find_if(slots.begin(), slots.end(), [](const Slot& s) {
-    return s.ticket == 0;
-  });
+                                     const kernels::FrameLayout& depth, const CameraIntrinsics& k,
+                                     float depth_scale) {
+  const auto free =
+      std::find_if(slots.begin(), slots.end(), [](const Slot& s) { return s.ticket == 0; });
   if (free == slots.end()) {
     std::string tickets;
     for (const Slot& s : slots)
@@ -195,14 +194,13 @@ int PoseEstimator::Impl::begin_frame(const kernels::FrameLayout& color,
   if (color.width != depth.width || color.height != depth.height)
     throw std::invalid_argument("the colour image is " + std::to_string(color.width) + " x " +
                                 std::to_string(color.height) + " but the depth image " +
-                                std::to_string(depth.width) + " x " +
-                                std::to_string(depth.height));
+                                std::to_string(depth.width) + " x " + std::to_string(depth.height));
   if (color.width * color.height > options.max_frame_pixels)
-    throw std::invalid_argument(
-        "the frame is " + std::to_string(color.width) + " x " + std::to_string(color.height) +
-        " = " + std::to_string(color.width * color.height) +
-        " pixels, more than EstimatorOptions::max_frame_pixels = " +
-        std::to_string(options.max_frame_pixels));
+    throw std::invalid_argument("the frame is " + std::to_string(color.width) + " x " +
+                                std::to_string(color.height) + " = " +
+                                std::to_string(color.width * color.height) +
+                                " pixels, more than EstimatorOptions::max_frame_pixels = " +
+                                std::to_string(options.max_frame_pixels));
   // Finite, positive but absurd intrinsics or depth scales gave a "usable" frame with no object.
   const std::string implausible =
       implausible_camera(k.fx, k.fy, k.cx, k.cy, depth_scale, static_cast<int>(color.width),

@@ -49,11 +49,10 @@ Ticket PoseEstimator::submit(const VulkanFrame& f) {
     const kernels::FrameLayout depth =
         depth_layout(f.depth.width, f.depth.height, f.depth.type, f.depth.row_stride);
     const int s = e.begin_frame(color, depth, f.camera, f.depth_scale);
-    const StreamSource streams[] = {
-        {e.pre->color_frame_input(), f.color.buffer, f.color.offset,
-         static_cast<VkDeviceSize>(color.bytes())},
-        {e.pre->depth_frame_input(), f.depth.buffer, f.depth.offset,
-         static_cast<VkDeviceSize>(depth.bytes())}};
+    const StreamSource streams[] = {{e.pre->color_frame_input(), f.color.buffer, f.color.offset,
+                                     static_cast<VkDeviceSize>(color.bytes())},
+                                    {e.pre->depth_frame_input(), f.depth.buffer, f.depth.offset,
+                                     static_cast<VkDeviceSize>(depth.bytes())}};
     SubmitSync sync;
     for (const VulkanSemaphore& w : f.wait)
       sync.wait.push_back({w.semaphore, w.value, w.stage});

@@ -19,8 +19,9 @@ constexpr float kUnitsPerMetre = 10000.0f;
 class ModelPredictor final : public PosePredictor {
  public:
   explicit ModelPredictor(const PredictorOptions& o)
-      : estimator_(o.context ? PoseEstimator(o.model_path, options(o), device_from_context(o.context))
-                             : PoseEstimator(o.model_path, options(o))),
+      : estimator_(o.context
+                       ? PoseEstimator(o.model_path, options(o), device_from_context(o.context))
+                       : PoseEstimator(o.model_path, options(o))),
         name_("pvn3d:" + o.model_path) {}
 
   std::string name() const override { return name_; }

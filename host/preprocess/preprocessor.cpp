@@ -110,8 +110,7 @@ void Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const 
   if (color.width != depth.width || color.height != depth.height)
     throw std::invalid_argument("the colour image is " + std::to_string(color.width) + " x " +
                                 std::to_string(color.height) + " but the depth image " +
-                                std::to_string(depth.width) + " x " +
-                                std::to_string(depth.height));
+                                std::to_string(depth.width) + " x " + std::to_string(depth.height));
   const FrameMapping m = frame_mapping(color.width, color.height, w_, h_);
   const auto color_geometry =
       frame_geometry_tensor(color, m, spec_.channel_order == ChannelOrder::kBgr);

@@ -1,6 +1,6 @@
 // Estimators on the application's own Vulkan device, fed frames the application's own pipeline
-// wrote into its VkBuffers, without a trip through host memory. Only apps that use Vulkan themselves
-// include this header (it includes <vulkan/vulkan.h>).
+// wrote into its VkBuffers, without a trip through host memory. Only apps that use Vulkan
+// themselves include this header (it includes <vulkan/vulkan.h>).
 //
 //   pvn3d::VulkanRequirements need = pvn3d::vulkan_requirements();   // enable these, then:
 //   pvn3d::Device device = pvn3d::open_vulkan_device({instance, gpu, vk_device, family, 0});
@@ -43,13 +43,13 @@ namespace pvn3d {
 
 // What an application's instance and device must provide for estimators to run on them.
 struct VulkanRequirements {
-  uint32_t api_version = VK_API_VERSION_1_2;  // at least, for instance and device
+  uint32_t api_version = VK_API_VERSION_1_2;     // at least, for instance and device
   std::vector<const char*> instance_extensions;  // to enable on the instance (none today)
   std::vector<const char*> device_extensions;    // to enable on the device (none today)
   // Used when enabled (VulkanDevice::enabled_device_extensions): VK_KHR_push_descriptor saves a
   // descriptor set per dispatch; without it pvn3d uses descriptor pools.
   std::vector<const char*> optional_device_extensions;
-  VkPhysicalDeviceFeatures features{};  // core features to enable (none today)
+  VkPhysicalDeviceFeatures features{};              // core features to enable (none today)
   VkQueueFlags queue_flags = VK_QUEUE_COMPUTE_BIT;  // the queue family must have these
 };
 

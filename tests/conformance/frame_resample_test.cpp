@@ -88,10 +88,8 @@ Resampled run_resample(Context& ctx, const std::vector<uint8_t>& color, FrameLay
                        const std::array<float, kCameraWords>& camera, bool swap = false) {
   const FrameMapping m = frame_mapping(cl.width, cl.height, mw, mh);
   Graph g;
-  const TensorId cf =
-      g.input("color", i32({static_cast<int64_t>((color.size() + 3) / 4)}));
-  const TensorId df =
-      g.input("depth", i32({static_cast<int64_t>((depth.size() + 3) / 4)}));
+  const TensorId cf = g.input("color", i32({static_cast<int64_t>((color.size() + 3) / 4)}));
+  const TensorId df = g.input("depth", i32({static_cast<int64_t>((depth.size() + 3) / 4)}));
   const TensorId cg = g.input("color_geometry", i32({kFrameWords}));
   const TensorId dg = g.input("depth_geometry", i32({kFrameWords}));
   const TensorId cam = g.input("camera", f32({kCameraWords}));

@@ -6,55 +6,21 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <cmath>
-#include <filesystem>
 
-#include "host/io/camera_json.h"
-#include "host/io/image_io.h"
-#include "host/model_file.h"
 #include "tests/support/device_test.h"
-#include "tests/support/golden.h"
+#include "tests/support/estimator_fixture.h"
 
 namespace pvn3d::test {
 namespace {
 
-struct Frame {
-  Image8 rgb;
-  Image16 depth;
-  CameraFile camera;
-
-  static Frame load() {
-    const auto dir = test_data_dir("frame_tiny");
-    return {read_image8((dir / "rgb.png").string(), 3), read_png16((dir / "depth.png").string()),
-            read_camera_json((dir / "camera.json").string())};
-  }
-  ColorImage rgb_view() const { return {rgb.width, rgb.height, rgb.data}; }
-  DepthImage depth_view() const { return {depth.width, depth.height, depth.data}; }
-  CameraIntrinsics k() const { return {camera.fx, camera.fy, camera.cx, camera.cy}; }
-  float scale() const { return *camera.units_per_metre; }
-};
-
-// Written once per process under a unique name: tests run in parallel processes.
-std::string tiny_model_path() {
-  static const std::string path = [] {
-    const auto p = std::filesystem::temp_directory_path() /
-                   ("pvn3d_estimator_test_" + std::to_string(::getpid()) + ".pvn3d");
-    save_model(make_random_model(NetworkConfig::tiny(6), 11), p.string());
-    return p.string();
-  }();
-  return path;
-}
-
 class Estimator : public DeviceTest {
  protected:
-  PoseEstimator make(EstimatorOptions options = {}) {
-    return PoseEstimator(tiny_model_path(), options, shared_device());
-  }
+  PoseEstimator make(EstimatorOptions options = {}) { return make_tiny_estimator(options); }
 };
 
 TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
-  const Frame f = Frame::load();
+  const TinyFrame f = TinyFrame::load();
   PoseEstimator est = make();
   EXPECT_EQ(est.model().config, "tiny");
   EXPECT_EQ(est.model().width, 64);
@@ -84,7 +50,7 @@ TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
 }
 
 TEST_F(Estimator, RepeatedFramesGiveIdenticalPoses) {
-  const Frame f = Frame::load();
+  const TinyFrame f = TinyFrame::load();
   PoseEstimator est = make();
   const FrameResult a = est.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
   for (int i = 0; i < 3; ++i) {
@@ -98,7 +64,7 @@ TEST_F(Estimator, RepeatedFramesGiveIdenticalPoses) {
 }
 
 TEST_F(Estimator, AFrameWithoutDepthIsNotUsableAndSaysWhy) {
-  const Frame f = Frame::load();
+  const TinyFrame f = TinyFrame::load();
   PoseEstimator est = make();
   const std::vector<uint16_t> zeros(f.depth.data.size(), 0);
   const FrameResult r =
@@ -110,7 +76,7 @@ TEST_F(Estimator, AFrameWithoutDepthIsNotUsableAndSaysWhy) {
 }
 
 TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
-  const Frame f = Frame::load();
+  const TinyFrame f = TinyFrame::load();
   PoseEstimator est = make();
   auto message = [&](const ColorImage& rgb, const DepthImage& depth, CameraIntrinsics k, float s) {
     try {
@@ -122,7 +88,7 @@ TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
   };
   const std::vector<uint8_t> small_rgb(32 * 24 * 3);
   EXPECT_NE(message({32, 24, small_rgb}, f.depth_view(), f.k(), f.scale())
-                .find("32 x 24 but the model takes 64 x 48"),
+                .find("the colour image is 32 x 24 but the depth image 64 x 48"),
             std::string::npos);
   EXPECT_NE(message({64, 48, small_rgb}, f.depth_view(), f.k(), f.scale()).find("holds"),
             std::string::npos);
@@ -135,7 +101,7 @@ TEST_F(Estimator, BadFramesAreRefusedWithTheReason) {
 TEST_F(Estimator, MorePointsThanValidPixelsAreWrapPadded) {
   // 4096 points from a 64 x 48 frame with 2831 valid pixels: every valid pixel is taken once and
   // the sample is wrap-padded to N as the official code does (docs/pvn3d-notes.md 3.5).
-  const Frame f = Frame::load();
+  const TinyFrame f = TinyFrame::load();
   EstimatorOptions o;
   o.num_points = 4096;
   PoseEstimator est = make(o);

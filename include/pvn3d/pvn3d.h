@@ -1,0 +1,156 @@
+/* pvn3d's C API (C11): the C++ PoseEstimator (pvn3d/pose_estimator.h) behind opaque handles, for
+ * apps in C and for other languages' foreign-function interfaces.
+ *
+ *   pvn3d_estimator* est = NULL;
+ *   if (pvn3d_estimator_create("model.pvn3d", NULL, &est) != PVN3D_OK)
+ *     fprintf(stderr, "%s\n", pvn3d_last_error());
+ *   pvn3d_frame f;
+ *   pvn3d_frame_init(&f);
+ *   f.width = 640; f.height = 480; f.color = rgb; f.color_bytes = 640 * 480 * 3;
+ *   f.depth_u16 = depth; f.depth_bytes = 640 * 480 * 2;
+ *   f.fx = 572.4f; f.fy = 573.6f; f.cx = 325.3f; f.cy = 242.0f; f.depth_scale = 1000;
+ *   pvn3d_result* r = NULL;
+ *   if (pvn3d_estimate(est, &f, &r) == PVN3D_OK) {
+ *     for (size_t i = 0; i < pvn3d_result_object_count(r); ++i) {
+ *       pvn3d_object_pose o;
+ *       pvn3d_result_object(r, i, &o);   // o.class_name, o.rotation, o.translation, ...
+ *     }
+ *     pvn3d_result_destroy(r);
+ *   }
+ *   pvn3d_estimator_destroy(est);
+ *
+ * Every function that can fail returns a pvn3d_status; PVN3D_OK is 0. On failure
+ * pvn3d_last_error() gives the message (the same text the C++ API's exception carries), kept per
+ * thread until that thread's next failing call. No exception crosses this boundary. Outputs are
+ * written only on success. Handles are not thread-safe: one estimator per thread (estimators
+ * run concurrently). The rules for frames, tickets and errors are those of pvn3d/pose_estimator.h.
+ */
+#ifndef PVN3D_PVN3D_H
+#define PVN3D_PVN3D_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pvn3d/api.h"
+#include "pvn3d/version.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum pvn3d_status {
+  PVN3D_OK = 0,
+  PVN3D_ERROR_INVALID_ARGUMENT = 1, /* a NULL pointer, a bad frame, option or ticket */
+  PVN3D_ERROR_FILE = 2,             /* a file missing, unreadable or malformed */
+  PVN3D_ERROR_MODEL = 3,            /* the model file is missing or malformed */
+  PVN3D_ERROR_VULKAN = 4,           /* no usable device, out of memory, device lost, timeout */
+  PVN3D_ERROR_GRAPH = 5,            /* the model cannot run on this device (limits) */
+  PVN3D_ERROR_STATE = 6,            /* the estimator failed earlier (see pvn3d_last_error) */
+  PVN3D_ERROR_OUT_OF_MEMORY = 7,    /* host memory */
+  PVN3D_ERROR_INTERNAL = 8          /* anything else: a bug, please report it */
+} pvn3d_status;
+
+/* The message of this thread's last failed call ("" before any). Valid until the thread's next
+ * failing call. */
+PVN3D_API const char* pvn3d_last_error(void);
+/* "PVN3D_OK", "PVN3D_ERROR_MODEL", ...; "unknown status" for other values. */
+PVN3D_API const char* pvn3d_status_name(pvn3d_status status);
+/* The library's version, "MAJOR.MINOR.PATCH". */
+PVN3D_API const char* pvn3d_version(void);
+
+typedef struct pvn3d_estimator pvn3d_estimator;
+typedef struct pvn3d_result pvn3d_result;
+
+/* A subset of EstimatorOptions; pvn3d_options_init() gives the C++ defaults. */
+typedef struct pvn3d_options {
+  const char* device;         /* index or name substring; NULL or "": automatic */
+  int num_points;             /* 0: the model's own */
+  int multi_instance;         /* non-zero: several instances per class */
+  int frames_in_flight;       /* 1 to 4 (2) */
+  int64_t max_frame_pixels;   /* the largest frame accepted (1920 x 1440) */
+  uint64_t device_timeout_ms; /* a frame taking longer fails the estimator (600000) */
+  int validation;             /* non-zero: the Khronos validation layer */
+} pvn3d_options;
+
+PVN3D_API void pvn3d_options_init(pvn3d_options* options);
+
+/* options may be NULL (the defaults). On success *out is a new estimator. */
+PVN3D_API pvn3d_status pvn3d_estimator_create(const char* model_path, const pvn3d_options* options,
+                                              pvn3d_estimator** out);
+/* NULL is ignored. Waits for frames still in flight. */
+PVN3D_API void pvn3d_estimator_destroy(pvn3d_estimator* estimator);
+
+/* The model's input size and classes (index 0 is the background). *name stays valid while the
+ * estimator lives. */
+PVN3D_API pvn3d_status pvn3d_estimator_model_size(const pvn3d_estimator* estimator, int* width,
+                                                  int* height);
+PVN3D_API size_t pvn3d_estimator_class_count(const pvn3d_estimator* estimator);
+PVN3D_API pvn3d_status pvn3d_estimator_class_name(const pvn3d_estimator* estimator, size_t index,
+                                                  const char** name);
+
+typedef enum pvn3d_color_format {
+  PVN3D_COLOR_RGB8 = 0,
+  PVN3D_COLOR_BGR8 = 1,
+  PVN3D_COLOR_RGBA8 = 2,
+  PVN3D_COLOR_BGRA8 = 3
+} pvn3d_color_format;
+
+/* One RGB-D frame in host memory, as ColorImage / DepthImage / Frame describe it. Exactly one of
+ * depth_u16 and depth_f32 is set; *_bytes are the sizes of the memory given, *_stride the bytes
+ * from one row to the next (0: packed rows). */
+typedef struct pvn3d_frame {
+  int width, height;
+  const uint8_t* color;
+  size_t color_bytes;
+  pvn3d_color_format color_format;
+  size_t color_stride;
+  const uint16_t* depth_u16;
+  const float* depth_f32;
+  size_t depth_bytes;
+  size_t depth_stride;
+  float fx, fy, cx, cy; /* pinhole intrinsics at this frame's size, pixels */
+  float depth_scale;    /* depth units per metre */
+} pvn3d_frame;
+
+PVN3D_API void pvn3d_frame_init(pvn3d_frame* frame);
+
+/* submit + wait. On success *out is a new result (pvn3d_result_destroy). */
+PVN3D_API pvn3d_status pvn3d_estimate(pvn3d_estimator* estimator, const pvn3d_frame* frame,
+                                      pvn3d_result** out);
+/* Frames in flight: the frame's memory may be reused once pvn3d_submit returns. */
+PVN3D_API pvn3d_status pvn3d_submit(pvn3d_estimator* estimator, const pvn3d_frame* frame,
+                                    uint64_t* ticket);
+/* *done = 1 once the device has finished the frame, else 0. */
+PVN3D_API pvn3d_status pvn3d_poll(pvn3d_estimator* estimator, uint64_t ticket, int* done);
+PVN3D_API pvn3d_status pvn3d_wait(pvn3d_estimator* estimator, uint64_t ticket, pvn3d_result** out);
+
+/* One object's pose (ObjectPose). class_name stays valid while the result lives. */
+typedef struct pvn3d_object_pose {
+  int class_id; /* 1.. */
+  const char* class_name;
+  int instance;
+  double rotation[9];    /* object -> camera, row-major */
+  double translation[3]; /* metres, camera frame */
+  double score;          /* inliers / points, 0 to 1 */
+  int inliers, points;
+  double fit_rmse; /* metres */
+} pvn3d_object_pose;
+
+/* NULL is ignored. */
+PVN3D_API void pvn3d_result_destroy(pvn3d_result* result);
+/* Non-zero when the frame had enough valid depth pixels to estimate anything. */
+PVN3D_API int pvn3d_result_usable(const pvn3d_result* result);
+/* Why not, when not usable ("" otherwise); valid while the result lives. */
+PVN3D_API const char* pvn3d_result_reason(const pvn3d_result* result);
+PVN3D_API int pvn3d_result_valid_points(const pvn3d_result* result);
+PVN3D_API double pvn3d_result_total_ms(const pvn3d_result* result);
+PVN3D_API size_t pvn3d_result_object_count(const pvn3d_result* result);
+/* PVN3D_ERROR_INVALID_ARGUMENT for an index >= pvn3d_result_object_count(). */
+PVN3D_API pvn3d_status pvn3d_result_object(const pvn3d_result* result, size_t index,
+                                           pvn3d_object_pose* out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PVN3D_PVN3D_H */
