@@ -133,9 +133,15 @@ target_link_libraries(pvn3d PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
 # Pre-1.0, a minor release may change the ABI: the SONAME carries major and minor.
 set_target_properties(pvn3d PROPERTIES VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+# A shared libpvn3d: nothing undefined left for the app to provide, and only the API exported
+# (cmake/pvn3d.map).
+function(pvn3d_shared_library_options target)
+  target_link_options(${target} PRIVATE "LINKER:--no-undefined"
+                      "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/pvn3d.map")
+  set_target_properties(${target} PROPERTIES LINK_DEPENDS "${PROJECT_SOURCE_DIR}/cmake/pvn3d.map")
+endfunction()
 if(BUILD_SHARED_LIBS)
-  # Nothing undefined left for the app to provide.
-  target_link_options(pvn3d PRIVATE "LINKER:--no-undefined")
+  pvn3d_shared_library_options(pvn3d)
 endif()
 
 # What the in-tree tools (CLI, benches, tests, fuzzers) link: the library and its internal

@@ -4,7 +4,7 @@
 //   pvn3d-bench [--model M | --config full|tiny|compact] [--classes N] [--frames K (10)] [--warmup
 //   W (2)]
 //               [--device D] [--points N] [--size HxW] [--top 15] [--json out.json]
-//               [--sweep points|size] [--mean-shift auto|official|densest]
+//               [--sweep points|size] [--mean-shift auto|official|densest] [--throughput]
 //   pvn3d-bench --network-only --model M --inputs io.safetensors [--frames K] [--warmup W]
 //   pvn3d-bench --help: the options
 //
@@ -25,6 +25,7 @@
 
 #include "bench/bench_util.h"
 #include "bench/synthetic_frame.h"
+#include "bench/throughput.h"
 #include "host/cli/cli_options.h"
 #include "host/model_file.h"
 #include "host/network.h"
@@ -173,7 +174,7 @@ void print_stats(const RunStats& s, int top) {
 struct BenchArgs {
   std::string model, config, device, size, json, sweep, mean_shift = "auto", inputs;
   int classes = 0, frames = 10, warmup = 2, points = 0, top = 15;
-  bool network_only = false;
+  bool network_only = false, throughput = false;
 };
 
 // The network alone (no preprocessing or voting) on the inputs of a golden file.
@@ -268,6 +269,9 @@ int main(int argc, char** argv) {
   app.add_option("--mean-shift", a.mean_shift, "auto, official or densest (auto)")
       ->check(cli::one_of({"auto", "official", "densest"}));
   app.add_flag("--network-only", a.network_only, "time the network alone on --inputs");
+  app.add_flag("--throughput", a.throughput,
+               "frames per second with 1 and 2 frames in flight, 1 and 2 estimators on one device "
+               "(bench/throughput.h)");
   app.add_option("--inputs", a.inputs, "safetensors with rgb, cloud, choose (a golden file)")
       ->type_name("io.safetensors");
   if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
@@ -331,6 +335,14 @@ int main(int argc, char** argv) {
         s = &temp;
         o.num_points = variants[i].points;
         label = variants[i].label;
+      }
+      if (a.throughput) {
+        std::printf("model    %s\n", s->label.c_str());
+        json r = {
+            {"label", label.empty() ? s->label : label},
+            {"throughput", bench::run_throughput(s->model_path, o, frame_count, warmup_count)}};
+        results.push_back(r);
+        continue;
       }
       const RunStats st = run_frames(s->model_path, o, frame_count, warmup_count);
       device_name = st.device_name;

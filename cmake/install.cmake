@@ -57,3 +57,17 @@ set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "mesa-vulkan-drivers, libvulkan-dev")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_GENERATOR DEB)
 include(CPack)
+
+# The static build also links a shared libpvn3d from the same objects, on request only
+# (`cmake --build build --target pvn3d_shared_check`, into build/shared-check/): scripts/package.sh
+# checks its SONAME and that it exports nothing but the API without a second build of the
+# library. (-DBUILD_SHARED_LIBS=ON builds and installs the shared library itself.)
+if(NOT BUILD_SHARED_LIBS)
+  add_library(pvn3d_shared_check SHARED EXCLUDE_FROM_ALL ${pvn3d_objects})
+  set_target_properties(pvn3d_shared_check PROPERTIES OUTPUT_NAME pvn3d
+                        LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/shared-check"
+                        VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  target_link_libraries(pvn3d_shared_check PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
+  pvn3d_shared_library_options(pvn3d_shared_check)
+endif()
