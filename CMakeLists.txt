@@ -13,7 +13,6 @@ option(PVN3D_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PVN3D_BUILD_BENCH "Build the benchmark tools" ON)
 option(PVN3D_BUILD_CLI "Build the pvn3d command-line tool" ON)
 option(PVN3D_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
-option(PVN3D_BUILD_PYTHON "Build the Python module pvn3d (pybind11-dev, python3-dev)" ON)
 # BUILD_SHARED_LIBS (CMake's own option, OFF by default) makes libpvn3d a shared library.
 option(BUILD_SHARED_LIBS "Build libpvn3d as a shared library (static by default)" OFF)
 set(PVN3D_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
@@ -21,6 +20,15 @@ if(PVN3D_SANITIZE)
   add_compile_options(-fsanitize=${PVN3D_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${PVN3D_SANITIZE})
 endif()
+# The Python module: off by default in sanitizer and fuzzer builds, whose instrumented extension
+# Debian's uninstrumented python3 cannot load.
+if(PVN3D_SANITIZE OR PVN3D_BUILD_FUZZERS)
+  set(pvn3d_python_default OFF)
+else()
+  set(pvn3d_python_default ON)
+endif()
+option(PVN3D_BUILD_PYTHON "Build the Python module pvn3d (pybind11-dev, python3-dev)"
+       ${pvn3d_python_default})
 if(PVN3D_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "PVN3D_BUILD_FUZZERS needs clang (CXX=clang++); install clang and libclang-rt-14-dev")

@@ -88,16 +88,16 @@ Resampled run_resample(Context& ctx, const std::vector<uint8_t>& color, FrameLay
                        const std::array<float, kCameraWords>& camera, bool swap = false) {
   const FrameMapping m = frame_mapping(cl.width, cl.height, mw, mh);
   Graph g;
-  const TensorId cf = g.input("color", i32({static_cast<int64_t>((color.size() + 3) / 4)}));
-  const TensorId df = g.input("depth", i32({static_cast<int64_t>((depth.size() + 3) / 4)}));
+  const TensorId cf = g.input("color_frame", i32({static_cast<int64_t>((color.size() + 3) / 4)}));
+  const TensorId df = g.input("depth_frame", i32({static_cast<int64_t>((depth.size() + 3) / 4)}));
   const TensorId cg = g.input("color_geometry", i32({kFrameWords}));
   const TensorId dg = g.input("depth_geometry", i32({kFrameWords}));
   const TensorId cam = g.input("camera", f32({kCameraWords}));
   g.output("rgb", add_resample_color(g, "color", cf, cg, mh, mw));
   g.output("metres", add_resample_depth(g, "depth", df, dg, cam, mh, mw));
   Plan plan(ctx, g);
-  plan.set_input("color", pack_bytes(color));
-  plan.set_input("depth", pack_bytes(depth));
+  plan.set_input("color_frame", pack_bytes(color));
+  plan.set_input("depth_frame", pack_bytes(depth));
   plan.set_input("color_geometry", frame_geometry_tensor(cl, m, swap));
   plan.set_input("depth_geometry", frame_geometry_tensor(dl, m, false));
   plan.set_input("camera", camera);

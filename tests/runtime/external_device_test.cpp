@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "pvn3d/vulkan_interop.h"
+#include "runtime/context.h"
+#include "runtime/driver_pinning.h"
 #include "tests/copy_words_spv.h"
 #include "tests/support/device_test.h"
 #include "tests/support/error_of.h"
@@ -48,6 +50,9 @@ class App {
  public:
   App() {
     load_loader();
+    // As a Context does in leak-checked builds (runtime/driver_pinning.h): the drivers this
+    // instance loads stay mapped, so that their never-freed globals are not reported as leaks.
+    const DriverPinner pinner;
     VkApplicationInfo app{};
     app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
     app.pApplicationName = "pvn3d external device test";
@@ -103,6 +108,7 @@ class App {
     dev.pEnabledFeatures = &features;
     check(vkCreateDevice(gpu, &dev, nullptr, &device), "vkCreateDevice");
     vkGetDeviceQueue(device, family, 0, &queue_handle);
+    if (ContextOptions::from_environment().keep_drivers_loaded) pinner.pin_new();
     create_semaphore_ = proc<PFN_vkCreateSemaphore>(instance, "vkCreateSemaphore");
     destroy_semaphore_ = proc<PFN_vkDestroySemaphore>(instance, "vkDestroySemaphore");
   }
