@@ -165,6 +165,12 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.synth_mini EXIT 0 SETUP mini_dataset EXPECT "wrote 4 frames in 2 scene"
                      COMMAND ${cli} synth --out ${mini} --frames 4 --frames-per-scene 2 --width 128
                              --height 96 --seed 3 --threads 2 --overwrite)
+  # Video sequences (pvn3d synth --sequence): BOP scenes of consecutive frames.
+  pvn3d_process_test(cli.synth_sequence EXIT 0 EXPECT "wrote 6 frames in 2 scene.*sequence.*moving_object\": true"
+                     COMMAND sh -c "${cli} synth --out ${out}/synth_sequence --frames 6 --frames-per-scene 3 --width 64 --height 48 --sequence --moving-object --occlusion-start 1 --occlusion-frames 1 --threads 2 --overwrite && cat ${out}/synth_sequence/dataset_info.json")
+  pvn3d_process_test(cli.synth_moving_object_needs_sequence EXIT 2
+                     EXPECT "--moving-object: --moving-object and --occlusion-\\* need --sequence"
+                     COMMAND ${cli} synth --out ${out}/never --moving-object)
   pvn3d_process_test(cli.eval_gt EXIT 0 REQUIRES mini_dataset
                      EXPECT "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/results.json)

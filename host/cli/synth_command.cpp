@@ -18,6 +18,8 @@ struct SynthArgs {
   long long min_objects = 3, max_objects = 6, threads = 0;
   double min_distance = 0.5, max_distance = 1.2;
   bool no_depth_noise = false, no_full_masks = false, overwrite = false;
+  bool sequence = false, moving_object = false;
+  long long occlusion_frames = 10, occlusion_start = 20;
 };
 
 int synth_command(int argc, char** argv) {
@@ -70,6 +72,18 @@ int synth_command(int argc, char** argv) {
   app.add_flag("--no-depth-noise", a.no_depth_noise, "exact depth (no Kinect-like noise)");
   app.add_flag("--no-full-masks", a.no_full_masks, "skip the unoccluded masks (mask/)");
   app.add_flag("--overwrite", a.overwrite, "replace OUT/SPLIT and OUT/models");
+  app.add_flag("--sequence", a.sequence,
+               "video: each scene folder one shot of one scene, the camera moving smoothly");
+  app.add_flag("--moving-object", a.moving_object,
+               "with --sequence: one object slides and turns on the table");
+  app.add_option("--occlusion-frames", a.occlusion_frames,
+                 "with --sequence: frames an occluder hides that object completely (10; 0: none)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1'000'000));
+  app.add_option("--occlusion-start", a.occlusion_start,
+                 "with --sequence: the frame the occluder starts to slide in (20)")
+      ->type_name("F")
+      ->transform(integer_in(0, 1'000'000));
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
   synth::SynthOptions o;
   o.out_dir = a.out;
@@ -97,6 +111,13 @@ int synth_command(int argc, char** argv) {
   o.render.depth_noise.enabled = !a.no_depth_noise;
   o.render.full_masks = !a.no_full_masks;
   o.overwrite = a.overwrite;
+  o.sequence = a.sequence;
+  o.sequence_options.moving_object = a.moving_object;
+  o.sequence_options.occlusion_frames = static_cast<int>(a.occlusion_frames);
+  o.sequence_options.occlusion_start = static_cast<int>(a.occlusion_start);
+  if (!a.sequence && (a.moving_object || app.count("--occlusion-frames") > 0 ||
+                      app.count("--occlusion-start") > 0))
+    throw UsageError("--moving-object", "--moving-object and --occlusion-* need --sequence");
 
   std::cout << "synth: " << o.frames << " frames " << w << "x" << h << ", seed " << o.seed
             << ", objects:";

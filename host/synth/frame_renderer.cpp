@@ -44,7 +44,7 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
   const size_t N = static_cast<size_t>(W) * H;
   GBuffer g(W, H);
 
-  // Draw 0 is the table, draw i >= 1 the i-th placed object.
+  // Draw 0 is the table, draw i >= 1 the i-th placed object, then the occluders.
   const Mesh table = table_mesh(scene.look_at);
   struct Draw {
     const Mesh* mesh;
@@ -59,6 +59,9 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
     draws.push_back(
         {&o.mesh, &o.texture, scene.R_w2c * p.R_m2w, scene.R_w2c * p.t_m2w + scene.t_w2c});
   }
+  for (const auto& occ : scene.occluders)
+    draws.push_back(
+        {&occ.mesh, &occ.texture, scene.R_w2c * occ.R_m2w, scene.R_w2c * occ.t_m2w + scene.t_w2c});
   for (size_t d = 0; d < draws.size(); ++d) {
     rasterize(cam, *draws[d].mesh, draws[d].R_m2c.cast<float>(), draws[d].t_m2c.cast<float>(),
               static_cast<int32_t>(d), g);

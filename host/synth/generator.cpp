@@ -23,6 +23,9 @@ namespace pvn3d::synth {
 
 namespace {
 
+// The random streams of the sequences' scene layouts, past any frame's stream.
+constexpr uint64_t kSequenceStreams = uint64_t{1} << 40;
+
 struct FrameRecord {
   nlohmann::json camera, gt, gt_info;
   size_t instances = 0;
@@ -151,9 +154,16 @@ SynthSummary generate_dataset(const SynthOptions& o,
       if (i >= o.frames || failed) return;
       try {
         Rng rng(o.seed, static_cast<uint64_t>(i));
-        const SceneSample scene = sample_scene(o.objects, o.camera, o.scene, rng);
-        const RenderedFrame frame = render_frame(o.objects, o.camera, scene, o.render, rng);
         const int scene_id = i / o.frames_per_scene, im_id = i % o.frames_per_scene;
+        SceneSample scene;
+        if (o.sequence) {
+          Rng layout(o.seed, kSequenceStreams + static_cast<uint64_t>(scene_id));
+          scene = sequence_frame(sample_scene(o.objects, o.camera, o.scene, layout), o.objects,
+                                 o.sequence_options, im_id);
+        } else {
+          scene = sample_scene(o.objects, o.camera, o.scene, rng);
+        }
+        const RenderedFrame frame = render_frame(o.objects, o.camera, scene, o.render, rng);
         write_frame_images((split / bop::bop_id(scene_id)).string(), im_id, frame);
         records[i] = {scene_camera_entry(o.camera, scene, depth_scale), scene_gt_entry(frame),
                       scene_gt_info_entry(frame), frame.gt.size()};
@@ -219,8 +229,21 @@ SynthSummary generate_dataset(const SynthOptions& o,
                     {"symmetric", o.objects[i].symmetric_z}});
   }
   write_toolkit_notes((root / "dataset_info.md").string(), o);
+  nlohmann::json sequence = nullptr;
+  if (o.sequence) {
+    const SequenceOptions& q = o.sequence_options;
+    sequence = {{"orbit_deg_per_frame", q.orbit_deg_per_frame},
+                {"elevation_swing_deg", q.elevation_swing_deg},
+                {"distance_swing_m", q.distance_swing},
+                {"swing_period", q.swing_period},
+                {"moving_object", q.moving_object},
+                {"occlusion_frames", q.occlusion_frames},
+                {"occlusion_start", q.occlusion_start},
+                {"occlusion_ramp", q.occlusion_ramp}};
+  }
   write_json_file((root / "dataset_info.json").string(),
                   {{"generator", "pvn3d synth"},
+                   {"sequence", sequence},
                    {"seed", o.seed},
                    {"split", o.split},
                    {"frames", o.frames},

@@ -1,5 +1,7 @@
 // `pvn3d synth`: a whole synthetic BOP dataset, deterministic from the seed. Frame i draws from
-// its own random stream (seed, i), so the result does not depend on the number of threads.
+// its own random stream (seed, i), so the result does not depend on the number of threads (with
+// `sequence`, scene s's layout from the stream (seed, 2^40 + s) and frame i's noise from (seed,
+// i)).
 //
 //   OUT/camera.json, OUT/dataset_info.json (object names, seed, units)
 //   OUT/models/models_info.json, obj_000001.ply ...
@@ -21,6 +23,7 @@
 #include "host/synth/frame_renderer.h"
 #include "host/synth/objects.h"
 #include "host/synth/scene_sampler.h"
+#include "host/synth/sequence.h"
 
 namespace pvn3d::synth {
 
@@ -34,6 +37,10 @@ struct SynthOptions {
   std::vector<SynthObject> objects;
   SceneOptions scene;
   RenderOptions render;
+  // Video: each scene folder one continuous shot of one scene (host/synth/sequence.h) instead of
+  // an independent scene per frame.
+  bool sequence = false;
+  SequenceOptions sequence_options;
   int threads = 0;         // 0: std::thread::hardware_concurrency()
   bool overwrite = false;  // remove an existing OUT/SPLIT and OUT/models first
 };

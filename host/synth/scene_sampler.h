@@ -28,6 +28,15 @@ struct PlacedObject {
   Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();
 };
 
+// Something in the scene that is no object of the dataset (no ground truth, no model): it only
+// hides what is behind it, as a hand or a passer-by does (the video sequences' occluder).
+struct SceneOccluder {
+  Mesh mesh;  // metres
+  Texture texture;
+  Eigen::Matrix3d R_m2w = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();
+};
+
 struct SceneSample {
   Eigen::Matrix3d R_w2c = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t_w2c = Eigen::Vector3d::Zero();
@@ -36,6 +45,7 @@ struct SceneSample {
   Texture table;
   Eigen::Vector3d light_w = Eigen::Vector3d::UnitZ();  // towards the light
   double ambient = 0.4, diffuse = 0.6;
+  std::vector<SceneOccluder> occluders;  // drawn after the objects
 };
 
 SceneSample sample_scene(const std::vector<SynthObject>& objects, const PinholeCamera& camera,
