@@ -62,7 +62,9 @@ void TrackNormalEquationsOp::record(OpRecorder& rec, const std::vector<BoundTens
   struct Push {
     uint32_t width, height, model_stride, classes;
     float gate, tukey_c, edge, min_z;
-    PVN3D_PUSH_FIELDS(Push, width, height, model_stride, classes, gate, tukey_c, edge, min_z)
+    uint32_t model_normals;
+    PVN3D_PUSH_FIELDS(Push, width, height, model_stride, classes, gate, tukey_c, edge, min_z,
+                      model_normals)
   } push{static_cast<uint32_t>(a_.width),
          static_cast<uint32_t>(a_.height),
          checked_u32(in[3].desc.shape[1], "model points"),
@@ -70,7 +72,8 @@ void TrackNormalEquationsOp::record(OpRecorder& rec, const std::vector<BoundTens
          a_.gate,
          a_.tukey_c,
          a_.edge,
-         a_.min_z};
+         a_.min_z,
+         a_.model_normals ? 1u : 0u};
   // The loop over the model points (ceil(M / 64) trips + 1) and the tree reduction (7 runs); the
   // rest is unrolled.
   expect_within_loop_budget(
@@ -190,7 +193,8 @@ std::vector<float> track_normal_equations_reference(
       const float* mp = &model[(cls * stride + m) * kTrackModelWords];
       const Eigen::Vector3f point(mp[0], mp[1], mp[2]), normal(mp[4], mp[5], mp[6]);
       const Eigen::Vector3f s = r * point + t;
-      if (mp[7] != 0 && (r * normal).dot(s) >= 0) continue;
+      const Eigen::Vector3f model_n = r * normal;
+      if (mp[7] != 0 && model_n.dot(s) >= 0) continue;
       acc[kTrackFront] += 1;
       if (!(s.z() > a.min_z)) continue;
       const float u = camera[kFx] * (s.x() / s.z()) + camera[kCx];
@@ -213,6 +217,7 @@ std::vector<float> track_normal_equations_reference(
       if (!(len > 1e-12f)) continue;
       n /= len;
       if (n.dot(q) > 0) n = -n;
+      if (a.model_normals && mp[7] != 0) n = model_n;
       acc[kTrackMeasured] += 1;
       if (z > s.z() + a.gate) {
         acc[kTrackSeeThrough] += 1;

@@ -46,6 +46,10 @@ struct TrackAssociation {
   float tukey_c = 0.01f;  // metres
   float edge = 0.02f;     // metres
   float min_z = 0.01f;    // metres
+  // Fit along the model point's normal (rotated by the pose) where the model has normals, rather
+  // than along the normal taken from the depth image (which still decides that the pixel is
+  // measured). Depth-image normals from neighbouring pixels are noisy at low resolution.
+  bool model_normals = false;
 };
 
 struct TrackStep {

@@ -30,6 +30,7 @@ layout(push_constant) uniform Push {
   float tukey_c;  // metres: residuals at or beyond it get weight 0
   float edge;     // metres: neighbours differing more in depth lie across an edge
   float min_z;    // metres: points nearer than this are behind the camera
+  uint model_normals;  // 1: fit along the model's normal where it has one, not the depth's
 } p;
 
 const uint kWords = 36;
@@ -90,7 +91,8 @@ void main() {
     const vec3 point = model[2 * (first + m)].xyz;
     const vec4 normal = model[2 * (first + m) + 1];
     const vec3 s = r * point + t;
-    if (normal.w != 0.0 && dot(r * normal.xyz, s) >= 0.0) continue;  // faces away
+    const vec3 model_n = r * normal.xyz;
+    if (normal.w != 0.0 && dot(model_n, s) >= 0.0) continue;  // faces away
     acc[kFront] += 1.0;
     if (!(s.z > p.min_z)) continue;
     const float u = camera[kCamFx] * (s.x / s.z) + camera[kCamCx];
@@ -110,6 +112,7 @@ void main() {
     if (!(len > 1e-12)) continue;
     n = n / len;
     if (dot(n, q) > 0.0) n = -n;  // towards the camera
+    if (p.model_normals != 0u && normal.w != 0.0) n = model_n;
     acc[kMeasured] += 1.0;
     if (z > s.z + p.gate) {
       acc[kSeeThrough] += 1.0;  // the object should hide what the camera sees

@@ -171,6 +171,17 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.synth_moving_object_needs_sequence EXIT 2
                      EXPECT "--moving-object: --moving-object and --occlusion-\\* need --sequence"
                      COMMAND ${cli} synth --out ${out}/never --moving-object)
+  # pvn3d track: the shipped model detects, the tracker follows, evaluated as eval evaluates.
+  pvn3d_process_test(cli.track_sequence EXIT 0
+                     EXPECT "\nALL +[1-9][0-9]* .*tracking: 12 frames, [1-9][0-9]* detections .*tracking losses.*per frame [0-9.]+ ms mean"
+                     COMMAND sh -c "${cli} synth --out ${out}/track_sequence --frames 12 --frames-per-scene 6 --width 160 --height 120 --sequence --moving-object --occlusion-frames 0 --seed 9 --threads 2 --overwrite > /dev/null && ${cli} track --model ${shipped_model} --dataset ${out}/track_sequence --redetect-every 4 --out ${out}/track_sequence/track.json")
+  pvn3d_process_test(cli.track_frame_of_another_size EXIT nonzero
+                     EXPECT "64 x 48 but the model takes 160 x 120"
+                     COMMAND sh -c "${cli} synth --out ${out}/track_small --frames 2 --frames-per-scene 2 --width 64 --height 48 --sequence --seed 9 --threads 2 --overwrite > /dev/null && ${cli} track --model ${shipped_model} --dataset ${out}/track_small --out ${out}/track_small/track.json")
+  pvn3d_process_test(cli.track_model_missing EXIT nonzero EXPECT "missing.pvn3d: cannot open"
+                     COMMAND ${cli} track --model missing.pvn3d --dataset ${sample_scene} --out ${out}/track_missing.json)
+  pvn3d_process_test(cli.track_needs_a_model EXIT 2 EXPECT "pvn3d track: --model: required, not given"
+                     COMMAND ${cli} track --dataset ${sample_scene})
   pvn3d_process_test(cli.eval_gt EXIT 0 REQUIRES mini_dataset
                      EXPECT "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/results.json)
@@ -220,7 +231,7 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.help_lists_commands_and_exit_statuses EXIT 0
                      EXPECT "estimate .*eval .*exit status.*\n  2  a bad command line.*\n  3  estimate only"
                      COMMAND ${cli} help)
-  foreach(command IN ITEMS devices selfcheck estimate info make-random-model synth eval object-info)
+  foreach(command IN ITEMS devices selfcheck estimate info make-random-model synth eval track object-info)
     pvn3d_process_test(cli.help_${command} EXIT 0 EXPECT "Usage: pvn3d ${command} .*exit status: 0 done"
                        COMMAND ${cli} ${command} --help)
   endforeach()

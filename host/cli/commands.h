@@ -22,6 +22,7 @@ extern const Command kMakeRandomModelCommand;
 extern const Command kSynthCommand;
 extern const Command kEvalCommand;
 extern const Command kEvalMergeCommand;
+extern const Command kTrackCommand;
 extern const Command kObjectInfoCommand;
 extern const Command kRunModelCommand;
 

@@ -26,8 +26,6 @@ namespace fs = std::filesystem;
 
 namespace pvn3d::cli {
 
-namespace {
-
 std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d) {
   std::set<int> ids;
   if (spec == "models_info") {
@@ -56,6 +54,8 @@ std::string dataset_name(const std::string& dir) {
   const std::string n = fs::absolute(p).filename().string();
   return n.empty() ? "dataset" : n;
 }
+
+namespace {
 
 struct EvalArgs {
   std::string dataset, model, predictor, predictions, split = "test", models, out = "results.json",

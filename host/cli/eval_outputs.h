@@ -2,11 +2,17 @@
 // the results JSON and the tables on stdout, from one function so that both write the same.
 #pragma once
 
+#include <set>
 #include <string>
 
 #include "host/eval/results_writer.h"
 
 namespace pvn3d::cli {
+
+// --symmetric SPEC of eval and track: models_info, ycbv, lm, none or object ids.
+std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d);
+// The dataset folder's own name (bop::results_csv_name turns it into the toolkit's).
+std::string dataset_name(const std::string& dir);
 
 void write_eval_outputs(const EvalReport& report, const EvalOptions& options,
                         const ReportInfo& info, const std::string& out);

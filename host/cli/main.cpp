@@ -25,9 +25,9 @@ using pvn3d::cli::Command;
 const std::vector<const Command*>& all_commands() {
   using namespace pvn3d::cli;
   static const std::vector<const Command*> list = {
-      &kDevicesCommand,         &kSelfcheckCommand, &kEstimateCommand, &kInfoCommand,
-      &kMakeRandomModelCommand, &kSynthCommand,     &kEvalCommand,     &kEvalMergeCommand,
-      &kObjectInfoCommand,      &kRunModelCommand};
+      &kDevicesCommand,         &kSelfcheckCommand,  &kEstimateCommand, &kInfoCommand,
+      &kMakeRandomModelCommand, &kSynthCommand,      &kEvalCommand,     &kEvalMergeCommand,
+      &kTrackCommand,           &kObjectInfoCommand, &kRunModelCommand};
   return list;
 }
 

@@ -59,6 +59,7 @@ Graph build_track_graph(const TrackGraphOptions& o, const TrackModel& model) {
     a.gate = track_gate(o, i);
     a.tukey_c = a.gate;
     a.edge = o.depth_edge;
+    a.model_normals = o.model_normals;
     return a;
   };
   for (int i = 0; i < o.iterations; ++i) {

@@ -17,6 +17,7 @@ namespace pvn3d::tracker {
 struct TrackGraphOptions {
   int width = 0, height = 0, slots = 0, iterations = 0;
   float initial_gate = 0, gate = 0, depth_edge = 0;
+  bool model_normals = false;
 };
 
 // Per class: points (object frame, metres) and normals (empty, or one per point).

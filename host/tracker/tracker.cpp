@@ -126,8 +126,15 @@ struct Tracker::Impl {
     for (size_t c = 1; c < classes.size(); ++c)
       has_model[c] = !m.points[c].empty();
     if (!ctx) ctx = open_device(o.device, o.validation);
-    tracker::TrackGraphOptions g{width,          height, o.max_objects, o.iterations,
-                                 o.initial_gate, o.gate, o.depth_edge};
+    tracker::TrackGraphOptions g;
+    g.width = width;
+    g.height = height;
+    g.slots = o.max_objects;
+    g.iterations = o.iterations;
+    g.initial_gate = o.initial_gate;
+    g.gate = o.gate;
+    g.depth_edge = o.depth_edge;
+    g.model_normals = o.fit_model_normals;
     plan = std::make_unique<Plan>(*ctx, tracker::build_track_graph(g, m));
   }
 

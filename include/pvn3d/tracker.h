@@ -70,6 +70,10 @@ struct TrackerOptions {
   // Neighbouring depth pixels differing by more than this (metres) lie across an edge: no normal
   // is taken across it.
   float depth_edge = 0.02f;
+  // Fit along the model points' normals (rotated by the pose) where model_normals has them,
+  // instead of along the normals of the depth image, which then only tell where the surface is
+  // measured. On the generated 160 x 120 sequences of bench/RESULTS.md it scored slightly lower.
+  bool fit_model_normals = false;
   // Loss tests (see above).
   float min_confidence = 0.3f;
   // Partly outside the image an object can slide along its visible faces (the image border is no

@@ -27,9 +27,11 @@ using kernels::kTrackSumWords;
 struct TrackIcpCase {
   int width, height, per_side;
   double holes;
+  bool model_normals = false;
   std::string name() const {
     return std::to_string(width) + "x" + std::to_string(height) + "_m" +
-           std::to_string(6 * per_side * per_side) + (holes > 0 ? "_holes" : "");
+           std::to_string(6 * per_side * per_side) + (holes > 0 ? "_holes" : "") +
+           (model_normals ? "_model_normals" : "");
   }
 };
 void PrintTo(const TrackIcpCase& c, std::ostream* os) {
@@ -102,7 +104,8 @@ TEST_P(TrackIcpConformance, NormalEquationsAndSolveMatchReference) {
   put_pose(poses, 4, box.rotation, box.translation, 1, 0);  // one model point
   const std::vector<int32_t> depth = kernels::pack_u16(f.depth);
   const auto camera = kernels::camera_tensor(f.k, f.depth_scale);
-  const kernels::TrackAssociation a = association(c.width, c.height);
+  kernels::TrackAssociation a = association(c.width, c.height);
+  a.model_normals = c.model_normals;
   const kernels::TrackStep step;
 
   Graph g;
@@ -142,7 +145,8 @@ TEST_P(TrackIcpConformance, NormalEquationsAndSolveMatchReference) {
 INSTANTIATE_TEST_SUITE_P(
     table, TrackIcpConformance,
     ::testing::Values(TrackIcpCase{17, 13, 1, 0.0}, TrackIcpCase{17, 13, 3, 0.1},
-                      TrackIcpCase{129, 97, 5, 0.05}, TrackIcpCase{640, 480, 13, 0.0},
+                      TrackIcpCase{129, 97, 5, 0.05}, TrackIcpCase{129, 97, 5, 0.05, true},
+                      TrackIcpCase{640, 480, 13, 0.02, true}, TrackIcpCase{640, 480, 13, 0.0},
                       TrackIcpCase{640, 480, 40, 0.02}, TrackIcpCase{1, 1, 2, 0.0},
                       // the most model points the op accepts (60000): its longest loop
                       TrackIcpCase{640, 480, 100, 0.0}),

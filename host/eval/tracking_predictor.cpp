@@ -1,0 +1,75 @@
+#include "host/eval/tracking_predictor.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "host/tracker/model_points.h"
+
+namespace pvn3d {
+
+namespace {
+
+// As the model predictor: 10000 raw units per metre (0.05 mm round trip, 6.5 m range).
+constexpr float kUnitsPerMetre = 10000.0f;
+
+EstimatorOptions estimator_options(const TrackingPredictorOptions& o) {
+  EstimatorOptions e;
+  e.multi_instance = o.multi_instance;
+  return e;
+}
+
+}  // namespace
+
+TrackingPredictor::TrackingPredictor(const TrackingPredictorOptions& o)
+    : context_(o.context ? o.context : open_device()),
+      estimator_(o.model_path, estimator_options(o), context_),
+      name_("pvn3d-track:" + o.model_path) {
+  TrackerOptions t = o.tracker;
+  t.width = 0;  // the model's size: the frames must suit the estimator anyway
+  t.height = 0;
+  tracker::load_model_points(o.models_dir, static_cast<int>(estimator_.model().classes.size()), t);
+  tracker_ = std::make_unique<Tracker>(estimator_.model(), t, context_);
+}
+
+std::vector<PosePrediction> TrackingPredictor::predict(const FrameInput& f) {
+  depth_.resize(f.depth_m.size());
+  for (size_t i = 0; i < f.depth_m.size(); ++i) {
+    const float units = std::round(f.depth_m[i] * kUnitsPerMetre);
+    depth_[i] = units > 0 && units < 65536.0f ? static_cast<uint16_t>(units) : 0;
+  }
+  const CameraIntrinsics k{static_cast<float>(f.K(0, 0)), static_cast<float>(f.K(1, 1)),
+                           static_cast<float>(f.K(0, 2)), static_cast<float>(f.K(1, 2))};
+  const DepthImage depth{f.depth_width, f.depth_height, depth_};
+  ++stats_.frames;
+  const bool detect = f.scene_id != scene_ || tracker_->needs_detection();
+  if (detect) {
+    scene_ = f.scene_id;
+    const auto t0 = std::chrono::steady_clock::now();
+    tracker_->seed(
+        estimator_.estimate({f.rgb.width, f.rgb.height, f.rgb.data}, depth, k, kUnitsPerMetre));
+    stats_.detection_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ++stats_.detections;
+  }
+  const TrackResult r = tracker_->track(depth, k, kUnitsPerMetre);
+  stats_.track_ms.push_back(r.times.total_ms);
+  std::vector<PosePrediction> out;
+  for (const TrackedObject& o : r.objects) {
+    if (o.lost) ++stats_.losses;
+    // A lost object's pose is its last tracked one: stale, so not predicted; unless it is this
+    // frame's detection, which the depth did not confirm (scored by that low confidence).
+    if (o.lost && !(detect && o.frames_tracked == 0)) continue;
+    PosePrediction p;
+    p.obj_id = o.class_id;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j)
+        p.R(i, j) = o.rotation[i][j];
+      p.t(i) = o.translation[i];
+    }
+    p.score = o.confidence;
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace pvn3d
