@@ -17,3 +17,7 @@ pvn3d_warnings(pvn3d-bench-pose)
 add_executable(pvn3d-bench bench_network.cpp synthetic_frame.cpp)
 target_link_libraries(pvn3d-bench PRIVATE pvn3d pvn3d_cli_options)
 pvn3d_warnings(pvn3d-bench)
+# The tracker frame by frame on a rendered video sequence, and its recovery after an occlusion.
+add_executable(pvn3d-bench-track bench_track.cpp)
+target_link_libraries(pvn3d-bench-track PRIVATE pvn3d pvn3d_cli_options)
+pvn3d_warnings(pvn3d-bench-track)

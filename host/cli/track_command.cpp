@@ -31,8 +31,8 @@ struct TrackArgs {
   std::string dataset, model, split = "test", models, out = "track_results.json", csv,
                               symmetric = "models_info", device;
   long long redetect_every = 0, max_frames = 0, iterations = 6;
-  double min_confidence = 0.3, gate = 0.015, initial_gate = 0.04;
-  bool model_normals = false;
+  double min_confidence = 0.15, gate = 0.015, initial_gate = 0.04;
+  bool model_normals = false, culling = false;
   bool multi_instance = false;
 };
 
@@ -89,7 +89,9 @@ int track_command(int argc, char** argv) {
   app.add_option("--iterations", a.iterations, "ICP iterations per frame (6)")
       ->type_name("N")
       ->transform(integer_in(1, 50));
-  app.add_option("--min-confidence", a.min_confidence, "below this an object is lost (0.3)")
+  app.add_option("--min-confidence", a.min_confidence,
+                 "below this an object is lost (0.15; about half of a fully visible object's "
+                 "points face away, and count, unless --back-face-culling)")
       ->type_name("F")
       ->check(number_in(0, 1));
   app.add_option("--gate", a.gate, "metres: the last ICP iterations' and the confidence's (0.015)")
@@ -98,8 +100,11 @@ int track_command(int argc, char** argv) {
   app.add_option("--initial-gate", a.initial_gate, "metres: the first ICP iteration's (0.04)")
       ->type_name("M")
       ->check(number_in(0.001, 1));
+  app.add_flag("--back-face-culling", a.culling,
+               "skip the model points facing away (the meshes' normals); measured worse on the "
+               "thin clamps (bench/RESULTS.md)");
   app.add_flag("--model-normals", a.model_normals,
-               "fit along the model's normals, not the depth image's");
+               "with --back-face-culling: fit along the model's normals, not the depth image's");
   app.add_flag("--multi-instance", a.multi_instance, "detect every centre cluster an instance");
   app.add_option("--device", a.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
@@ -132,6 +137,9 @@ int track_command(int argc, char** argv) {
   p.tracker.initial_gate = static_cast<float>(std::max(a.gate, a.initial_gate));
   p.tracker.fit_model_normals = a.model_normals;
   p.models_dir = dataset.models_dir();
+  p.model_normals = a.culling;
+  if (a.model_normals && !a.culling)
+    throw UsageError("--model-normals", "needs --back-face-culling");
   TrackingPredictor predictor(p);
   info.predictor = predictor.name();
   info.names = dataset.object_names();

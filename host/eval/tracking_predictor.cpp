@@ -27,7 +27,8 @@ TrackingPredictor::TrackingPredictor(const TrackingPredictorOptions& o)
   TrackerOptions t = o.tracker;
   t.width = 0;  // the model's size: the frames must suit the estimator anyway
   t.height = 0;
-  tracker::load_model_points(o.models_dir, static_cast<int>(estimator_.model().classes.size()), t);
+  tracker::load_model_points(o.models_dir, static_cast<int>(estimator_.model().classes.size()), t,
+                             o.model_normals);
   tracker_ = std::make_unique<Tracker>(estimator_.model(), t, context_);
 }
 

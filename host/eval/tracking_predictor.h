@@ -29,7 +29,8 @@ struct TrackingPredictorOptions {
   bool multi_instance = false;
   // The tracker's model points: the dataset's meshes (host/tracker/model_points.h).
   std::string models_dir;
-  TrackerOptions tracker;  // model points, width, height and device are set here
+  bool model_normals = false;  // load the meshes' normals too (back faces skipped)
+  TrackerOptions tracker;      // model points, width, height and device are set here
 };
 
 class TrackingPredictor final : public PosePredictor {

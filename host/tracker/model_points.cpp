@@ -12,7 +12,7 @@
 namespace pvn3d::tracker {
 
 void load_model_points(const std::string& dir, int classes, TrackerOptions& options,
-                       size_t max_points) {
+                       bool with_normals, size_t max_points) {
   require_directory(dir, "a folder of object meshes (obj_000001.ply, ...)");
   options.model_points.assign(static_cast<size_t>(classes), {});
   options.model_normals.assign(static_cast<size_t>(classes), {});
@@ -36,7 +36,7 @@ void load_model_points(const std::string& dir, int classes, TrackerOptions& opti
     for (size_t i = 0; i < mesh.positions.size(); i += step) {
       const auto& p = mesh.positions[i];
       options.model_points[c].push_back({p.x() * 1e-3f, p.y() * 1e-3f, p.z() * 1e-3f});
-      if (unit) {
+      if (unit && with_normals) {
         const auto& n = mesh.normals[i];
         options.model_normals[c].push_back({n.x(), n.y(), n.z()});
       }

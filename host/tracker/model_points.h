@@ -10,10 +10,11 @@
 
 namespace pvn3d::tracker {
 
-// Fills options.model_points and model_normals for classes 1..classes-1 whose mesh exists.
+// Fills options.model_points (and, with `with_normals`, model_normals) for classes 1..classes-1
+// whose mesh exists.
 // Throws FileError naming `dir` when it is not a folder or holds none of the meshes, and the
 // mesh file when it cannot be read.
 void load_model_points(const std::string& dir, int classes, TrackerOptions& options,
-                       size_t max_points = 2000);
+                       bool with_normals, size_t max_points = 2000);
 
 }  // namespace pvn3d::tracker
