@@ -7,7 +7,7 @@
 //       cycling forth and back over --rendered rendered ones (so the motion stays smooth); prints
 //       the per-frame time (track(), its device part and upload), FPS, losses and the tracked
 //       poses' error against the ground truth.
-//   pvn3d-bench-track --recovery --model M [--occlusion-frames 10] [--seed 1]
+//   pvn3d-bench-track --recovery --model M [--occlusion-frames 10] [--redetect-every 5] [--seed 1]
 //       recovery: at the model's size, a sequence where a board hides an object completely for
 //       --occlusion-frames frames; the model detects whenever the tracker asks. Prints, per frame,
 //       the hidden object's state and error, then when it was lost and when it was tracked again
@@ -189,7 +189,7 @@ int speed(int width, int height, int objects, int frames, int rendered, int iter
   return 0;
 }
 
-int recovery(const std::string& model, int hold, bool culling, uint64_t seed,
+int recovery(const std::string& model, int hold, int redetect_every, bool culling, uint64_t seed,
              const std::string& device) {
   auto ctx = open_device(device);
   PoseEstimator estimator(model, {}, ctx);
@@ -201,6 +201,9 @@ int recovery(const std::string& model, int hold, bool culling, uint64_t seed,
   std::fprintf(stderr, "rendering %d frames %dx%d...\n", frames, m.width, m.height);
   const Sequence s = render_sequence(m.width, m.height, 4, frames, seed, motion);
   TrackerOptions o = tracker_options(s, 6, culling);
+  // A lost object comes back only with a detection: after a loss the tracker asks for one at
+  // once, but if the object is still hidden then, only the periodic detection finds it again.
+  o.redetect_every = redetect_every;
   Tracker tracker(m, o, ctx);
   const CameraIntrinsics k = intrinsics(s.camera);
   const int hidden_class = s.frames[0].gt.at(0).object + 1;
@@ -247,7 +250,8 @@ int main(int argc, char** argv) {
     CLI::App app{"the tracker frame by frame on a rendered video sequence", "pvn3d-bench-track"};
     cli::configure_app(app, "exit status: 0 done; 1 an error; 2 a bad option");
     std::string size = "640x480", device, model;
-    long long objects = 5, frames = 300, rendered = 30, iterations = 6, seed = 1, hold = 10;
+    long long objects = 5, frames = 300, rendered = 30, iterations = 6, seed = 1, hold = 10,
+              redetect_every = 5;
     bool recovery_mode = false, culling = false;
     app.add_option("--size", size, "WxH (640x480)")->check(cli::image_size());
     app.add_option("--objects", objects, "objects in the scene (5)")
@@ -264,10 +268,13 @@ int main(int argc, char** argv) {
     app.add_option("--model", model, "the detector for --recovery");
     app.add_option("--occlusion-frames", hold, "frames fully hidden (10)")
         ->transform(cli::integer_in(1, 1000));
+    app.add_option("--redetect-every", redetect_every, "with --recovery: detect every K frames (5)")
+        ->transform(cli::integer_in(0, 1000));
     if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
     if (recovery_mode) {
       if (model.empty()) throw cli::UsageError("--recovery", "needs --model M");
-      return recovery(model, static_cast<int>(hold), culling, static_cast<uint64_t>(seed), device);
+      return recovery(model, static_cast<int>(hold), static_cast<int>(redetect_every), culling,
+                      static_cast<uint64_t>(seed), device);
     }
     const auto x = size.find('x');
     return speed(std::stoi(size.substr(0, x)), std::stoi(size.substr(x + 1)),

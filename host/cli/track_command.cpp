@@ -101,8 +101,8 @@ int track_command(int argc, char** argv) {
       ->type_name("M")
       ->check(number_in(0.001, 1));
   app.add_flag("--back-face-culling", a.culling,
-               "skip the model points facing away (the meshes' normals); measured worse on the "
-               "thin clamps (bench/RESULTS.md)");
+               "skip the model points facing away (the meshes' normals): tighter poses, more "
+               "losses (bench/RESULTS.md)");
   app.add_flag("--model-normals", a.model_normals,
                "with --back-face-culling: fit along the model's normals, not the depth image's");
   app.add_flag("--multi-instance", a.multi_instance, "detect every centre cluster an instance");
