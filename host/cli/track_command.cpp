@@ -129,7 +129,7 @@ int track_command(int argc, char** argv) {
   TrackingPredictorOptions p;
   p.model_path = a.model;
   p.multi_instance = a.multi_instance;
-  p.context = open_device(a.device);
+  p.device = open_device(a.device);
   p.tracker.redetect_every = static_cast<int>(a.redetect_every);
   p.tracker.iterations = static_cast<int>(a.iterations);
   p.tracker.min_confidence = static_cast<float>(a.min_confidence);

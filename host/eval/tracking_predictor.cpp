@@ -21,15 +21,15 @@ EstimatorOptions estimator_options(const TrackingPredictorOptions& o) {
 }  // namespace
 
 TrackingPredictor::TrackingPredictor(const TrackingPredictorOptions& o)
-    : context_(o.context ? o.context : open_device()),
-      estimator_(o.model_path, estimator_options(o), context_),
+    : device_(o.device ? o.device : open_device()),
+      estimator_(o.model_path, estimator_options(o), device_),
       name_("pvn3d-track:" + o.model_path) {
   TrackerOptions t = o.tracker;
   t.width = 0;  // the model's size: the frames must suit the estimator anyway
   t.height = 0;
   tracker::load_model_points(o.models_dir, static_cast<int>(estimator_.model().classes.size()), t,
                              o.model_normals);
-  tracker_ = std::make_unique<Tracker>(estimator_.model(), t, context_);
+  tracker_ = std::make_unique<Tracker>(estimator_.model(), t, device_);
 }
 
 std::vector<PosePrediction> TrackingPredictor::predict(const FrameInput& f) {

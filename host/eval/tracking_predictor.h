@@ -24,8 +24,8 @@ struct TrackingStats {
 
 struct TrackingPredictorOptions {
   std::string model_path;
-  // The device both the estimator and the tracker use; null: open one ($PVN3D_DEVICE).
-  std::shared_ptr<Context> context;
+  // The device both the estimator and the tracker use; empty: open one ($PVN3D_DEVICE).
+  Device device;
   bool multi_instance = false;
   // The tracker's model points: the dataset's meshes (host/tracker/model_points.h).
   std::string models_dir;
@@ -42,7 +42,7 @@ class TrackingPredictor final : public PosePredictor {
   const TrackingStats& stats() const { return stats_; }
 
  private:
-  std::shared_ptr<Context> context_;
+  Device device_;
   PoseEstimator estimator_;
   std::unique_ptr<Tracker> tracker_;
   std::string name_;

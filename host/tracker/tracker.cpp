@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/estimator/device_handle.h"
 #include "host/io/camera_json.h"
 #include "host/tracker/seed_check.h"
 #include "host/tracker/track_assessment.h"
@@ -125,7 +126,7 @@ struct Tracker::Impl {
     has_model.assign(classes.size(), false);
     for (size_t c = 1; c < classes.size(); ++c)
       has_model[c] = !m.points[c].empty();
-    if (!ctx) ctx = open_device(o.device, o.validation);
+    if (!ctx) ctx = context_of(open_device(o.device, o.validation));
     tracker::TrackGraphOptions g;
     g.width = width;
     g.height = height;
@@ -273,9 +274,8 @@ struct Tracker::Impl {
   }
 };
 
-Tracker::Tracker(const ModelSummary& model, const TrackerOptions& options,
-                 std::shared_ptr<Context> device)
-    : impl_(std::make_unique<Impl>(model, options, std::move(device))) {}
+Tracker::Tracker(const ModelSummary& model, const TrackerOptions& options, const Device& device)
+    : impl_(std::make_unique<Impl>(model, options, context_of(device))) {}
 Tracker::~Tracker() = default;
 Tracker::Tracker(Tracker&&) noexcept = default;
 Tracker& Tracker::operator=(Tracker&&) noexcept = default;

@@ -93,7 +93,7 @@ enum class TrackLoss {
   kNoDepth,        // no depth where the object should be (an all-invalid frame included)
   kInvalidPose,    // the refined pose is not finite
 };
-const char* track_loss_name(TrackLoss loss);
+PVN3D_API const char* track_loss_name(TrackLoss loss);
 
 struct TrackedObject {
   int class_id = 0;
@@ -125,12 +125,12 @@ struct TrackResult {
   TrackTimes times;
 };
 
-class Tracker {
+class PVN3D_API Tracker {
  public:
   // `model`: the estimator's model() (class names, input size). `device`: share an estimator's
-  // device (open_device); null opens one from options.device.
-  Tracker(const ModelSummary& model, const TrackerOptions& options,
-          std::shared_ptr<Context> device = nullptr);
+  // device (open_device, PoseEstimator::device()); an empty Device opens one from
+  // options.device.
+  Tracker(const ModelSummary& model, const TrackerOptions& options, const Device& device = {});
   ~Tracker();
   Tracker(Tracker&&) noexcept;
   Tracker& operator=(Tracker&&) noexcept;

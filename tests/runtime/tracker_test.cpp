@@ -107,7 +107,7 @@ double rotation_error(const TrackedObject& o, const TrackBox& b) {
 class TrackerTest : public DeviceTest {};
 
 TEST_F(TrackerTest, FollowsMovingBoxesFromAPerturbedSeed) {
-  Tracker tracker(box_model(), box_options(), shared_context());
+  Tracker tracker(box_model(), box_options(), shared_device());
   EXPECT_TRUE(tracker.needs_detection());
   tracker.seed(seed_from(boxes_at(0), 0.006, 0.04));  // 1 cm and 2.3 degrees off
   EXPECT_FALSE(tracker.needs_detection());
@@ -130,7 +130,7 @@ TEST_F(TrackerTest, FollowsMovingBoxesFromAPerturbedSeed) {
 }
 
 TEST_F(TrackerTest, FullOcclusionIsALossAndASeedRecovers) {
-  Tracker tracker(box_model(), box_options(), shared_context());
+  Tracker tracker(box_model(), box_options(), shared_device());
   auto boxes = boxes_at(0);
   tracker.seed(seed_from(boxes, 0, 0));
   // A large untracked board in front of box A hides it completely.
@@ -169,7 +169,7 @@ TEST_F(TrackerTest, FullOcclusionIsALossAndASeedRecovers) {
 }
 
 TEST_F(TrackerTest, AnObjectLeavingTheImageIsLost) {
-  Tracker tracker(box_model(), box_options(), shared_context());
+  Tracker tracker(box_model(), box_options(), shared_device());
   auto boxes = boxes_at(0);
   boxes[0].translation.x() = 0.22;
   tracker.seed(seed_from(boxes, 0, 0));
@@ -203,7 +203,7 @@ TEST_F(TrackerTest, AnObjectLeavingTheImageIsLost) {
 }
 
 TEST_F(TrackerTest, AllInvalidDepthLosesEveryObject) {
-  Tracker tracker(box_model(), box_options(), shared_context());
+  Tracker tracker(box_model(), box_options(), shared_device());
   tracker.seed(seed_from(boxes_at(0), 0, 0));
   Frame f = frame_of(boxes_at(0));
   std::fill(f.f.depth.begin(), f.f.depth.end(), 0);
@@ -224,7 +224,7 @@ TEST_F(TrackerTest, AllInvalidDepthLosesEveryObject) {
 TEST_F(TrackerTest, AsksForADetectionEveryKFrames) {
   TrackerOptions o = box_options();
   o.redetect_every = 3;
-  Tracker tracker(box_model(), o, shared_context());
+  Tracker tracker(box_model(), o, shared_device());
   tracker.seed(seed_from(boxes_at(0), 0, 0));
   const Frame f = frame_of(boxes_at(0));
   for (int i = 1; i <= 3; ++i) {
@@ -238,7 +238,7 @@ TEST_F(TrackerTest, AsksForADetectionEveryKFrames) {
 }
 
 TEST_F(TrackerTest, RefusesBadInputByName) {
-  Tracker tracker(box_model(), box_options(), shared_context());
+  Tracker tracker(box_model(), box_options(), shared_device());
   const auto boxes = boxes_at(0);
   FrameResult other = seed_from(boxes, 0, 0);
   other.objects[0].class_name = "mug";  // another model's class 1
@@ -278,26 +278,26 @@ TEST_F(TrackerTest, RefusesBadInputByName) {
 TEST_F(TrackerTest, RefusesInconsistentOptionsByName) {
   TrackerOptions o = box_options();
   o.model_points[2].push_back({0, 0, 0});  // one more point than normals
-  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_context()); }).find("class 2 has"),
+  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_device()); }).find("class 2 has"),
             std::string::npos);
   o = box_options();
   o.model_points.clear();
-  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_context()); }).find("model_points"),
+  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_device()); }).find("model_points"),
             std::string::npos);
   o = box_options();
   o.model_points.resize(5);
   o.model_normals.resize(5);
-  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_context()); }).find("the model 3"),
+  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_device()); }).find("the model 3"),
             std::string::npos);
   o = box_options();
   o.gate = 0.1f;  // wider than the initial gate
-  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_context()); }).find("initial_gate"),
+  EXPECT_NE(error_of([&] { Tracker(box_model(), o, shared_device()); }).find("initial_gate"),
             std::string::npos);
   // A class without model points cannot be seeded.
   o = box_options();
   o.model_points[2].clear();
   o.model_normals[2].clear();
-  Tracker partial(box_model(), o, shared_context());
+  Tracker partial(box_model(), o, shared_device());
   EXPECT_NE(error_of([&] { partial.seed(seed_from(boxes_at(0), 0, 0)); }).find("no model points"),
             std::string::npos);
 }
