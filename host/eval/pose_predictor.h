@@ -16,6 +16,7 @@
 
 #include "host/eval/bop_dataset.h"
 #include "host/io/image_io.h"
+#include "pvn3d/pose_estimator.h"
 
 namespace pvn3d {
 
@@ -28,6 +29,12 @@ struct FrameInput {
   int depth_width = 0, depth_height = 0;
   std::vector<float> depth_m;  // H x W metres, 0 = no measurement; empty unless needs_images()
 };
+
+// The frame's depth in raw units of 1 / units_per_metre metres, as a PoseEstimator takes it (0
+// where there is no measurement or the value does not fit 16 bits), into `out`.
+void depth_as_units(const FrameInput& f, float units_per_metre, std::vector<uint16_t>& out);
+// The frame's pinhole intrinsics as the public API names them.
+CameraIntrinsics intrinsics_of(const FrameInput& f);
 
 struct PosePrediction {
   int obj_id = 0;  // BOP object id (the dataset's models_info.json key)

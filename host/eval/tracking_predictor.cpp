@@ -33,13 +33,8 @@ TrackingPredictor::TrackingPredictor(const TrackingPredictorOptions& o)
 }
 
 std::vector<PosePrediction> TrackingPredictor::predict(const FrameInput& f) {
-  depth_.resize(f.depth_m.size());
-  for (size_t i = 0; i < f.depth_m.size(); ++i) {
-    const float units = std::round(f.depth_m[i] * kUnitsPerMetre);
-    depth_[i] = units > 0 && units < 65536.0f ? static_cast<uint16_t>(units) : 0;
-  }
-  const CameraIntrinsics k{static_cast<float>(f.K(0, 0)), static_cast<float>(f.K(1, 1)),
-                           static_cast<float>(f.K(0, 2)), static_cast<float>(f.K(1, 2))};
+  depth_as_units(f, kUnitsPerMetre, depth_);
+  const CameraIntrinsics k = intrinsics_of(f);
   const DepthImage depth{f.depth_width, f.depth_height, depth_};
   ++stats_.frames;
   const bool detect = f.scene_id != scene_ || tracker_->needs_detection();

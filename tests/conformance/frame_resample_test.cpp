@@ -22,14 +22,6 @@ namespace {
 
 using namespace kernels;
 
-void expect_bit_exact(const std::string& label, const std::vector<float>& got,
-                      const std::vector<float>& want) {
-  std::vector<int32_t> g(got.size()), w(want.size());
-  std::memcpy(g.data(), got.data(), got.size() * 4);
-  std::memcpy(w.data(), want.data(), want.size() * 4);
-  PVN3D_EXPECT_EXACT(label, g, w);
-}
-
 struct ResampleCase {
   int64_t frame_w, frame_h, model_w, model_h;
   FramePixels color;

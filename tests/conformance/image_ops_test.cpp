@@ -19,15 +19,6 @@ namespace {
 
 using namespace kernels;
 
-// Bit-exact comparison, printed like the other conformance lines.
-void expect_bit_exact(const std::string& label, const std::vector<float>& got,
-                      const std::vector<float>& want) {
-  std::vector<int32_t> g(got.size()), w(want.size());
-  std::memcpy(g.data(), got.data(), got.size() * 4);
-  std::memcpy(w.data(), want.data(), want.size() * 4);
-  PVN3D_EXPECT_EXACT(label, g, w);
-}
-
 struct ImageCase {
   int64_t h, w;
   std::string name() const { return std::to_string(h) + "x" + std::to_string(w); }

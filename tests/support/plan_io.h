@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -47,3 +48,17 @@ inline size_t count_mismatches(const std::vector<int32_t>& got, const std::vecto
                               << ((want).size() > pvn3d_first_ ? (want)[pvn3d_first_] : -999)    \
                               << ")";                                                            \
   } while (0)
+
+namespace pvn3d::test {
+
+// Bit-exact comparison of floats (their bit patterns as i32), printed like the other conformance
+// lines: for ops that must reproduce their reference's arithmetic exactly.
+inline void expect_bit_exact(const std::string& label, const std::vector<float>& got,
+                             const std::vector<float>& want) {
+  std::vector<int32_t> g(got.size()), w(want.size());
+  std::memcpy(g.data(), got.data(), got.size() * 4);
+  std::memcpy(w.data(), want.data(), want.size() * 4);
+  PVN3D_EXPECT_EXACT(label, g, w);
+}
+
+}  // namespace pvn3d::test
