@@ -97,7 +97,8 @@ ContextOptions ContextOptions::from_environment() {
     const std::string value = env(variable);
     if (!value.empty()) o.variant_overrides[family] = value;
   }
-  o.pipeline_cache_dir = pipeline_cache_dir_from_environment();
+  o.pipeline_cache_dir = pvn3d::pipeline_cache_dir(env("PVN3D_PIPELINE_CACHE_DIR"),
+                                                   env("XDG_CACHE_HOME"), env("HOME"));
   return o;
 }
 

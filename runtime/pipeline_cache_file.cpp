@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <system_error>
@@ -41,11 +40,6 @@ std::string hex(uint64_t v, int digits) {
   return buf;
 }
 
-std::string env(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? v : "";
-}
-
 // Why Vulkan's own header in `data` does not belong to `info`, or "".
 std::string vulkan_header_mismatch(std::span<const uint8_t> data, const DeviceInfo& info) {
   if (data.size() < kVulkanHeaderBytes) return "shorter than Vulkan's pipeline cache header";
@@ -76,13 +70,11 @@ std::string pipeline_cache_file_name(const DeviceInfo& info) {
          hex(info.driver_version, 8) + "-" + uuid + ".bin";
 }
 
-std::filesystem::path pipeline_cache_dir_from_environment() {
-  const std::string own = env("PVN3D_PIPELINE_CACHE_DIR");
+std::filesystem::path pipeline_cache_dir(const std::string& own, const std::string& xdg_cache_home,
+                                         const std::string& home) {
   if (own == "off") return {};
   if (!own.empty()) return own;
-  const std::string xdg = env("XDG_CACHE_HOME");
-  if (!xdg.empty()) return std::filesystem::path(xdg) / "pvn3d-vk";
-  const std::string home = env("HOME");
+  if (!xdg_cache_home.empty()) return std::filesystem::path(xdg_cache_home) / "pvn3d-vk";
   if (!home.empty()) return std::filesystem::path(home) / ".cache" / "pvn3d-vk";
   return {};
 }

@@ -24,9 +24,11 @@ namespace pvn3d {
 // "pipelines-10de-2330-9b1c4000-<32 hex digits>.bin"
 std::string pipeline_cache_file_name(const DeviceInfo& info);
 
-// The folder the environment asks for: $PVN3D_PIPELINE_CACHE_DIR; else $XDG_CACHE_HOME/pvn3d-vk;
-// else $HOME/.cache/pvn3d-vk; empty when none is set or PVN3D_PIPELINE_CACHE_DIR is "off".
-std::filesystem::path pipeline_cache_dir_from_environment();
+// The folder the environment's values ask for (ContextOptions::from_environment passes them):
+// `own` ($PVN3D_PIPELINE_CACHE_DIR); else `xdg_cache_home`/pvn3d-vk; else `home`/.cache/pvn3d-vk;
+// empty when all are empty or `own` is "off".
+std::filesystem::path pipeline_cache_dir(const std::string& own, const std::string& xdg_cache_home,
+                                         const std::string& home);
 
 struct PipelineCacheData {
   std::vector<uint8_t> data;  // what vkCreatePipelineCache may be given; empty when refused

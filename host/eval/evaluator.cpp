@@ -133,6 +133,37 @@ struct EvalModel {
   std::vector<bop19::SymmetryTransform> symmetries;
 };
 
+// Each object's model, read once on first use: points for ADD / ADD-S and MSSD / MSPD, and the
+// VSD renderer when the BOP19 metrics are computed.
+class EvalModels {
+ public:
+  EvalModels(const bop::Dataset& dataset, bool with_renderer)
+      : dataset_(dataset), with_renderer_(with_renderer) {}
+
+  EvalModel& operator()(int obj_id) {
+    auto it = models_.find(obj_id);
+    if (it != models_.end()) return it->second;
+    const std::string path = dataset_.model_path(obj_id);
+    Mesh mesh = read_mesh(path);
+    if (mesh.positions.empty()) throw FileError(path, "model has no vertices");
+    EvalModel m;
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : mesh.positions) {
+      m.points_mm.push_back(p.cast<double>());
+      pts.push_back(p.cast<double>() / 1000.0);
+    }
+    m.points_m = std::make_unique<ModelPoints>(std::move(pts));
+    m.symmetries = bop19::symmetry_transformations(dataset_.objects().at(obj_id));
+    if (with_renderer_) m.renderer = std::make_unique<bop19::VsdRenderer>(std::move(mesh));
+    return models_.emplace(obj_id, std::move(m)).first->second;
+  }
+
+ private:
+  const bop::Dataset& dataset_;
+  bool with_renderer_;
+  std::map<int, EvalModel> models_;
+};
+
 // Why the BOP19 metrics cannot be computed for these frames, or "".
 std::string bop19_blocker(const bop::Dataset& dataset,
                           const std::vector<const bop::Frame*>& frames) {
@@ -152,8 +183,7 @@ std::string bop19_blocker(const bop::Dataset& dataset,
 // of eval_calc_scores.py with visib_gt_min = -1).
 bop19::FrameRecord bop19_frame(const bop::Dataset& dataset, const bop::Frame& f,
                                const std::map<int, int>& targets,
-                               const std::vector<PosePrediction>& poses,
-                               const std::function<EvalModel&(int)>& model) {
+                               const std::vector<PosePrediction>& poses, EvalModels& model) {
   bop19::FrameRecord rec;
   rec.scene_id = f.scene_id;
   rec.im_id = f.im_id;
@@ -252,37 +282,6 @@ std::vector<std::pair<size_t, const bop::Frame*>> frames_of_shard(
     mine.emplace_back(k, all[k]);
   return mine;
 }
-
-// Each object's model, read once on first use: points for ADD / ADD-S and MSSD / MSPD, and the
-// VSD renderer when the BOP19 metrics are computed.
-class EvalModels {
- public:
-  EvalModels(const bop::Dataset& dataset, bool with_renderer)
-      : dataset_(dataset), with_renderer_(with_renderer) {}
-
-  EvalModel& operator()(int obj_id) {
-    auto it = models_.find(obj_id);
-    if (it != models_.end()) return it->second;
-    const std::string path = dataset_.model_path(obj_id);
-    Mesh mesh = read_mesh(path);
-    if (mesh.positions.empty()) throw FileError(path, "model has no vertices");
-    EvalModel m;
-    std::vector<Eigen::Vector3d> pts;
-    for (const auto& p : mesh.positions) {
-      m.points_mm.push_back(p.cast<double>());
-      pts.push_back(p.cast<double>() / 1000.0);
-    }
-    m.points_m = std::make_unique<ModelPoints>(std::move(pts));
-    m.symmetries = bop19::symmetry_transformations(dataset_.objects().at(obj_id));
-    if (with_renderer_) m.renderer = std::make_unique<bop19::VsdRenderer>(std::move(mesh));
-    return models_.emplace(obj_id, std::move(m)).first->second;
-  }
-
- private:
-  const bop::Dataset& dataset_;
-  bool with_renderer_;
-  std::map<int, EvalModel> models_;
-};
 
 // A ground-truth object id must be one models_info.json describes.
 void check_known_object(const bop::Dataset& dataset, int obj_id, const bop::Frame& f) {
@@ -422,9 +421,6 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   if (have_target_file) target_file = bop19::read_test_targets(targets_path);
 
   EvalModels models(dataset, bop19_missing.empty());
-  const std::function<EvalModel&(int)> model = [&](int obj_id) -> EvalModel& {
-    return models(obj_id);
-  };
 
   std::vector<FrameEvaluation> results;
   for (size_t done = 0; done < mine.size(); ++done) {
@@ -451,7 +447,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
       }
       for (const auto& [obj, n] : targets)
         check_known_object(dataset, obj, f);
-      fe.bop19 = bop19_frame(dataset, f, targets, poses, model);
+      fe.bop19 = bop19_frame(dataset, f, targets, poses, models);
     }
     fe.confusions = frame_confusions(f, poses, dataset.objects(), options.confusion_fraction);
     fe.predictions = {f.scene_id, f.im_id, reported ? *reported : measured, std::move(poses)};
