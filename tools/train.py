@@ -36,7 +36,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def parse_args(argv):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--train", required=True, help="BOP dataset root to train on")
+    p.add_argument("--train", required=True, action="append",
+                   help="BOP dataset root to train on; repeat to train on several (same objects)")
     p.add_argument("--val", required=True, help="BOP dataset root to validate on")
     p.add_argument("--split", default="test", help="split folder of both datasets (test)")
     p.add_argument("--config", default="compact", help="compact, tiny, full or a JSON file")
@@ -47,6 +48,14 @@ def parse_args(argv):
     p.add_argument("--lr-base", type=float, default=1e-5)
     p.add_argument("--lr-max", type=float, default=1e-3)
     p.add_argument("--cycles", type=int, default=3, help="triangular LR cycles over the run")
+    p.add_argument("--lr-mode", choices=["triangular", "triangular2"], default="triangular",
+                   help="CyclicLR mode: every cycle to --lr-max (triangular), or each cycle's "
+                   "peak half the last one's (triangular2)")
+    p.add_argument("--save-every", type=int, default=200,
+                   help="iterations between saves of the resumable state (checkpoints/resume.pt)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from checkpoints/resume.pt under --out (the same arguments); "
+                   "the result equals an uninterrupted run")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--workers", type=int, default=2, help="processes building the caches")
@@ -95,6 +104,45 @@ def validate(model, data, dataset, objects, vote):
     return s["all"]["adds_auc"], s["all"]["add_s_auc"], s
 
 
+def save_resume(path, model, opt, sched, loop):
+    """Everything an interrupted run needs to go on exactly as if it had not stopped: the unfolded
+    training weights, the optimiser and scheduler, the loop counters and every generator."""
+    # CyclicLR's state holds a weak reference to its scale function, which cannot be pickled; the
+    # rebuilt scheduler has its own, so only the counters and learning rates are kept.
+    sched_state = {k: v for k, v in sched.state_dict().items()
+                   if k not in ("_scale_fn_ref", "_scale_fn_custom")}
+    state = {"model": model.state_dict(), "opt": opt.state_dict(), "sched": sched_state,
+             "torch_rng": torch.get_rng_state(), "g": loop["g"].get_state(),
+             "np_rng": loop["rng"].bit_generator.state,
+             **{k: loop[k] for k in ("it", "order", "best", "best_it", "history", "elapsed")}}
+    torch.save(state, path + ".tmp")
+    os.replace(path + ".tmp", path)
+
+
+def load_resume(path, model, opt, sched, loop):
+    state = torch.load(path, weights_only=False)  # our own file, written by save_resume
+    model.load_state_dict(state["model"])
+    opt.load_state_dict(state["opt"])
+    sched.load_state_dict(state["sched"])
+    torch.set_rng_state(state["torch_rng"])
+    loop["g"].set_state(state["g"])
+    loop["rng"].bit_generator.state = state["np_rng"]
+    for k in ("it", "order", "best", "best_it", "history", "elapsed"):
+        loop[k] = state[k]
+
+
+def training_cache(args, c, spec, objects, logf):
+    """The training frames of every --train root, concatenated (one cache file per root)."""
+    parts = []
+    for k, root in enumerate(args.train):
+        name = "train" if k == 0 else f"train{k}"
+        parts.append(cache(args, name, root, c, spec, objects, args.seed + 2000 * k,
+                           args.max_train_frames, logf))
+    if len(parts) == 1:
+        return parts[0]
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
 def save_checkpoint(path, model, scaling, opt, epoch, it, best):
     """The official checkpoint layout; the weights folded for raw inputs (input_scaling.py)."""
     state = {"epoch": epoch, "it": it, "best_prec": best,
@@ -116,9 +164,12 @@ def main(argv=None):
     log(f"start: {command}", logf)
     t_start = time.time()
 
-    train_ds = bop_data.Dataset(args.train, args.split)
+    train_ds = bop_data.Dataset(args.train[0], args.split)
     val_ds = bop_data.Dataset(args.val, args.split)
     objects = objects_mod.dataset_objects(train_ds, args.pvn3d)
+    for root in args.train[1:]:
+        if objects_mod.dataset_objects(bop_data.Dataset(root, args.split), args.pvn3d) != objects:
+            raise SystemExit(f"{root}: its objects differ from those of {args.train[0]}")
     names = ["background"] + [o["name"] for o in objects]
     c = cfg.load(args.config, num_classes=len(names))
     spec = {**model_file.PRESETS["ycb"]["input"], "fill_depth_holes": False,
@@ -126,8 +177,7 @@ def main(argv=None):
     vote = model_file.PRESETS["ycb"]["voting"]
     log(f"config {c['name']}: {c['height']}x{c['width']}, {c['num_points']} points, classes "
         f"{names}; input {spec}", logf)
-    train = cache(args, "train", args.train, c, spec, objects, args.seed, args.max_train_frames,
-                  logf)
+    train = training_cache(args, c, spec, objects, logf)
     val = cache(args, "val", args.val, c, spec, objects, args.seed + 1000, args.val_frames, logf)
     log(f"caches ready in {time.time() - t_start:.0f} s: {len(train['labels'])} training, "
         f"{len(val['labels'])} validation frames", logf)
@@ -141,17 +191,32 @@ def main(argv=None):
     total = max(1, int(round(args.epochs * per_epoch)))
     step = max(1, total // (2 * args.cycles))
     sched = torch.optim.lr_scheduler.CyclicLR(opt, base_lr=args.lr_base, max_lr=args.lr_max,
-                                              step_size_up=step, mode="triangular",
+                                              step_size_up=step, mode=args.lr_mode,
                                               cycle_momentum=False)
     val_every = args.val_every or max(1, total // 10)
-    rng = np.random.default_rng(args.seed)
-    g = torch.Generator().manual_seed(args.seed)
-    history = {"loss": [], "val": [], "config": c["name"], "command": command}
+    # The loop's state: what save_resume keeps ("elapsed": training seconds before this process).
+    loop = {"rng": np.random.default_rng(args.seed), "g": torch.Generator().manual_seed(args.seed),
+            "history": {"loss": [], "val": [], "config": c["name"], "command": command},
+            "best": -1.0, "best_it": 0, "it": 0, "order": np.zeros(0, dtype=np.int64),
+            "elapsed": 0.0}
     ckpt_dir = os.path.join(args.out, "checkpoints")
-    best, best_it, it, order = -1.0, 0, 0, np.zeros(0, dtype=np.int64)
-    t0, t_val = time.time(), 0.0
+    resume_path = os.path.join(ckpt_dir, "resume.pt")
+    if args.resume and os.path.exists(resume_path):
+        load_resume(resume_path, model, opt, sched, loop)
+        log(f"resumed from {resume_path} at iteration {loop['it']}", logf)
+    elif args.resume:
+        log(f"--resume: no {resume_path} yet, starting at iteration 0", logf)
+    rng, g, history = loop["rng"], loop["g"], loop["history"]
+    it, order, best, best_it = loop["it"], loop["order"], loop["best"], loop["best_it"]
+    it0, t0, t_val, elapsed0 = it, time.time(), 0.0, loop["elapsed"]
     log(f"training: {total} iterations of {args.batch} ({args.epochs} epochs of {per_epoch}), "
-        f"LR {args.lr_base:g}..{args.lr_max:g} triangular, half cycle {step} iterations", logf)
+        f"LR {args.lr_base:g}..{args.lr_max:g} {args.lr_mode}, half cycle {step} iterations", logf)
+
+    def checkpoint_loop():
+        loop.update(it=it, order=order, best=best, best_it=best_it,
+                    elapsed=elapsed0 + time.time() - t0)
+        save_resume(resume_path, model, opt, sched, loop)
+
     while it < total:
         if len(order) < args.batch:
             order = np.concatenate([order, rng.permutation(n_frames)])
@@ -171,7 +236,7 @@ def main(argv=None):
                                 float(parts["ctr"])])
         if it % args.log_every == 0 or it == total:
             recent = np.asarray(history["loss"][-args.log_every:])[:, 1:].mean(axis=0)
-            rate = (time.time() - t0 - t_val) / it  # seconds per training iteration
+            rate = (time.time() - t0 - t_val) / (it - it0)  # seconds per training iteration
             log(f"it {it}/{total} ep {it / per_epoch:.2f} loss {recent[0]:.4f} (seg "
                 f"{recent[1]:.4f} kp {recent[2]:.4f} ctr {recent[3]:.4f}) lr "
                 f"{sched.get_last_lr()[0]:.2e} {rate:.2f} s/it ETA "
@@ -196,8 +261,12 @@ def main(argv=None):
                 json.dump(history, f)
             plot.training_curves(history, os.path.join(args.out, "curves.png"),
                                  f"PVN3D {c['name']}: {n_frames} frames, batch {args.batch}")
-    log(f"done: {total} iterations in {time.time() - t0:.0f} s (all: {time.time() - t_start:.0f}"
-        f" s); best validation ADD-S AUC {best:.2f} at iteration {best_it}", logf)
+        if it % args.save_every == 0 or it % val_every == 0 or it == total:
+            checkpoint_loop()
+    train_s = elapsed0 + time.time() - t0
+    log(f"done: {total} iterations in {train_s:.0f} s of training (this process: "
+        f"{time.time() - t_start:.0f} s); best validation ADD-S AUC {best:.2f} at iteration "
+        f"{best_it}", logf)
     if args.model_out:
         best_path = os.path.join(ckpt_dir, "pvn3d_best.pth.tar")
         state, _ = checkpoint.load_model_state(best_path)

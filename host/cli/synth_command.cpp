@@ -15,8 +15,9 @@ struct SynthArgs {
   std::string out, split = "test", k, objects = "default";
   std::vector<std::string> meshes;
   long long frames = 1000, seed = 0, frames_per_scene = 100, width = 640, height = 480;
-  long long min_objects = 3, max_objects = 6, threads = 0;
-  double min_distance = 0.5, max_distance = 1.2;
+  long long min_objects = 3, max_objects = 6, copies = 1, threads = 0;
+  long long min_distractors = 0, max_distractors = 0;
+  double min_distance = 0.5, max_distance = 1.2, min_elevation = 30, max_elevation = 80;
   bool no_depth_noise = false, no_full_masks = false, overwrite = false;
 };
 
@@ -52,12 +53,32 @@ int synth_command(int argc, char** argv) {
       ->type_name("PATH[@DIAMETER_MM]")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->allow_extra_args(false);
-  app.add_option("--min-objects", a.min_objects, "objects per scene, at least (3)")
+  app.add_option("--min-objects", a.min_objects,
+                 "classes per scene, at least (3; 0 allows scenes without objects)")
       ->type_name("N")
-      ->transform(integer_in(1, 1000));
-  app.add_option("--max-objects", a.max_objects, "objects per scene, at most (6)")
+      ->transform(integer_in(0, 1000));
+  app.add_option("--max-objects", a.max_objects,
+                 "classes per scene, at most (6; 0: no objects, an empty table)")
       ->type_name("N")
-      ->transform(integer_in(1, 1000));
+      ->transform(integer_in(0, 1000));
+  app.add_option("--copies", a.copies, "instances of each class in a scene: 1 to K (1)")
+      ->type_name("K")
+      ->transform(integer_in(1, 20));
+  app.add_option("--min-distractors", a.min_distractors,
+                 "clutter of no class (random boxes, cylinders, cones, balls, slabs), at least (0)")
+      ->type_name("N")
+      ->transform(integer_in(0, 100));
+  app.add_option("--max-distractors", a.max_distractors, "clutter objects, at most (0)")
+      ->type_name("N")
+      ->transform(integer_in(0, 100));
+  app.add_option("--min-elevation", a.min_elevation,
+                 "camera elevation above the table in degrees, at least (30)")
+      ->type_name("DEG")
+      ->check(finite_number());
+  app.add_option("--max-elevation", a.max_elevation,
+                 "at most (80; 89 looks straight down: an empty table is then a flat wall)")
+      ->type_name("DEG")
+      ->check(finite_number());
   app.add_option("--min-distance", a.min_distance, "nearest object distance in metres (0.5)")
       ->type_name("M")
       ->check(finite_number());
@@ -91,6 +112,11 @@ int synth_command(int argc, char** argv) {
   o.objects = synth::resolve_objects(a.objects, meshes);
   o.scene.min_objects = static_cast<int>(a.min_objects);
   o.scene.max_objects = static_cast<int>(a.max_objects);
+  o.scene.max_copies = static_cast<int>(a.copies);
+  o.scene.min_distractors = static_cast<int>(a.min_distractors);
+  o.scene.max_distractors = static_cast<int>(a.max_distractors);
+  o.scene.min_elevation_deg = a.min_elevation;
+  o.scene.max_elevation_deg = a.max_elevation;
   o.scene.min_distance = a.min_distance;
   o.scene.max_distance = a.max_distance;
   o.threads = static_cast<int>(a.threads);

@@ -44,7 +44,8 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
   const size_t N = static_cast<size_t>(W) * H;
   GBuffer g(W, H);
 
-  // Draw 0 is the table, draw i >= 1 the i-th placed object.
+  // Draw 0 is the table, draw i >= 1 the i-th placed object, then the distractors (clutter that
+  // hides what it covers and has no ground truth).
   const Mesh table = table_mesh(scene.look_at);
   struct Draw {
     const Mesh* mesh;
@@ -56,6 +57,11 @@ RenderedFrame render_frame(const std::vector<SynthObject>& objects, const Pinhol
   draws.push_back({&table, &scene.table, scene.R_w2c, scene.t_w2c});
   for (const auto& p : scene.objects) {
     const SynthObject& o = objects[p.object];
+    draws.push_back(
+        {&o.mesh, &o.texture, scene.R_w2c * p.R_m2w, scene.R_w2c * p.t_m2w + scene.t_w2c});
+  }
+  for (const auto& p : scene.distractors) {
+    const SynthObject& o = scene.distractor_objects.at(p.object);
     draws.push_back(
         {&o.mesh, &o.texture, scene.R_w2c * p.R_m2w, scene.R_w2c * p.t_m2w + scene.t_w2c});
   }

@@ -38,8 +38,16 @@ void check_options(const SynthOptions& o) {
   if (!(o.camera.fx > 0) || !(o.camera.fy > 0))
     throw std::invalid_argument("synth: fx, fy must be > 0");
   if (o.objects.empty()) throw std::invalid_argument("synth: no objects");
-  if (o.scene.min_objects < 1 || o.scene.max_objects < o.scene.min_objects) {
-    throw std::invalid_argument("synth: need 1 <= --min-objects <= --max-objects");
+  if (o.scene.min_objects < 0 || o.scene.max_objects < o.scene.min_objects) {
+    throw std::invalid_argument("synth: need 0 <= --min-objects <= --max-objects");
+  }
+  if (o.scene.max_copies < 1) throw std::invalid_argument("synth: --copies must be >= 1");
+  if (o.scene.min_distractors < 0 || o.scene.max_distractors < o.scene.min_distractors) {
+    throw std::invalid_argument("synth: need 0 <= --min-distractors <= --max-distractors");
+  }
+  if (!(o.scene.min_elevation_deg >= 1) || !(o.scene.max_elevation_deg <= 89) ||
+      o.scene.max_elevation_deg < o.scene.min_elevation_deg) {
+    throw std::invalid_argument("synth: need 1 <= --min-elevation <= --max-elevation <= 89");
   }
   if (!(o.scene.min_distance > 0.05) || o.scene.max_distance < o.scene.min_distance) {
     throw std::invalid_argument("synth: need 0.05 < --min-distance <= --max-distance");

@@ -94,4 +94,24 @@ Eigen::Vector3f albedo(const Texture& t, const Eigen::Vector3f& p_object) {
   return c.cwiseMax(0.f).cwiseMin(1.f);
 }
 
+Eigen::Vector3f hsv_colour(double h, double s, double v) {
+  const double c = v * s, hp = std::fmod(h, 1.0) * 6, x = c * (1 - std::abs(std::fmod(hp, 2) - 1));
+  double r = 0, g = 0, b = 0;
+  if (hp < 1) {
+    r = c, g = x;
+  } else if (hp < 2) {
+    r = x, g = c;
+  } else if (hp < 3) {
+    g = c, b = x;
+  } else if (hp < 4) {
+    g = x, b = c;
+  } else if (hp < 5) {
+    r = x, b = c;
+  } else {
+    r = c, b = x;
+  }
+  const double m = v - c;
+  return Eigen::Vector3f(r + m, g + m, b + m);
+}
+
 }  // namespace pvn3d::synth

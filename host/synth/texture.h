@@ -29,6 +29,9 @@ struct Texture {
 // The albedo at object-frame point p.
 Eigen::Vector3f albedo(const Texture& texture, const Eigen::Vector3f& p);
 
+// The linear RGB colour of hue h (0..1, wrapping), saturation s and value v.
+Eigen::Vector3f hsv_colour(double h, double s, double v);
+
 // Smooth value noise in [0, 1) at p (lattice spacing 1), from `seed`.
 float value_noise(const Eigen::Vector3f& p, unsigned seed);
 

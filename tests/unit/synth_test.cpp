@@ -11,6 +11,7 @@
 
 #include "host/eval/bop_dataset.h"
 #include "host/synth/depth_noise.h"
+#include "host/synth/frame_renderer.h"
 #include "host/synth/objects.h"
 #include "host/synth/scene_sampler.h"
 #include "tests/support/mini_dataset.h"
@@ -183,6 +184,123 @@ TEST(Synth, MasksAndStatisticsAgree) {
       }
     }
   }
+}
+
+TEST(Synth, CopiesPutSeveralInstancesOfAClassInAScene) {
+  const auto objects = resolve_objects("default", {});
+  const PinholeCamera cam = ycb_k1_camera(160, 120);
+  SceneOptions opt;
+  opt.max_copies = 3;
+  opt.min_objects = opt.max_objects = 2;
+  int scenes_with_copies = 0;
+  for (uint64_t s = 0; s < 30; ++s) {
+    Rng rng(5, s);
+    const SceneSample sc = sample_scene(objects, cam, opt, rng);
+    std::vector<int> per_class(objects.size(), 0);
+    for (const auto& p : sc.objects)
+      ++per_class[static_cast<size_t>(p.object)];
+    int classes = 0, most = 0;
+    for (int n : per_class) {
+      classes += n > 0;
+      most = std::max(most, n);
+    }
+    EXPECT_LE(classes, 2) << "scene " << s;
+    EXPECT_LE(most, 3) << "scene " << s;
+    scenes_with_copies += most >= 2;
+  }
+  // Copies are drawn 1..3 per class: about 2 in 3 classes get two or more.
+  EXPECT_GE(scenes_with_copies, 15);
+}
+
+TEST(Synth, OneCopyAndNoClutterDrawTheSameScenesAsTheDefaults) {
+  const auto objects = resolve_objects("default", {});
+  const PinholeCamera cam = ycb_k1_camera(160, 120);
+  SceneOptions plain, explicit_defaults;
+  explicit_defaults.max_copies = 1;
+  explicit_defaults.min_distractors = explicit_defaults.max_distractors = 0;
+  for (uint64_t s = 0; s < 5; ++s) {
+    Rng a(3, s), b(3, s);
+    const SceneSample x = sample_scene(objects, cam, plain, a);
+    const SceneSample y = sample_scene(objects, cam, explicit_defaults, b);
+    ASSERT_EQ(x.objects.size(), y.objects.size());
+    for (size_t i = 0; i < x.objects.size(); ++i) {
+      EXPECT_EQ(x.objects[i].object, y.objects[i].object);
+      EXPECT_EQ(x.objects[i].t_m2w, y.objects[i].t_m2w);
+    }
+    EXPECT_TRUE(y.distractors.empty());
+    EXPECT_EQ(a.uniform(), b.uniform());  // the same number of draws
+  }
+}
+
+TEST(Synth, DistractorsHideWhatTheyCoverAndHaveNoGroundTruth) {
+  const auto objects = resolve_objects("default", {});
+  const PinholeCamera cam = ycb_k1_camera(160, 120);
+  SceneOptions opt;
+  opt.min_distractors = 3;
+  opt.max_distractors = 4;
+  int changed_frames = 0;
+  for (uint64_t s = 0; s < 8; ++s) {
+    Rng rng(9, s);
+    const SceneSample with = sample_scene(objects, cam, opt, rng);
+    ASSERT_LE(with.distractors.size(), 4u);
+    ASSERT_EQ(with.distractors.size(), with.distractor_objects.size());
+    // A crowded scene may have no free footprint left for clutter; those frames show nothing.
+    if (with.distractors.empty()) continue;
+    SceneSample without = with;
+    without.distractors.clear();
+    RenderOptions ro;
+    ro.depth_noise.enabled = false;
+    ro.rgb_noise = 0;
+    Rng r1(1, s), r2(1, s);
+    const RenderedFrame a = render_frame(objects, cam, with, ro, r1);
+    const RenderedFrame b = render_frame(objects, cam, without, ro, r2);
+    ASSERT_EQ(a.gt.size(), with.objects.size());
+    ASSERT_EQ(a.gt.size(), b.gt.size());
+    size_t differing = 0, outside_masks = 0;
+    for (size_t i = 0; i < a.depth.data.size(); ++i) {
+      if (a.depth.data[i] == b.depth.data[i]) continue;
+      ++differing;
+      bool in_mask = false;
+      for (const auto& m : b.mask_visib)
+        in_mask = in_mask || m.data[i];
+      outside_masks += !in_mask;
+      // Clutter stands on the table or in front of what it covers: never farther away.
+      if (b.depth.data[i] != 0 && a.depth.data[i] != 0) {
+        EXPECT_LT(a.depth.data[i], b.depth.data[i]) << "scene " << s << " pixel " << i;
+      }
+    }
+    changed_frames += outside_masks > 0;
+    for (size_t g = 0; g < a.gt.size(); ++g) {
+      EXPECT_LE(a.gt[g].px_count_visib, b.gt[g].px_count_visib);  // only ever hidden
+      for (size_t i = 0; i < a.mask_visib[g].data.size(); ++i) {
+        if (a.mask_visib[g].data[i]) {
+          EXPECT_TRUE(b.mask_visib[g].data[i]);
+        }
+      }
+    }
+    EXPECT_GT(differing, 0u) << "scene " << s;
+  }
+  EXPECT_GE(changed_frames, 5);
+}
+
+TEST(Synth, ScenesWithoutObjectsAreEmptyTablesOrWalls) {
+  test::TempDir dir;
+  auto o = test::mini_dataset_options(dir.path().string());
+  o.scene.min_objects = o.scene.max_objects = 0;
+  o.scene.min_elevation_deg = o.scene.max_elevation_deg = 89;  // straight down: a flat wall
+  const SynthSummary s = generate_dataset(o);
+  EXPECT_EQ(s.instances, 0u);
+  const auto d = bop::Dataset::open(dir.path().string(), "test");
+  size_t frames = 0;
+  for (const auto& scene : d.scenes())
+    for (const auto& f : scene.frames) {
+      EXPECT_TRUE(f.gt.empty());
+      ++frames;
+    }
+  EXPECT_EQ(frames, 3u);
+  o.scene.min_elevation_deg = 0;  // below the table
+  o.overwrite = true;
+  EXPECT_THROW(generate_dataset(o), std::invalid_argument);
 }
 
 TEST(Synth, MeshObjectsAreRescaledToTheirDiameter) {

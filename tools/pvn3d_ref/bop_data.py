@@ -103,8 +103,12 @@ class Frame:
     def label_image(self):
         """H x W int: the obj_id of the instance visible at each pixel (mask_visib), 0 elsewhere.
 
-        Instance g's mask is mask_visib/{im:06d}_{g:06d}.png; visible masks do not overlap."""
+        Instance g's mask is mask_visib/{im:06d}_{g:06d}.png; visible masks do not overlap. A
+        frame without instances (an empty table, clutter only) is background everywhere."""
         labels, inst = None, None
+        if not self.gt:
+            shape = self.depth_raw().shape
+            return np.zeros(shape, dtype=np.int64), np.full(shape, -1, dtype=np.int64)
         for g, entry in enumerate(self.gt):
             m = read_png(os.path.join(self.scene_dir, "mask_visib",
                                       f"{self.im_id:06d}_{g:06d}.png")) > 0
