@@ -89,6 +89,23 @@ std::vector<ObjectInfo> parse_objects(const json& j, const std::string& file) {
     o.radius = field<float>(j[i], "radius", p, file);
     o.diameter = field<float>(j[i], "diameter", p, file);
     o.symmetric = field<bool>(j[i], "symmetric", p, file);
+    if (j[i].contains("surface")) {
+      const json& sf = j[i]["surface"];
+      const std::string ps = p + "surface.";
+      o.surface_area = field<float>(sf, "area", ps, file);
+      const json pts = field<json>(sf, "points", ps, file),
+                 nrm = field<json>(sf, "normals", ps, file);
+      if (!pts.is_array() || !nrm.is_array() || pts.size() != nrm.size())
+        fail(file, "metadata fields '" + ps + "points' and '" + ps +
+                       "normals' must be lists of the same length");
+      if (pts.size() > kMaxSurfacePointsInFile)
+        fail(file, "metadata field '" + ps + "points' holds " + std::to_string(pts.size()) +
+                       " points, more than " + std::to_string(kMaxSurfacePointsInFile));
+      for (size_t k = 0; k < pts.size(); ++k) {
+        o.surface_points.push_back(vec3(pts[k], ps + "points[" + std::to_string(k) + "]", file));
+        o.surface_normals.push_back(vec3(nrm[k], ps + "normals[" + std::to_string(k) + "]", file));
+      }
+    }
     objects.push_back(std::move(o));
   }
   return objects;
@@ -108,13 +125,13 @@ json objects_json(const std::vector<ObjectInfo>& objects) {
       kps.push_back(k);
     for (const auto& c : o.corners)
       corners.push_back(c);
-    list.push_back({{"name", o.name},
-                    {"keypoints", kps},
-                    {"corners", corners},
-                    {"center", o.center},
-                    {"radius", o.radius},
-                    {"diameter", o.diameter},
-                    {"symmetric", o.symmetric}});
+    json entry = {{"name", o.name},          {"keypoints", kps},   {"corners", corners},
+                  {"center", o.center},      {"radius", o.radius}, {"diameter", o.diameter},
+                  {"symmetric", o.symmetric}};
+    if (!o.surface_points.empty())
+      entry["surface"] = {
+          {"area", o.surface_area}, {"points", o.surface_points}, {"normals", o.surface_normals}};
+    list.push_back(std::move(entry));
   }
   return list;
 }
@@ -235,6 +252,26 @@ std::vector<std::string> Model::problems() const {
       check_point(o.keypoints[k], "keypoint " + std::to_string(k));
     for (size_t k = 0; k < o.corners.size(); ++k)
       check_point(o.corners[k], "corner " + std::to_string(k));
+    if (o.surface_points.size() != o.surface_normals.size())
+      p.push_back(w + " has " + std::to_string(o.surface_points.size()) + " surface points but " +
+                  std::to_string(o.surface_normals.size()) + " normals");
+    // An area beyond 1000 diameter^2 (a sphere's is 3.1) is not this object's: metres and
+    // millimetres mixed up, or garbage.
+    if (!o.surface_points.empty() &&
+        !(o.surface_area > 0 && o.surface_area <= 1000.0 * o.diameter * o.diameter))
+      p.push_back(w + " surface.area " + number_text(o.surface_area) +
+                  " m^2 must be positive and at most 1000 x diameter^2");
+    for (size_t k = 0; k < o.surface_points.size(); ++k)
+      check_point(o.surface_points[k], "surface point " + std::to_string(k));
+    for (size_t k = 0; k < o.surface_normals.size(); ++k) {
+      const Vec3& n = o.surface_normals[k];
+      const double len = std::sqrt(double{n[0]} * n[0] + double{n[1]} * n[1] + double{n[2]} * n[2]);
+      if (!(std::abs(len - 1.0) <= 1e-3)) {
+        p.push_back(w + " surface normal " + std::to_string(k) + " has length " + number_text(len) +
+                    ", not 1");
+        break;  // one line is enough: a file with one bad normal usually has many
+      }
+    }
   }
   if (!(voting.bandwidth > 0) || !(voting.bandwidth <= kMaxObjectSize))
     p.push_back("voting.bandwidth must be positive and at most " +

@@ -32,7 +32,12 @@ struct ObjectInfo {
   float radius = 0;
   float diameter = 0;
   bool symmetric = false;
+  // Optional (empty in older files): points spread evenly over the surface with their outward
+  // unit normals and the surface's area (m^2), for checking a pose against the observed depth.
+  std::vector<Vec3> surface_points, surface_normals;
+  float surface_area = 0;
 };
+
 
 enum class ChannelOrder { kRgb, kBgr };
 enum class NormalsMode { kFullCloud, kSampled };
@@ -77,6 +82,8 @@ constexpr size_t kMaxNameBytes = 256;
 // Objects larger than this radius (metres) are refused: such a value is millimetres given as
 // metres, and it would scale every pose it takes part in.
 constexpr float kMaxObjectSize = 10.0f;
+// Surface samples per object a model file may hold.
+constexpr size_t kMaxSurfacePointsInFile = 4096;
 // "" when `name` is a valid class or object name, else what is wrong with it.
 std::string name_problem(const std::string& name);
 // `name` in double quotes with quotes, backslashes and control characters escaped, for messages.

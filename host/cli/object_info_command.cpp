@@ -19,7 +19,7 @@ int object_info_command(int argc, char** argv) {
   configure_app(app, exit_status_footer());
   std::string path, units = "mm", name, out;
   bool symmetric = false;
-  long long keypoints = 8;
+  long long keypoints = 8, surface_points = 512;
   app.add_option("MESH", path, "the object's mesh (.ply or .off)")->required();
   app.add_option("--units", units, "the mesh's unit: mm or m (mm)")
       ->type_name("U")
@@ -30,6 +30,10 @@ int object_info_command(int argc, char** argv) {
   app.add_option("--keypoints", keypoints, "keypoints picked by FPS (8)")
       ->type_name("N")
       ->transform(integer_in(1, 1024));
+  app.add_option("--surface-points", surface_points,
+                 "points spread over the surface, for checking poses against depth (512; 0: none)")
+      ->type_name("N")
+      ->transform(integer_in(0, static_cast<long long>(kMaxSurfacePoints)));
   const CLI::Option* out_option =
       app.add_option("--out", out, "write the entry here instead of stdout")->type_name("FILE");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
@@ -37,7 +41,8 @@ int object_info_command(int argc, char** argv) {
   require_regular_file(path);
   const Mesh mesh = read_mesh(path);
   const auto k = static_cast<size_t>(keypoints);
-  const ObjectGeometry g = object_geometry(mesh, units == "mm" ? 0.001 : 1.0, k);
+  const ObjectGeometry g =
+      object_geometry(mesh, units == "mm" ? 0.001 : 1.0, k, static_cast<size_t>(surface_points));
   if (!*name_option) name = std::filesystem::path(path).stem().string();
   const std::string why = name_problem(name);
   if (!why.empty())

@@ -103,6 +103,8 @@ def object_problems(c, classes, objects):
                                  f"than twice the diameter {o['diameter']:.4g} m")
             if not isinstance(o["symmetric"], bool):
                 raise ValueError("symmetric must be true or false")
+            if "surface" in o:
+                _check_surface(o["surface"], center, o["diameter"])
             if isinstance(classes, list) and i + 1 < len(classes) and o["name"] != classes[i + 1]:
                 raise ValueError(f"name differs from classes[{i + 1}]")
         except KeyError as e:
@@ -112,21 +114,56 @@ def object_problems(c, classes, objects):
     return problems
 
 
-def make_object(name, keypoints, corners, radius=None, diameter=None, symmetric=False):
+MAX_SURFACE_POINTS = 4096  # host/model_file.h kMaxSurfacePointsInFile
+
+
+def _check_surface(sf, center, diameter):
+    """The C++ reader's rules for an object's optional `surface` entry."""
+    if not isinstance(sf, dict):
+        raise ValueError("surface must be an object")
+    pts = np.asarray(sf["points"], dtype=np.float64)
+    nrm = np.asarray(sf["normals"], dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1:] != (3,) or nrm.shape != pts.shape:
+        raise ValueError("surface points and normals must be lists of the same number of "
+                         "[x, y, z] rows")
+    if len(pts) > MAX_SURFACE_POINTS:
+        raise ValueError(f"surface holds {len(pts)} points, more than {MAX_SURFACE_POINTS}")
+    if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(nrm))):
+        raise ValueError("surface points and normals must be finite")
+    if len(pts) and np.abs(np.linalg.norm(nrm, axis=1) - 1).max() > 1e-3:
+        raise ValueError("surface normals must have length 1")
+    if len(pts) and np.linalg.norm(pts - center, axis=1).max() > 2 * diameter:
+        raise ValueError("a surface point lies more than twice the diameter from the centre")
+    area = sf["area"]
+    if isinstance(area, bool) or not isinstance(area, (int, float)) or not \
+            0 < area <= 1000 * diameter ** 2:
+        raise ValueError("surface.area must be positive and at most 1000 x diameter^2")
+
+
+def make_object(name, keypoints, corners, radius=None, diameter=None, symmetric=False,
+                surface=None):
     """An `objects` entry. radius and diameter default to the corner box's half diagonal and
-    diagonal (how gen_obj_info.py defines the radius; docs/pvn3d-notes.md 6.5)."""
+    diagonal (how gen_obj_info.py defines the radius; docs/pvn3d-notes.md 6.5). `surface`:
+    {"area", "points", "normals"} as `pvn3d object-info` prints it, or None."""
     corners = _points(corners, 8, f"{name}: corners")
     diagonal = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0)))
-    return {"name": name, "keypoints": np.asarray(keypoints, dtype=np.float64).tolist(),
-            "corners": corners.tolist(), "center": corners.mean(axis=0).tolist(),
-            "radius": float(diagonal / 2 if radius is None else radius),
-            "diameter": float(diagonal if diameter is None else diameter),
-            "symmetric": bool(symmetric)}
+    o = {"name": name, "keypoints": np.asarray(keypoints, dtype=np.float64).tolist(),
+         "corners": corners.tolist(), "center": corners.mean(axis=0).tolist(),
+         "radius": float(diagonal / 2 if radius is None else radius),
+         "diameter": float(diagonal if diameter is None else diameter),
+         "symmetric": bool(symmetric)}
+    if surface is not None:
+        o["surface"] = {"area": float(surface["area"]),
+                        "points": np.asarray(surface["points"], dtype=np.float64).tolist(),
+                        "normals": np.asarray(surface["normals"], dtype=np.float64).tolist()}
+    return o
 
 
-def write(path, c, tensors, classes, objects, dataset="ycb", source="", input_overrides=None):
+def write(path, c, tensors, classes, objects, dataset="ycb", source="", input_overrides=None,
+          voting=None):
     """Writes a model file; refuses (ValueError listing every problem) tensors or objects that do
-    not fit `c`. tensors: official key -> array (float32 on disk, in the official key order)."""
+    not fit `c`. tensors: official key -> array (float32 on disk, in the official key order).
+    voting: the dataset preset's unless given."""
     arrays = {k: np.asarray(v.detach().cpu().numpy() if hasattr(v, "detach") else v)
               for k, v in tensors.items()}
     problems = tensor_problems(c, arrays) + object_problems(c, classes, objects)
@@ -137,7 +174,7 @@ def write(path, c, tensors, classes, objects, dataset="ycb", source="", input_ov
         "format": FORMAT, "format_version": FORMAT_VERSION, "config": cfg.to_json(c),
         "classes": json.dumps(classes), "objects": json.dumps(objects),
         "input": json.dumps({**preset["input"], **(input_overrides or {})}),
-        "voting": json.dumps(preset["voting"]), "source": source,
+        "voting": json.dumps(voting or preset["voting"]), "source": source,
     }
     ordered = {k: arrays[k].astype(np.float32) for k in expected_shapes(c)}
     safetensors_io.save(path, ordered, metadata)

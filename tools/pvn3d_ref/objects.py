@@ -37,5 +37,5 @@ def dataset_objects(dataset, pvn3d, num_keypoints=8):
                "--keypoints", str(num_keypoints)] + (["--symmetric"] if i in symmetric else [])
         o = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
         out.append(model_file.make_object(o["name"], o["keypoints"], o["corners"], o["radius"],
-                                          o["diameter"], o["symmetric"]))
+                                          o["diameter"], o["symmetric"], o.get("surface")))
     return out
