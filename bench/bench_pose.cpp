@@ -2,8 +2,8 @@
 //
 //   pvn3d-bench-pose mean_shift [--n 12288] [--groups 1] [--batches 1] [--iterations 300]
 //                               [--workgroups 0] [--reps 3] [--warmup 1]
-//   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--linemod]
-//                         [--densest] [--reps 3]
+//   pvn3d-bench-pose post [--n 12288] [--objects 6] [--classes 22] [--multi] [--min-votes 0]
+//                         [--linemod] [--densest] [--reps 3]
 //   pvn3d-bench-pose pre [--height 480] [--width 640] [--n 12288] [--sampled]
 //                        [--scene plane|synth|real] [--reps 3]
 //   pvn3d-bench-pose MODE --help: the mode's options
@@ -34,6 +34,7 @@
 #include "bench/bench_util.h"
 #include "bench/synthetic_frame.h"
 #include "host/cli/cli_options.h"
+#include "host/estimator/instance_votes.h"
 #include "host/pose/post_processor.h"
 #include "host/preprocess/preprocessor.h"
 #include "kernels/mean_shift.h"
@@ -54,6 +55,7 @@ struct Args {
   uint32_t workgroups = 0;
   int objects = 6, classes = 22, height = 480, width = 640;
   bool multi = false, linemod = false, sampled = false, densest = false;
+  long long min_votes = 0;
   std::string scene = "plane";
 };
 
@@ -203,6 +205,7 @@ int bench_post(const Args& a) {
   const VotingSpec voting = a.linemod ? VotingSpec{0.08f, false, false} : VotingSpec{};
   pose::PostProcessOptions options;
   options.multi_instance = a.multi;
+  options.min_votes = instance_vote_threshold(static_cast<int>(a.min_votes), static_cast<int>(a.n));
   if (a.densest) options.mean_shift_seeds = kernels::MeanShiftSeeds::kDensest;
   Graph g;
   pose::HeadTensors h{g.input("seg", f32({a.classes, a.n})),
@@ -345,6 +348,9 @@ int main(int argc, char** argv) {
   post->add_option("--classes", a.classes, "classes with the background (22)")
       ->transform(cli::integer_in(2, 2048));
   post->add_flag("--multi", a.multi, "multi-instance voting");
+  post->add_option("--min-votes", a.min_votes,
+                   "with --multi: votes a cluster needs (0: 3 per 1024 points, as estimate)")
+      ->transform(cli::integer_in(0, 1 << 20));
   post->add_flag("--linemod", a.linemod, "LineMOD's voting (no mask refinement)");
   post->add_flag("--densest", a.densest, "mean-shift moves only the densest seed");
   CLI::App* pre = app.add_subcommand("pre", "the whole Preprocessor on a synthetic depth image");

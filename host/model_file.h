@@ -38,7 +38,6 @@ struct ObjectInfo {
   float surface_area = 0;
 };
 
-
 enum class ChannelOrder { kRgb, kBgr };
 enum class NormalsMode { kFullCloud, kSampled };
 

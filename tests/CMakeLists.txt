@@ -138,14 +138,15 @@ if(PVN3D_BUILD_CLI)
                      COMMAND sh -c "${cli} make-random-model --config tiny --classes 6 --out ${out}/cli_estimate.pvn3d && ${cli} estimate --model ${out}/cli_estimate.pvn3d ${tiny_frame} --out ${out}/cli_poses.json --overlay ${out}/cli_overlay.png")
   # A JPEG colour image (baseline and progressive, PIL-encoded from the sample scene) with the
   # shipped model: the Huffman-table guard of host/io/image_io.cpp must let real JPEGs through,
-  # and every object of the scene is found.
+  # and every object of the scene is found (--keep-all: the JPEG's clamp is found at a confidence
+  # just below the default 0.2).
   foreach(kind IN ITEMS "" "_progressive")
     pvn3d_process_test(cli.estimate_jpeg_rgb${kind} EXIT 0
                        EXPECT "box .*can .*mug .*clamp .*clamp_xl"
                        COMMAND ${cli} estimate --model ${shipped_model}
                                --rgb ${data}/jpeg/sample_scene_rgb${kind}.jpg
                                --depth ${sample_scene}/test/000000/depth/000000.png
-                               --camera ${sample_scene}/camera.json
+                               --camera ${sample_scene}/camera.json --keep-all
                                --out ${out}/jpeg${kind}_poses.json)
   endforeach()
   # Bad inputs of estimate, each refused by name before any work.
@@ -201,6 +202,27 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_scores_are_confidences EXIT 0
                      EXPECT "scores: 5 rows, 5 in \\(0, 1\\), 5 distinct"
                      COMMAND sh -c "mkdir -p ${out}/confidence && ${cli} eval --dataset ${sample_scene} --model ${shipped_model} --out ${out}/confidence/results.json --csv ${out}/confidence/scores.csv > /dev/null && awk -F, 'NR > 1 { n++; if ($4 > 0 && $4 < 1) ok++; if (!($4 in seen)) d++; seen[$4] = 1 } END { printf \"scores: %d rows, %d in (0, 1), %d distinct\\n\", n, ok, d }' ${out}/confidence/scores.csv")
+  # The pose confidence: estimate prints it with the fit residual; eval's confidence table at the
+  # default threshold (0.2) keeps all 5 poses of the shipped scene (3 right; the clamps, at 2.3 and
+  # 2.4 cm, count as neither right nor wrong, so precision is 60 %); frames without objects
+  # (pvn3d synth seeds no fitting used) have nothing reported at the default threshold: 20 flat
+  # walls none, 33 empty tables at most the 1 pose measured (bench/RESULTS.md).
+  pvn3d_process_test(cli.estimate_prints_confidence EXIT 0
+                     EXPECT "can +#0 +t = .* m +confidence 0\\.[0-9]+ +fit_rmse [0-9.]+ mm +\\(surface"
+                     COMMAND ${cli} estimate --model ${shipped_model}
+                             --rgb ${sample_scene}/test/000000/rgb/000000.png
+                             --depth ${sample_scene}/test/000000/depth/000000.png
+                             --camera ${sample_scene}/camera.json --keep-all)
+  pvn3d_process_test(cli.eval_confidence_table EXIT 0
+                     EXPECT "confidence at threshold 0\\.20 .*\n  ALL +5 +3 +0 +100\\.0 +60\\.0 +100\\.0"
+                     COMMAND ${cli} eval --dataset ${sample_scene} --model ${shipped_model}
+                             --no-bop19 --out ${out}/confidence_table.json)
+  pvn3d_process_test(cli.empty_walls_report_no_pose EXIT 0 TIMEOUT 300
+                     EXPECT "\n  ALL +0 +0 +0 "
+                     COMMAND sh -c "${cli} synth --out ${out}/empty_walls --frames 20 --seed 107 --width 160 --height 120 --min-objects 0 --max-objects 0 --min-elevation 89 --max-elevation 89 --overwrite > /dev/null 2>&1 && ${cli} eval --dataset ${out}/empty_walls --model ${shipped_model} --no-bop19 --min-confidence 0.2 --out ${out}/empty_walls/results.json")
+  pvn3d_process_test(cli.empty_tables_report_at_most_one_pose EXIT 0 TIMEOUT 300
+                     EXPECT "\n  ALL +[01] +0 +[01] "
+                     COMMAND sh -c "${cli} synth --out ${out}/empty_tables --frames 33 --seed 108 --width 160 --height 120 --min-objects 0 --max-objects 0 --overwrite > /dev/null 2>&1 && ${cli} eval --dataset ${out}/empty_tables --model ${shipped_model} --no-bop19 --min-confidence 0.2 --out ${out}/empty_tables/results.json")
   # The box is 100 x 60 x 150 mm: radius = half the diagonal = 0.095 m, diameter 0.19 m.
   pvn3d_process_test(cli.object_info EXIT 0 REQUIRES mini_dataset
                      EXPECT "\"radius\": 0\\.09(5|49999)"

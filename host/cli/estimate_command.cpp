@@ -34,17 +34,37 @@ MeanShiftMode parse_mean_shift(const std::string& s) {
 }
 
 nlohmann::json pose_json(const ObjectPose& o) {
-  return {{"class_id", o.class_id},   {"class_name", o.class_name}, {"instance", o.instance},
-          {"R", o.rotation},          {"t", o.translation},         {"score", o.score},
-          {"inliers", o.inliers},     {"points", o.points},         {"center", o.center},
-          {"keypoints", o.keypoints}, {"fit_rmse", o.fit_rmse}};
+  nlohmann::json features = nlohmann::json::object();
+  for (const auto& [name, value] : o.evidence.features)
+    features[name] = value;
+  return {{"class_id", o.class_id},
+          {"class_name", o.class_name},
+          {"instance", o.instance},
+          {"R", o.rotation},
+          {"t", o.translation},
+          {"score", o.score},
+          {"inliers", o.inliers},
+          {"points", o.points},
+          {"center", o.center},
+          {"keypoints", o.keypoints},
+          {"fit_rmse", o.fit_rmse},
+          {"confidence", o.confidence},
+          {"evidence",
+           {{"features", features},
+            {"expected_points", o.evidence.expected_points},
+            {"surface_agreeing", o.evidence.surface_agreeing},
+            {"surface_contradicted", o.evidence.surface_contradicted},
+            {"surface_occluded", o.evidence.surface_occluded},
+            {"points_explained", o.evidence.points_explained},
+            {"points_checked", o.evidence.points_checked},
+            {"surface_checked", o.evidence.surface_checked}}}};
 }
 
 struct EstimateArgs {
   std::string model, rgb, depth, camera, out, overlay, device, icp_models;
-  double depth_scale = 0;
-  bool multi_instance = false;
-  long long min_votes = 30, points = 0, seed = 0;
+  double depth_scale = 0, min_confidence = kDefaultMinConfidence;
+  bool multi_instance = false, keep_all = false;
+  long long min_votes = 0, points = 0, seed = 0;
   std::string mean_shift = "auto";
 };
 
@@ -77,9 +97,16 @@ int estimate_command(int argc, char** argv) {
           ->type_name("out.png");
   app.add_flag("--multi-instance", e.multi_instance,
                "every centre cluster with enough votes is an instance (official: one per class)");
-  app.add_option("--min-votes", e.min_votes, "votes a cluster needs with --multi-instance (30)")
+  app.add_option("--min-votes", e.min_votes,
+                 "votes a cluster needs with --multi-instance (0: 3 per 1024 points sampled)")
       ->type_name("N")
-      ->transform(integer_in(1, 1 << 20));
+      ->transform(integer_in(0, 1 << 20));
+  app.add_option("--min-confidence", e.min_confidence,
+                 "report only poses with at least this confidence (0.2)")
+      ->type_name("F")
+      ->check(number_in(0, 1));
+  app.add_flag("--keep-all", e.keep_all,
+               "report every pose found, whatever its confidence (--min-confidence 0)");
   app.add_option("--points", e.points,
                  "points sampled per frame (0: the model's; at most " +
                      std::to_string(NetworkLimits::kMaxPoints) + ", " +
@@ -164,6 +191,7 @@ int estimate_command(int argc, char** argv) {
   options.device = e.device;
   options.multi_instance = e.multi_instance;
   options.min_instance_votes = static_cast<int>(e.min_votes);
+  options.min_confidence = e.keep_all ? 0.0 : e.min_confidence;
   options.num_points = static_cast<int>(e.points);
   options.sample_seed = static_cast<uint32_t>(e.seed);
   options.mean_shift = parse_mean_shift(e.mean_shift);
@@ -201,11 +229,16 @@ int estimate_command(int argc, char** argv) {
   for (const ObjectPose& o : r.objects) {
     char line[256];
     std::snprintf(line, sizeof line,
-                  "  %-20s #%d  t = (%.4f, %.4f, %.4f) m  score %.2f (%d of %d points)",
+                  "  %-20s #%d  t = (%.4f, %.4f, %.4f) m  confidence %.2f  fit_rmse %.1f mm  "
+                  "(surface %.2f, points explained %.2f, %d points of %.0f expected)",
                   o.class_name.c_str(), o.instance, o.translation[0], o.translation[1],
-                  o.translation[2], o.score, o.inliers, o.points);
+                  o.translation[2], o.confidence, o.fit_rmse * 1000, o.evidence.feature("surface"),
+                  o.evidence.feature("points_explained"), o.points, o.evidence.expected_points);
     std::cout << line << "\n";
   }
+  if (r.low_confidence > 0)
+    std::cout << "  (" << r.low_confidence << " more below confidence " << options.min_confidence
+              << "; --keep-all shows them)\n";
   std::printf("time     %.1f ms (upload %.1f, device %.1f, fit %.1f, icp %.1f)\n", r.times.total_ms,
               r.times.upload_ms, r.times.device_ms, r.times.fitting_ms, r.times.icp_ms);
 
@@ -221,6 +254,8 @@ int estimate_command(int argc, char** argv) {
                                 {"reason", r.reason},
                                 {"valid_points", r.valid_points},
                                 {"objects", objects},
+                                {"low_confidence", r.low_confidence},
+                                {"min_confidence", options.min_confidence},
                                 {"times_ms",
                                  {{"total", r.times.total_ms},
                                   {"upload", r.times.upload_ms},

@@ -14,11 +14,13 @@
 #include "host/cli/output_paths.h"
 #include "host/cli/progress.h"
 #include "host/eval/bop_names.h"
+#include "host/eval/confidence_report.h"
 #include "host/eval/eval_shard.h"
 #include "host/eval/evaluator.h"
 #include "host/eval/results_writer.h"
 #include "host/io/file_error.h"
 #include "host/io/json_fields.h"
+#include "pvn3d/pose_estimator.h"
 #include "runtime/context.h"
 #include "runtime/device_info.h"
 
@@ -60,8 +62,8 @@ std::string dataset_name(const std::string& dir) {
 struct EvalArgs {
   std::string dataset, model, predictor, predictions, split = "test", models, out = "results.json",
                                                       csv, symmetric = "models_info", device, shard;
-  double min_visib = 0;
-  long long max_frames = 0;
+  double min_visib = 0, min_confidence = 0;
+  long long max_frames = 0, min_votes = 0, max_instances = 4;
   bool multi_instance = false, icp = false, no_bop19 = false;
 };
 
@@ -90,9 +92,15 @@ PredictorOptions predictor_options(const EvalArgs& e, bool model, bool predictor
   }
   if (e.icp && p.kind != "model") throw UsageError("--icp", "needs --model");
   p.multi_instance = e.multi_instance;
+  p.min_confidence = e.min_confidence;
+  p.min_instance_votes = static_cast<int>(e.min_votes);
+  p.max_instances_per_class = static_cast<int>(e.max_instances);
   p.device = e.device;
   return p;
 }
+
+// The --min-confidence help names the default.
+static_assert(kDefaultMinConfidence == 0.2);
 
 int eval_command(int argc, char** argv) {
   CLI::App app{kEvalCommand.summary, "pvn3d eval"};
@@ -144,6 +152,20 @@ int eval_command(int argc, char** argv) {
                "with --model: every centre cluster an instance");
   app.add_flag("--icp", e.icp,
                "with --model: refine every pose by ICP against the dataset's models");
+  app.add_option("--min-votes", e.min_votes,
+                 "with --multi-instance: votes a cluster needs (0: 3 per 1024 points sampled)")
+      ->type_name("N")
+      ->transform(integer_in(0, 1 << 20));
+  app.add_option("--max-instances", e.max_instances,
+                 "with --multi-instance: instances per class at most (4)")
+      ->type_name("N")
+      ->transform(integer_in(1, 16));
+  CLI::Option* min_confidence_option =
+      app.add_option("--min-confidence", e.min_confidence,
+                     "with --model: drop poses below this confidence before scoring (0: keep all, "
+                     "and the confidence table is stated at estimate's default, 0.2)")
+          ->type_name("F")
+          ->check(number_in(0, 1));
   app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
@@ -155,6 +177,7 @@ int eval_command(int argc, char** argv) {
   o.min_visib_fract = e.min_visib;
   o.max_frames = static_cast<size_t>(e.max_frames);
   o.bop19 = !e.no_bop19;
+  o.confidence_threshold = *min_confidence_option ? e.min_confidence : kDefaultMinConfidence;
   if (*shard_option) {
     try {
       const auto [index, count] = parse_shard(e.shard);
@@ -236,10 +259,15 @@ void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const Re
   nlohmann::json j = report_json(report, o, info);
   j["confusions"] = confusions_json(report.confusions);
   j["confusion_reach_diameters"] = o.confusion_fraction;
+  const ConfidenceReport confidence =
+      confidence_report(report.frame_results, o.adds_threshold, o.confidence_threshold);
+  j["confidence"] = confidence_json(confidence);
+  j["poses"] = poses_json(report.frame_results);
   write_json_file(out, j);
   std::cout << report_table(report, o, info)
-            << confusions_table(report.confusions, info, o.confusion_fraction) << "eval: wrote "
-            << out << " and " << info.csv_path << "\n";
+            << confusions_table(report.confusions, info, o.confusion_fraction)
+            << confidence_table(confidence, info.names) << "eval: wrote " << out << " and "
+            << info.csv_path << "\n";
 }
 
 const Command kEvalCommand{

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "host/estimator/instance_votes.h"
+#include "host/estimator/pose_confidence.h"
 #include "host/io/camera_json.h"
 #include "host/model_file.h"
 #include "host/network.h"
@@ -58,10 +60,13 @@ NetworkConfig effective_config(const Model& model, const EstimatorOptions& optio
   return c;
 }
 
-pose::PostProcessOptions post_options(const EstimatorOptions& o, const DeviceInfo& device) {
+pose::PostProcessOptions post_options(const EstimatorOptions& o, const DeviceInfo& device,
+                                      int num_points) {
   pose::PostProcessOptions p;
   p.multi_instance = o.multi_instance;
-  p.min_votes = o.min_instance_votes;
+  if (o.min_instance_votes < 0)
+    throw std::invalid_argument("min_instance_votes must not be negative");
+  p.min_votes = instance_vote_threshold(o.min_instance_votes, num_points);
   p.max_instances_per_class = o.max_instances_per_class;
   const bool densest = o.mean_shift == MeanShiftMode::kDensest ||
                        (o.mean_shift == MeanShiftMode::kAuto && device.is_cpu());
@@ -95,6 +100,9 @@ struct PoseEstimator::Impl {
 
   Impl(const std::string& path, const EstimatorOptions& o, std::shared_ptr<Context> c)
       : ctx(std::move(c)), model(load_model(path)), config(effective_config(model, o)), options(o) {
+    if (!(o.min_confidence >= 0 && o.min_confidence <= 1))
+      throw std::invalid_argument("min_confidence = " + std::to_string(o.min_confidence) +
+                                  " is not in [0, 1]");
     if (!ctx) ctx = open_device(o.device, o.validation);
     summary.config = config.name;
     summary.width = config.width;
@@ -111,7 +119,7 @@ struct PoseEstimator::Impl {
     pre_options.sample_seed = o.sample_seed;
     pre = std::make_unique<preprocess::Preprocessor>(config, model.input, pre_options);
     post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
-                                                 post_options(o, ctx->info()));
+                                                 post_options(o, ctx->info(), config.num_points));
     Graph g;
     g.set_stage(kStagePreprocess);
     const preprocess::PreprocessTensors in = pre->build(g, "input");
@@ -137,6 +145,51 @@ struct PoseEstimator::Impl {
       icp = std::make_unique<pose::IcpRefiner>(*ctx, points, config.num_points, post->per_class(),
                                                pose::IcpOptions{.iterations = o.icp_iterations});
     }
+  }
+
+  static std::span<const float> instance_points(const pose::InstancePoints& points,
+                                                const pose::InstancePose& p) {
+    const size_t slot = static_cast<size_t>(p.class_id * points.per_class + p.instance);
+    if (slot + 1 >= points.offsets.size()) return {};
+    const auto begin = static_cast<size_t>(points.offsets[slot]) * 4,
+               end = static_cast<size_t>(points.offsets[slot + 1]) * 4;
+    if (begin > end || end > points.points.size()) return {};
+    return std::span<const float>(points.points).subspan(begin, end - begin);
+  }
+
+  ObjectPose object_pose(const pose::InstancePose& p, const DepthImage& depth,
+                         const CameraIntrinsics& k, float depth_scale, int valid_pixels,
+                         std::span<const float> instance_points) const {
+    ObjectPose o;
+    o.class_id = p.class_id;
+    o.class_name = model.classes.at(static_cast<size_t>(p.class_id));
+    o.instance = p.instance;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        o.rotation[i][j] = p.pose.rotation(i, j);
+    o.translation = to_array(p.pose.translation);
+    o.points = p.num_points;
+    o.inliers = p.num_inliers;
+    o.score = p.num_points > 0 ? static_cast<double>(p.num_inliers) / p.num_points : 0.0;
+    o.center = to_array(p.center);
+    for (const auto& kp : p.keypoints)
+      o.keypoints.push_back(to_array(kp));
+    o.fit_rmse = p.fit_rmse;
+    const PoseConfidence c = pose_confidence(
+        model.objects.at(static_cast<size_t>(p.class_id - 1)), p.pose,
+        {p.num_points, p.num_inliers, p.fit_rmse, config.num_points, valid_pixels, instance_points},
+        {depth.width, depth.height, depth.pixels, depth_scale, k.fx, k.fy, k.cx, k.cy});
+    o.confidence = c.confidence;
+    for (size_t i = 0; i < c.features.size(); ++i)
+      o.evidence.features.emplace_back(kConfidenceFeatureNames[i], c.features[i]);
+    o.evidence.expected_points = c.expected_points;
+    o.evidence.surface_agreeing = c.surface_agreeing;
+    o.evidence.surface_contradicted = c.surface_contradicted;
+    o.evidence.surface_occluded = c.surface_occluded;
+    o.evidence.points_explained = c.points_explained;
+    o.evidence.points_checked = c.points_checked;
+    o.evidence.surface_checked = c.surface_checked;
+    return o;
   }
 
   void check_sizes(const RgbImage& rgb, const DepthImage& depth) const {
@@ -181,27 +234,25 @@ struct PoseEstimator::Impl {
     if (info.usable) poses = post->read(*plan);  // reads back the modes and fits (Kabsch)
     r.times.fitting_ms = ms_since(t);
 
+    // The instances' points: for ICP and for the confidence's points term (which judges the
+    // poses as ICP leaves them).
+    pose::InstancePoints points;
+    if (!poses.empty()) points = post->read_points(*plan);
     if (icp && !poses.empty()) {
       t = Clock::now();
-      icp->refine(post->read_points(*plan), poses);
+      icp->refine(points, poses);
       r.times.icp_ms = ms_since(t);
     }
+    std::vector<ObjectPose> found;
     for (const pose::InstancePose& p : poses) {
-      ObjectPose o;
-      o.class_id = p.class_id;
-      o.class_name = model.classes.at(static_cast<size_t>(p.class_id));
-      o.instance = p.instance;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          o.rotation[i][j] = p.pose.rotation(i, j);
-      o.translation = to_array(p.pose.translation);
-      o.points = p.num_points;
-      o.inliers = p.num_inliers;
-      o.score = p.num_points > 0 ? static_cast<double>(p.num_inliers) / p.num_points : 0.0;
-      o.center = to_array(p.center);
-      for (const auto& kp : p.keypoints)
-        o.keypoints.push_back(to_array(kp));
-      o.fit_rmse = p.fit_rmse;
+      const std::span<const float> mine = instance_points(points, p);
+      found.push_back(object_pose(p, depth, k, depth_scale, r.valid_points, mine));
+    }
+    for (ObjectPose& o : found) {
+      if (o.confidence < options.min_confidence) {
+        ++r.low_confidence;
+        continue;
+      }
       r.objects.push_back(std::move(o));
     }
     if (options.profile) {

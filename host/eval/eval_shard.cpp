@@ -13,7 +13,7 @@ namespace pvn3d {
 namespace {
 
 constexpr const char* kFormat = "pvn3d eval shard";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;  // 2: pose_adds and each pose's evidence
 
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
@@ -30,7 +30,8 @@ nlohmann::json options_json(const EvalOptions& o) {
           {"min_visib_fract", o.min_visib_fract},
           {"max_frames", o.max_frames},
           {"bop19", o.bop19},
-          {"confusion_fraction", o.confusion_fraction}};
+          {"confusion_fraction", o.confusion_fraction},
+          {"confidence_threshold", o.confidence_threshold}};
 }
 
 EvalOptions options_from(const nlohmann::json& j) {
@@ -43,6 +44,7 @@ EvalOptions options_from(const nlohmann::json& j) {
   o.max_frames = j.at("max_frames").get<size_t>();
   o.bop19 = j.at("bop19").get<bool>();
   o.confusion_fraction = j.at("confusion_fraction").get<double>();
+  o.confidence_threshold = j.at("confidence_threshold").get<double>();
   return o;
 }
 
@@ -53,7 +55,10 @@ nlohmann::json pose_json(const PosePrediction& p) {
       R.push_back(p.R(r, c));
     t.push_back(p.t[r]);
   }
-  return {{"obj_id", p.obj_id}, {"R", R}, {"t", t}, {"score", p.score}};
+  nlohmann::json evidence = nlohmann::json::object();
+  for (const auto& [name, value] : p.evidence)
+    evidence[name] = finite_or_null(value);
+  return {{"obj_id", p.obj_id}, {"R", R}, {"t", t}, {"score", p.score}, {"evidence", evidence}};
 }
 
 PosePrediction pose_from(const nlohmann::json& j) {
@@ -68,6 +73,10 @@ PosePrediction pose_from(const nlohmann::json& j) {
     p.t[r] = t[r];
   }
   p.score = j.at("score").get<double>();
+  const auto& evidence = j.at("evidence");
+  if (!evidence.is_object()) throw Error("a pose's evidence must be an object");
+  for (const auto& [name, value] : evidence.items())
+    p.evidence[name] = value.is_null() ? std::nan("") : value.get<double>();
   return p;
 }
 
@@ -99,6 +108,9 @@ nlohmann::json frame_json(const FrameEvaluation& f) {
                        {"valid_gt", t.valid_gt},
                        {"estimates", ests}});
   }
+  nlohmann::json adds = nlohmann::json::array();
+  for (double d : f.pose_adds)
+    adds.push_back(finite_or_null(d));
   nlohmann::json inst = nlohmann::json::array(), conf = nlohmann::json::array();
   for (const auto& [id, n] : f.confusions.instances)
     inst.push_back({id, n});
@@ -110,6 +122,7 @@ nlohmann::json frame_json(const FrameEvaluation& f) {
           {"seconds", f.predictions.seconds},
           {"poses", poses},
           {"instances", instances},
+          {"pose_adds", adds},
           {"bop19", {{"width", f.bop19.width}, {"targets", targets}}},
           {"confusions", {{"instances", inst}, {"confused", conf}}}};
 }
@@ -122,6 +135,11 @@ FrameEvaluation frame_from(const nlohmann::json& j) {
   f.predictions.seconds = j.at("seconds").get<double>();
   for (const auto& p : j.at("poses"))
     f.predictions.poses.push_back(pose_from(p));
+  for (const auto& d : j.at("pose_adds"))
+    f.pose_adds.push_back(null_is_inf(d));
+  if (f.pose_adds.size() != f.predictions.poses.size())
+    throw Error("pose_adds has " + std::to_string(f.pose_adds.size()) + " entries for " +
+                std::to_string(f.predictions.poses.size()) + " poses");
   for (const auto& r : j.at("instances")) {
     InstanceResult i;
     i.scene_id = f.predictions.scene_id;

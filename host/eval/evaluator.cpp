@@ -332,6 +332,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
 
     FrameEvaluation fe;
     fe.index = mine[done];
+    fe.pose_adds.assign(poses.size(), kInf);
     // Ground truth to evaluate, grouped by object id.
     std::map<int, std::vector<size_t>> gt_by_obj;
     for (size_t g = 0; g < f.gt.size(); ++g) {
@@ -378,6 +379,7 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
         out[best].add = best_d.add;
         out[best].adds = best_d.adds;
         out[best].add_s = best_d.add_s;
+        fe.pose_adds[static_cast<size_t>(p - poses.data())] = best_d.adds;
       }
       fe.instances.insert(fe.instances.end(), out.begin(), out.end());
     }

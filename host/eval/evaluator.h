@@ -40,6 +40,9 @@ struct EvalOptions {
   size_t max_frames = 0;             // 0: every frame
   bool bop19 = true;                 // also the BOP19 metrics, where the dataset allows them
   double confusion_fraction = 0.25;  // x diameter (host/eval/confusion.h)
+  // The score threshold the confidence report (host/eval/confidence_report.h) states its
+  // recall and precision at.
+  double confidence_threshold = 0.2;
   // Evaluate only frames k (in dataset order, after max_frames) with k % shard_count ==
   // shard_index.
   size_t shard_index = 0, shard_count = 1;
@@ -63,6 +66,9 @@ struct FrameEvaluation {
   size_t index = 0;  // position in the dataset's frame order (after max_frames)
   FramePredictions predictions;
   std::vector<InstanceResult> instances;
+  // Per prediction (in predictions.poses order): the ADD-S of the ground truth it was matched to,
+  // metres; +infinity when it matched none (a false positive).
+  std::vector<double> pose_adds;
   bop19::FrameRecord bop19;  // no targets when the BOP19 metrics are not computed
   ConfusionTally confusions;
 };

@@ -2,7 +2,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "host/eval/pose_confidence.h"
 #include "host/eval/pose_predictor.h"
 #include "pvn3d/pose_estimator.h"
 
@@ -45,8 +44,12 @@ class ModelPredictor final : public PosePredictor {
           p.R(i, j) = o.rotation[i][j];
         p.t(i) = o.translation[i];
       }
-      p.score = pose_confidence(
-          {o.points, o.inliers, o.fit_rmse, keypoint_spread(o.keypoints, o.center)});
+      p.score = o.confidence;
+      for (const auto& [name, value] : o.evidence.features)
+        p.evidence[name] = value;
+      p.evidence["expected_points"] = o.evidence.expected_points;
+      p.evidence["points"] = o.points;
+      p.evidence["fit_rmse"] = o.fit_rmse;
       out.push_back(p);
     }
     return out;
@@ -57,6 +60,9 @@ class ModelPredictor final : public PosePredictor {
     EstimatorOptions e;
     e.multi_instance = o.multi_instance;
     e.device = o.device;
+    e.min_confidence = o.min_confidence;
+    e.min_instance_votes = o.min_instance_votes;
+    e.max_instances_per_class = o.max_instances_per_class;
     e.icp = !o.icp_model_points.empty();
     e.icp_model_points = o.icp_model_points;
     return e;

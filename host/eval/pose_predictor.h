@@ -34,6 +34,9 @@ struct PosePrediction {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // object -> camera
   Eigen::Vector3d t = Eigen::Vector3d::Zero();      // metres
   double score = 1.0;
+  // The evidence behind the score where the predictor has it (name -> value: the terms and
+  // counts of ObjectPose::Evidence), else empty.
+  std::map<std::string, double> evidence{};
 };
 
 class PosePredictor {
@@ -69,6 +72,11 @@ struct PredictorOptions {
   std::string model_path;  // for "model"
   std::string csv_path;    // for "csv": a BOP19 results file
   bool multi_instance = false;
+  // For "model": poses below this confidence are not reported (EstimatorOptions::min_confidence;
+  // 0 keeps all, so that the confidence report sees every pose).
+  double min_confidence = 0;
+  int min_instance_votes = 0;  // EstimatorOptions's: 0 scales with the points sampled
+  int max_instances_per_class = 4;
   std::string device;  // for "model": the Vulkan device selector
   // For "model": run on this device instead of opening one (tests share theirs); `device` is
   // then ignored.

@@ -28,6 +28,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pvn3d {
@@ -56,15 +57,22 @@ enum class MeanShiftMode {
   kDensest,   // only the seed that becomes the mode moves: modes within micrometres, far cheaper
 };
 
+// The confidence below which a pose is not reported by default (EstimatorOptions::min_confidence),
+// chosen on synthetic frames (bench/RESULTS.md, "Poses an app can trust").
+inline constexpr double kDefaultMinConfidence = 0.2;
+
 struct EstimatorOptions {
   // Device index or name substring; empty: $PVN3D_DEVICE, else discrete > integrated > CPU.
   std::string device;
   // Points sampled per frame; 0: the model's own (12288 for official models).
   int num_points = 0;
   // Beyond the official code (one instance per class): every centre cluster with at least
-  // min_instance_votes votes becomes its own instance, up to max_instances_per_class.
+  // min_instance_votes votes becomes its own instance, up to max_instances_per_class; 0 scales
+  // the threshold with the points sampled (3 per 1024, host/estimator/instance_votes.h) and
+  // leaves the rest to the confidence, which weighs each instance's points against what its
+  // visible size should give.
   bool multi_instance = false;
-  int min_instance_votes = 30;
+  int min_instance_votes = 0;
   int max_instances_per_class = 4;
   MeanShiftMode mean_shift = MeanShiftMode::kAuto;
   // Point-to-point ICP of each pose against the object's model points (object frame, metres),
@@ -72,6 +80,8 @@ struct EstimatorOptions {
   bool icp = false;
   int icp_iterations = 8;
   std::vector<std::vector<std::array<float, 3>>> icp_model_points;
+  // Poses whose confidence (ObjectPose::confidence) is below this are not reported; 0 keeps all.
+  double min_confidence = kDefaultMinConfidence;
   // Seeds the uniform random choice of sampled pixels.
   uint32_t sample_seed = 0;
   // GPU timestamps around every node (see node_times()); costs a little per frame.
@@ -94,6 +104,27 @@ struct ObjectPose {
   std::array<double, 3> center{};                // voted centre, camera frame
   std::vector<std::array<double, 3>> keypoints;  // voted keypoints, camera frame
   double fit_rmse = 0;                           // RMS residual of the keypoint fit, metres
+  // How likely the pose is right (ADD-S < 2 cm), in [0, 1], from the evidence below
+  // (host/estimator/pose_confidence.h says how).
+  double confidence = 0;
+  struct Evidence {
+    // name -> value, the confidence model's inputs: votes, surface (visible-surface agreement
+    // with the observed depth), visible_share, points_explained (share of the instance's points
+    // near the posed model), log_support (log of points / expected points), its square,
+    // fit_relative (fit_rmse / diameter), log_points.
+    std::vector<std::pair<std::string, double>> features;
+    double expected_points = 0;  // the points its unoccluded visible surface should receive
+    // Camera-facing surface samples on valid depth: near the observed depth, in front of it,
+    // behind it; the instance's points near the posed surface, of those checked.
+    int surface_agreeing = 0, surface_contradicted = 0, surface_occluded = 0;
+    int points_explained = 0, points_checked = 0;
+    bool surface_checked = false;  // false: the model file has no surface samples
+    double feature(const std::string& name) const {
+      for (const auto& [n, v] : features)
+        if (n == name) return v;
+      return 0;
+    }
+  } evidence;
 };
 
 struct StageTimes {
@@ -111,6 +142,7 @@ struct FrameResult {
   std::string reason;   // why not, when not
   int valid_points = 0;
   std::vector<ObjectPose> objects;
+  int low_confidence = 0;  // poses found but not reported (below EstimatorOptions::min_confidence)
   StageTimes times;
 };
 

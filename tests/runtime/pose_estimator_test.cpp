@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <unistd.h>
 #include <cmath>
 #include <filesystem>
@@ -46,9 +48,16 @@ std::string tiny_model_path() {
   return path;
 }
 
+// Random weights give poses of no confidence: keep them all, so that there are poses to check.
+EstimatorOptions keep_all() {
+  EstimatorOptions o;
+  o.min_confidence = 0;
+  return o;
+}
+
 class Estimator : public DeviceTest {
  protected:
-  PoseEstimator make(EstimatorOptions options = {}) {
+  PoseEstimator make(EstimatorOptions options = keep_all()) {
     return PoseEstimator(tiny_model_path(), options, shared_context());
   }
 };
@@ -79,8 +88,37 @@ TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
     EXPECT_NEAR(det, 1.0, 1e-6);
     EXPECT_GE(o.score, 0.0);
     EXPECT_LE(o.score, 1.0);
+    EXPECT_GE(o.confidence, 0.0);
+    EXPECT_LE(o.confidence, 1.0);
   }
   EXPECT_GT(r.times.device_ms, 0.0);
+}
+
+TEST_F(Estimator, PosesBelowTheConfidenceThresholdAreCountedNotReported) {
+  const Frame f = Frame::load();
+  PoseEstimator all = make();
+  const FrameResult a = all.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  ASSERT_FALSE(a.objects.empty());
+  EXPECT_EQ(a.low_confidence, 0);
+  // Half way between the lowest and the highest confidence found: those below go.
+  double lo = 1, hi = 0;
+  for (const ObjectPose& o : a.objects) {
+    lo = std::min(lo, o.confidence);
+    hi = std::max(hi, o.confidence);
+  }
+  EstimatorOptions options = keep_all();
+  options.min_confidence = (lo + hi) / 2;
+  PoseEstimator some = make(options);
+  const FrameResult b = some.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  size_t above = 0;
+  for (const ObjectPose& o : a.objects)
+    above += o.confidence >= options.min_confidence;
+  EXPECT_EQ(b.objects.size(), above);
+  EXPECT_EQ(static_cast<size_t>(b.low_confidence), a.objects.size() - above);
+  for (const ObjectPose& o : b.objects)
+    EXPECT_GE(o.confidence, options.min_confidence);
+  options.min_confidence = 1.5;
+  EXPECT_THROW(make(options), std::invalid_argument);
 }
 
 TEST_F(Estimator, RepeatedFramesGiveIdenticalPoses) {

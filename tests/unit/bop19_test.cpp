@@ -10,7 +10,6 @@
 #include <fstream>
 
 #include "host/eval/bop19.h"
-#include "host/eval/pose_confidence.h"
 #include "host/eval/vsd.h"
 #include "host/synth/shapes.h"
 
@@ -170,22 +169,6 @@ TEST(Bop19, TestTargetFilesAreReadAndBadOnesNamed) {
   const std::string one = "{\"scene_id\": 1, \"im_id\": 1, \"obj_id\": 2, \"inst_count\": 1}";
   EXPECT_NE(refusal("[" + one + ", " + one + "]").find("listed twice"), std::string::npos);
   std::filesystem::remove(path);
-}
-
-TEST(PoseConfidence, OrdersByEvidenceAndStaysInRange) {
-  const PoseEvidence base{200, 150, 0.004, 0.05};
-  const double c = pose_confidence(base);
-  EXPECT_GT(c, 0);
-  EXPECT_LT(c, 1);
-  // 150 / 200 agreement x 200 / 220 support x 1 / (1 + (0.004 / 0.05 / 0.1)^2).
-  EXPECT_NEAR(c, 0.75 * (200.0 / 220.0) / (1 + 0.64), 1e-12);
-  EXPECT_GT(pose_confidence({200, 190, 0.004, 0.05}), c);  // more agreement
-  EXPECT_GT(pose_confidence({800, 600, 0.004, 0.05}), c);  // more support, same agreement
-  EXPECT_LT(pose_confidence({200, 150, 0.010, 0.05}), c);  // a worse fit
-  EXPECT_EQ(pose_confidence({0, 0, 0.0, 0.05}), 0.0);
-  EXPECT_EQ(pose_confidence({10, 10, std::nan(""), 0.05}), 0.0);
-  EXPECT_NEAR(keypoint_spread({{1, 0, 0}, {-1, 0, 0}, {0, 3, 0}}, {0, 0, 0}), std::sqrt(11.0 / 3.0),
-              1e-12);
 }
 
 }  // namespace

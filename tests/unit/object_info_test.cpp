@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace pvn3d {
 namespace {
@@ -68,6 +69,49 @@ TEST(ObjectInfo, TooFewVertices) {
   Mesh m;
   m.positions = {{0, 0, 0}, {1, 0, 0}};
   EXPECT_THROW(object_geometry(m, 1.0), std::invalid_argument);
+}
+
+TEST(ObjectInfo, SurfaceSamplesLieOnTheSurfaceWithOutwardNormals) {
+  // A 2 x 4 x 6 box (area 2 (8 + 12 + 24) = 88) in millimetres, faces counter-clockwise from
+  // outside.
+  Mesh m;
+  for (int i = 0; i < 8; ++i)
+    m.positions.emplace_back((i & 1) ? 1.f : -1.f, (i & 2) ? 2.f : -2.f, (i & 4) ? 3.f : -3.f);
+  const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.triangles.push_back({q[0], q[1], q[2]});
+    m.triangles.push_back({q[0], q[2], q[3]});
+  }
+  const SurfaceSamples s = surface_samples(m, 0.001, 300);
+  ASSERT_EQ(s.points.size(), 300u);
+  ASSERT_EQ(s.normals.size(), 300u);
+  EXPECT_NEAR(s.area, 88e-6, 1e-12);
+  const double half[3] = {0.001, 0.002, 0.003};
+  int per_axis[3] = {0, 0, 0};
+  for (size_t i = 0; i < s.points.size(); ++i) {
+    const auto& p = s.points[i];
+    const auto& n = s.normals[i];
+    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+    // On a face: one coordinate at +-half, the normal along that axis, pointing out.
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(std::abs(p[a]) - half[a]) < 1e-9 && std::abs(std::abs(n[a]) - 1) < 1e-9)
+        axis = a;
+    ASSERT_GE(axis, 0) << "sample " << i << " is on no face with its normal";
+    EXPECT_GT(p[axis] * n[axis], 0) << "sample " << i << " points inward";
+    ++per_axis[axis];
+    for (int a = 0; a < 3; ++a)
+      EXPECT_LE(std::abs(p[a]), half[a] + 1e-9);
+  }
+  // Spread by area: the faces normal to z hold 2 x 8 of 88 = 18 % of the area, those normal to
+  // x 2 x 24 / 88 = 55 %. Farthest-point sampling spreads evenly, so within 10 points of 300.
+  EXPECT_NEAR(per_axis[0], 300 * 48 / 88.0, 15);
+  EXPECT_NEAR(per_axis[2], 300 * 16 / 88.0, 15);
+  // The same mesh gives the same samples.
+  EXPECT_EQ(surface_samples(m, 0.001, 300).points, s.points);
+  EXPECT_THROW(surface_samples(m, 0.001, 0), std::invalid_argument);
+  EXPECT_THROW(surface_samples(Mesh{}, 0.001, 10), std::invalid_argument);
 }
 
 }  // namespace
