@@ -1,7 +1,7 @@
 // The Python module `pvn3d` (pybind11): PoseEstimator as pvn3d.Estimator, numpy arrays in and
 // out, pvn3d's errors as Python exceptions with the same messages (python/README.md).
 //
-//   est = pvn3d.Estimator("model.pvn3d", device="", multi_instance=False)
+//   est = pvn3d.Estimator("model.pvn3d", device="", multi_instance=False, min_confidence=0.2)
 //   r = est.estimate(rgb, depth, K, depth_scale)   # uint8 HxWx3 (or x4: RGBA), uint16 / float32
 //   for o in r.objects: o.class_name, o.rotation (3x3), o.translation (3,)
 //
@@ -137,6 +137,7 @@ py::array_t<double> points(const std::vector<std::array<double, 3>>& p) {
 PYBIND11_MODULE(pvn3d, m) {
   m.doc() = "PVN3D 6DoF pose estimation on Vulkan compute shaders (pvn3d-vk)";
   m.attr("__version__") = pvn3d::version();
+  m.attr("DEFAULT_MIN_CONFIDENCE") = pvn3d::kDefaultMinConfidence;
 
   // pvn3d.Error is a RuntimeError; the others derive from it. Arguments that break a rule raise
   // ValueError (std::invalid_argument), wrong types TypeError.
@@ -179,6 +180,7 @@ PYBIND11_MODULE(pvn3d, m) {
       .def_readonly("inliers", &pvn3d::ObjectPose::inliers)
       .def_readonly("points", &pvn3d::ObjectPose::points)
       .def_readonly("fit_rmse", &pvn3d::ObjectPose::fit_rmse)
+      .def_readonly("confidence", &pvn3d::ObjectPose::confidence)
       .def("__repr__", [](const pvn3d::ObjectPose& o) {
         return "<pvn3d.ObjectPose " + o.class_name + " #" + std::to_string(o.instance) + ">";
       });
@@ -188,6 +190,7 @@ PYBIND11_MODULE(pvn3d, m) {
       .def_readonly("reason", &pvn3d::FrameResult::reason)
       .def_readonly("valid_points", &pvn3d::FrameResult::valid_points)
       .def_readonly("objects", &pvn3d::FrameResult::objects)
+      .def_readonly("low_confidence", &pvn3d::FrameResult::low_confidence)
       .def_property_readonly("total_ms",
                              [](const pvn3d::FrameResult& r) { return r.times.total_ms; })
       .def_property_readonly("device_ms",
@@ -196,7 +199,7 @@ PYBIND11_MODULE(pvn3d, m) {
   py::class_<pvn3d::PoseEstimator>(m, "Estimator")
       .def(py::init([](const std::string& path, const std::string& device, bool multi_instance,
                        int num_points, int frames_in_flight, uint64_t device_timeout_ms,
-                       bool validation) {
+                       bool validation, double min_confidence, int min_instance_votes) {
              pvn3d::EstimatorOptions o;
              o.device = device;
              o.multi_instance = multi_instance;
@@ -204,13 +207,17 @@ PYBIND11_MODULE(pvn3d, m) {
              o.frames_in_flight = frames_in_flight;
              o.device_timeout_ms = device_timeout_ms;
              o.validation = validation;
+             o.min_confidence = min_confidence;
+             o.min_instance_votes = min_instance_votes;
              py::gil_scoped_release unlocked;
              return pvn3d::PoseEstimator(path, o);
            }),
            py::arg("path"), py::arg("device") = "", py::arg("multi_instance") = false,
            py::arg("num_points") = 0, py::arg("frames_in_flight") = 2,
            py::arg("device_timeout_ms") = pvn3d::EstimatorOptions{}.device_timeout_ms,
-           py::arg("validation") = false)
+           py::arg("validation") = false,
+           py::arg("min_confidence") = pvn3d::kDefaultMinConfidence,
+           py::arg("min_instance_votes") = 0)
       .def(
           "estimate",
           [](pvn3d::PoseEstimator& est, py::array rgb, py::array depth, py::object k,

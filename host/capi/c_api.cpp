@@ -129,6 +129,9 @@ void pvn3d_options_init(pvn3d_options* o) {
   o->max_frame_pixels = d.max_frame_pixels;
   o->device_timeout_ms = d.device_timeout_ms;
   o->validation = d.validation;
+  o->min_confidence = d.min_confidence;
+  o->min_instance_votes = d.min_instance_votes;
+  o->max_instances_per_class = d.max_instances_per_class;
 }
 
 pvn3d_status pvn3d_estimator_create(const char* model_path, const pvn3d_options* options,
@@ -145,6 +148,9 @@ pvn3d_status pvn3d_estimator_create(const char* model_path, const pvn3d_options*
       o.max_frame_pixels = options->max_frame_pixels;
       o.device_timeout_ms = options->device_timeout_ms;
       o.validation = options->validation != 0;
+      o.min_confidence = options->min_confidence;
+      o.min_instance_votes = options->min_instance_votes;
+      o.max_instances_per_class = options->max_instances_per_class;
     }
     *out = new pvn3d_estimator{pvn3d::PoseEstimator(model_path, o)};
   });
@@ -237,6 +243,10 @@ int pvn3d_result_valid_points(const pvn3d_result* r) {
   return r ? r->result.valid_points : 0;
 }
 
+int pvn3d_result_low_confidence(const pvn3d_result* r) {
+  return r ? r->result.low_confidence : 0;
+}
+
 double pvn3d_result_total_ms(const pvn3d_result* r) {
   return r ? r->result.times.total_ms : 0.0;
 }
@@ -267,6 +277,7 @@ pvn3d_status pvn3d_result_object(const pvn3d_result* r, size_t index, pvn3d_obje
     p.inliers = o.inliers;
     p.points = o.points;
     p.fit_rmse = o.fit_rmse;
+    p.confidence = o.confidence;
     *out = p;
   });
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "host/estimator/pose_confidence.h"
 #include "host/model_file.h"
 #include "host/network_config.h"
 #include "host/pose/icp_refiner.h"
@@ -31,6 +32,7 @@ struct PoseEstimator::Impl {
     uint64_t ticket = 0;  // 0: free
     Clock::time_point start, submitted;
     double upload_ms = 0;
+    kernels::Intrinsics model_camera;  // the frame's intrinsics at the model's size
   };
 
   Impl(const std::string& path, const EstimatorOptions& o, std::shared_ptr<Context> c);
@@ -54,7 +56,11 @@ struct PoseEstimator::Impl {
   auto guarded(F&& f) -> decltype(f());
 
   int slot_of(Ticket ticket, const char* what) const;
-  std::vector<ObjectPose> to_object_poses(const std::vector<pose::InstancePose>& poses) const;
+  // The poses as the API reports them, each with its confidence (host/estimator/
+  // pose_confidence.h) from the instance's points and the depth the device saw.
+  std::vector<ObjectPose> to_object_poses(const std::vector<pose::InstancePose>& poses,
+                                          const pose::InstancePoints& points,
+                                          const DepthFrame& depth, int valid_points) const;
 
   std::shared_ptr<Context> ctx;
   Model model;
@@ -69,6 +75,7 @@ struct PoseEstimator::Impl {
   uint64_t next_ticket = 1;
   std::string failure;  // the first device error, once there was one
   std::vector<NodeTime> last_nodes;
+  std::vector<float> depth_metres;  // the waited-for frame's depth at the model's size
 };
 
 template <typename F>

@@ -9,6 +9,7 @@
 #include "host/estimator/device_handle.h"
 #include "host/estimator/estimator_impl.h"
 #include "host/estimator/frame_layouts.h"
+#include "host/estimator/instance_votes.h"
 #include "host/io/camera_json.h"
 #include "host/network.h"
 
@@ -67,15 +68,22 @@ void check_options(const EstimatorOptions& o) {
   if (o.max_frame_pixels < 1 || o.max_frame_pixels > kMaxPixels)
     throw std::invalid_argument("max_frame_pixels = " + std::to_string(o.max_frame_pixels) +
                                 " must be 1 to " + std::to_string(kMaxPixels));
+  if (!(o.min_confidence >= 0 && o.min_confidence <= 1))
+    throw std::invalid_argument("min_confidence = " + std::to_string(o.min_confidence) +
+                                " is not in [0, 1]");
+  if (o.min_instance_votes < 0)
+    throw std::invalid_argument("min_instance_votes = " + std::to_string(o.min_instance_votes) +
+                                " must not be negative");
   if (o.device_timeout_ms > UINT64_MAX / 1000000)
     throw std::invalid_argument("device_timeout_ms = " + std::to_string(o.device_timeout_ms) +
                                 " is too large to count in nanoseconds");
 }
 
-pose::PostProcessOptions post_options(const EstimatorOptions& o, const DeviceInfo& device) {
+pose::PostProcessOptions post_options(const EstimatorOptions& o, const DeviceInfo& device,
+                                      int num_points) {
   pose::PostProcessOptions p;
   p.multi_instance = o.multi_instance;
-  p.min_votes = o.min_instance_votes;
+  p.min_votes = instance_vote_threshold(o.min_instance_votes, num_points);
   p.max_instances_per_class = o.max_instances_per_class;
   const bool densest = o.mean_shift == MeanShiftMode::kDensest ||
                        (o.mean_shift == MeanShiftMode::kAuto && device.is_cpu());
@@ -133,9 +141,10 @@ PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
   preprocess::PreprocessOptions pre_options;
   pre_options.sample_seed = o.sample_seed;
   pre_options.max_frame_bytes = o.max_frame_pixels * kFrameBytesPerPixel;
+  pre_options.output_depth_metres = true;  // the pose confidence's evidence
   pre = std::make_unique<preprocess::Preprocessor>(config, model.input, pre_options);
   post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
-                                               post_options(o, ctx->info()));
+                                               post_options(o, ctx->info(), config.num_points));
   Graph g;
   g.set_stage(kStagePreprocess);
   const preprocess::PreprocessTensors in = pre->build(g, "input");
@@ -208,7 +217,8 @@ int PoseEstimator::Impl::begin_frame(const kernels::FrameLayout& color,
   if (!implausible.empty()) throw std::invalid_argument("camera: " + implausible);
   const int s = static_cast<int>(free - slots.begin());
   plan->select_slot(s);
-  pre->set_frame_layout(*plan, color, depth, {k.fx, k.fy, k.cx, k.cy}, depth_scale);
+  slots[static_cast<size_t>(s)].model_camera =
+      pre->set_frame_layout(*plan, color, depth, {k.fx, k.fy, k.cx, k.cy}, depth_scale);
   return s;
 }
 
@@ -265,8 +275,24 @@ bool PoseEstimator::Impl::poll(Ticket ticket) {
   });
 }
 
+namespace {
+
+// The points segmentation gave instance p (x y z w rows), empty when the read-back holds none.
+std::span<const float> instance_points(const pose::InstancePoints& points,
+                                       const pose::InstancePose& p) {
+  const size_t slot = static_cast<size_t>(p.class_id * points.per_class + p.instance);
+  if (slot + 1 >= points.offsets.size()) return {};
+  const auto begin = static_cast<size_t>(points.offsets[slot]) * 4,
+             end = static_cast<size_t>(points.offsets[slot + 1]) * 4;
+  if (begin > end || end > points.points.size()) return {};
+  return std::span<const float>(points.points).subspan(begin, end - begin);
+}
+
+}  // namespace
+
 std::vector<ObjectPose> PoseEstimator::Impl::to_object_poses(
-    const std::vector<pose::InstancePose>& poses) const {
+    const std::vector<pose::InstancePose>& poses, const pose::InstancePoints& points,
+    const DepthFrame& depth, int valid_points) const {
   std::vector<ObjectPose> out;
   for (const pose::InstancePose& p : poses) {
     ObjectPose o;
@@ -284,6 +310,21 @@ std::vector<ObjectPose> PoseEstimator::Impl::to_object_poses(
     for (const auto& kp : p.keypoints)
       o.keypoints.push_back(to_array(kp));
     o.fit_rmse = p.fit_rmse;
+    const PoseConfidence c =
+        pose_confidence(model.objects.at(static_cast<size_t>(p.class_id - 1)), p.pose,
+                        {p.num_points, p.num_inliers, p.fit_rmse, static_cast<int>(config.num_points),
+                         valid_points, instance_points(points, p)},
+                        depth);
+    o.confidence = c.confidence;
+    for (size_t i = 0; i < c.features.size(); ++i)
+      o.evidence.features.emplace_back(kConfidenceFeatureNames[i], c.features[i]);
+    o.evidence.expected_points = c.expected_points;
+    o.evidence.surface_agreeing = c.surface_agreeing;
+    o.evidence.surface_contradicted = c.surface_contradicted;
+    o.evidence.surface_occluded = c.surface_occluded;
+    o.evidence.points_explained = c.points_explained;
+    o.evidence.points_checked = c.points_checked;
+    o.evidence.surface_checked = c.surface_checked;
     out.push_back(std::move(o));
   }
   return out;
@@ -307,11 +348,25 @@ FrameResult PoseEstimator::Impl::wait(Ticket ticket) {
     if (info.usable) poses = post->read(*plan);  // reads back the modes and fits (Kabsch)
     const auto fitted = Clock::now();
     r.times.fitting_ms = ms_between(t, fitted);
+    // The instances' points: for ICP and for the confidence's points term (which judges the
+    // poses as ICP leaves them).
+    pose::InstancePoints points;
+    if (!poses.empty()) points = post->read_points(*plan);
     if (icp && !poses.empty()) {
-      icp->refine(post->read_points(*plan), poses);
+      icp->refine(points, poses);
       r.times.icp_ms = ms_between(fitted, Clock::now());
     }
-    r.objects = to_object_poses(poses);
+    if (!poses.empty()) pre->read_depth_metres(*plan, depth_metres);
+    const kernels::Intrinsics& k = slot.model_camera;
+    const DepthFrame depth{static_cast<int>(config.width), static_cast<int>(config.height),
+                           depth_metres, k.fx, k.fy, k.cx, k.cy};
+    for (ObjectPose& o : to_object_poses(poses, points, depth, r.valid_points)) {
+      if (o.confidence < options.min_confidence) {
+        ++r.low_confidence;
+        continue;
+      }
+      r.objects.push_back(std::move(o));
+    }
     if (options.profile) {
       last_nodes.clear();
       for (const NodeProfile& n : plan->profile()) {

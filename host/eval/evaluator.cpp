@@ -327,11 +327,13 @@ void check_finite_poses(const PosePredictor& predictor, const bop::Frame& f,
 
 // One object's ground-truth instances `gts` of frame f matched to its predictions: greedily, the
 // highest score first, each prediction to the nearest unmatched instance by ADD(-S); instances
-// left unmatched keep infinite distances.
+// left unmatched keep infinite distances. A matched prediction's ADD-S goes to its entry of
+// pose_adds (one per prediction of the frame), for the confidence report.
 std::vector<InstanceResult> match_object(const bop::Frame& f, int obj,
                                          const std::vector<size_t>& gts,
                                          const std::vector<PosePrediction>& poses,
-                                         const ModelPoints& pts, bool symmetric) {
+                                         const ModelPoints& pts, bool symmetric,
+                                         std::vector<double>& pose_adds) {
   std::vector<const PosePrediction*> preds;
   for (const auto& p : poses)
     if (p.obj_id == obj) preds.push_back(&p);
@@ -366,15 +368,17 @@ std::vector<InstanceResult> match_object(const bop::Frame& f, int obj,
     out[best].add = best_d.add;
     out[best].adds = best_d.adds;
     out[best].add_s = best_d.add_s;
+    pose_adds[static_cast<size_t>(p - poses.data())] = best_d.adds;
   }
   return out;
 }
 
 // The ADD / ADD-S results of every evaluated ground-truth instance of frame f (those visible
-// enough for --min-visib), grouped by object.
+// enough for --min-visib), grouped by object; pose_adds as in match_object.
 std::vector<InstanceResult> frame_instances(const bop::Dataset& dataset, const bop::Frame& f,
                                             const std::vector<PosePrediction>& poses,
-                                            const EvalOptions& options, EvalModels& models) {
+                                            const EvalOptions& options, EvalModels& models,
+                                            std::vector<double>& pose_adds) {
   std::map<int, std::vector<size_t>> gt_by_obj;
   for (size_t g = 0; g < f.gt.size(); ++g) {
     if (options.min_visib_fract > 0 && f.gt_info[g].visib_fract < options.min_visib_fract) {
@@ -386,7 +390,8 @@ std::vector<InstanceResult> frame_instances(const bop::Dataset& dataset, const b
   for (const auto& [obj, gts] : gt_by_obj) {
     check_known_object(dataset, obj, f);
     const bool symmetric = options.symmetric_obj_ids.count(obj) != 0;
-    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric);
+    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric,
+                                   pose_adds);
     instances.insert(instances.end(), out.begin(), out.end());
   }
   return instances;
@@ -436,7 +441,8 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
 
     FrameEvaluation fe;
     fe.index = index;
-    fe.instances = frame_instances(dataset, f, poses, options, models);
+    fe.pose_adds.assign(poses.size(), kInf);
+    fe.instances = frame_instances(dataset, f, poses, options, models, fe.pose_adds);
     if (bop19_missing.empty()) {
       std::map<int, int> targets;
       if (have_target_file) {

@@ -41,6 +41,7 @@ PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
         add_unpack_rgb(g, name("image"), bytes, h_, w_, spec_.channel_order == ChannelOrder::kBgr);
     metres = add_depth_to_metres(g, name("metres"), raw, camera, h_, w_, options_.depth_format);
   }
+  if (options_.output_depth_metres) g.output(name("depth_metres"), metres);
   if (spec_.fill_depth_holes) metres = add_fill_depth(g, name("filled"), metres);
   const TensorId points = add_backproject(g, name("points"), metres, camera);
   const SampledPoints s = add_sample_points(g, name("sample"), points, order, n_, spec_.min_points);
@@ -103,7 +104,7 @@ std::vector<std::string> Preprocessor::streamed_inputs() const {
   return {color_frame_input(), depth_frame_input()};
 }
 
-void Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const FrameLayout& depth,
+kernels::Intrinsics Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const FrameLayout& depth,
                                     const Intrinsics& frame_k, float depth_scale) const {
   if (options_.max_frame_bytes <= 0)
     throw std::invalid_argument("this preprocessor takes frames of the model's size only");
@@ -123,9 +124,11 @@ void Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const 
                                   " this estimator was built for (EstimatorOptions::"
                                   "max_frame_pixels x 4)");
   validate_camera(frame_k, depth_scale);
-  plan.set_input(name("camera"), camera_tensor(model_intrinsics(m, frame_k), depth_scale));
+  const Intrinsics model_k = model_intrinsics(m, frame_k);
+  plan.set_input(name("camera"), camera_tensor(model_k, depth_scale));
   plan.set_input(name("color_geometry"), color_geometry);
   plan.set_input(name("depth_geometry"), depth_geometry);
+  return model_k;
 }
 
 FrameInfo Preprocessor::read_info(const Plan& plan) const {
@@ -141,6 +144,14 @@ FrameInfo Preprocessor::read_info(const Plan& plan) const {
     f.reason = "only " + std::to_string(info[0]) + " pixels have depth; the model needs at least " +
                std::to_string(info[3]);
   return f;
+}
+
+void Preprocessor::read_depth_metres(const Plan& plan, std::vector<float>& metres) const {
+  if (!options_.output_depth_metres)
+    throw std::logic_error("read_depth_metres: this preprocessor was built without "
+                           "PreprocessOptions::output_depth_metres");
+  metres.resize(static_cast<size_t>(h_ * w_));
+  plan.read_output(name("depth_metres"), metres);
 }
 
 }  // namespace pvn3d::preprocess

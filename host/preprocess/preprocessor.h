@@ -48,6 +48,9 @@ struct PreprocessOptions {
   // 0: frames come at the model's size, packed (set_frame()). > 0: frames come in any layout and
   // size that spans at most this many bytes, colour and depth each (set_frame_layout()).
   int64_t max_frame_bytes = 0;
+  // Keeps the frame's depth at the model's size, in metres (before hole filling), as a plan
+  // output for read_depth_metres(): what the pose confidence compares posed models with.
+  bool output_depth_metres = false;
 };
 
 struct PreprocessTensors {
@@ -84,16 +87,20 @@ class Preprocessor {
   void set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc, std::span<const float> depth,
                  const kernels::Intrinsics& k, float depth_scale) const;
   FrameInfo read_info(const Plan& plan) const;
+  // The observed depth at the model's size, [H * W] metres, 0 where there is no measurement.
+  // Needs PreprocessOptions::output_depth_metres; throws std::logic_error otherwise.
+  void read_depth_metres(const Plan& plan, std::vector<float>& metres) const;
 
   // Frames of any size (max_frame_bytes > 0). The streamed inputs for PlanOptions; the names the
   // frame's colour and depth bytes go to (Plan::stream_staging() or a StreamSource).
   std::vector<std::string> streamed_inputs() const;
   std::string color_frame_input() const { return name("color_frame"); }
   std::string depth_frame_input() const { return name("depth_frame"); }
-  // Per frame: the frames' layouts and the intrinsics at the frame's size. Throws
+  // Per frame: the frames' layouts and the intrinsics at the frame's size; returns the
+  // intrinsics at the model's size (those of the resampled images). Throws
   // std::invalid_argument for a layout the geometry cannot express, a frame larger than
   // max_frame_bytes, colour and depth of different sizes, or bad intrinsics.
-  void set_frame_layout(Plan& plan, const kernels::FrameLayout& color,
+  kernels::Intrinsics set_frame_layout(Plan& plan, const kernels::FrameLayout& color,
                         const kernels::FrameLayout& depth, const kernels::Intrinsics& frame_k,
                         float depth_scale) const;
 

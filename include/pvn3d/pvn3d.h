@@ -70,6 +70,9 @@ typedef struct pvn3d_options {
   int64_t max_frame_pixels;   /* the largest frame accepted (1920 x 1440) */
   uint64_t device_timeout_ms; /* a frame taking longer fails the estimator (600000) */
   int validation;             /* non-zero: the Khronos validation layer */
+  double min_confidence;      /* poses below this confidence are not reported; 0 keeps all */
+  int min_instance_votes;     /* multi-instance: votes a cluster needs; 0 scales with the points */
+  int max_instances_per_class; /* multi-instance: at most this many per class (4) */
 } pvn3d_options;
 
 PVN3D_API void pvn3d_options_init(pvn3d_options* options);
@@ -133,7 +136,8 @@ typedef struct pvn3d_object_pose {
   double translation[3]; /* metres, camera frame */
   double score;          /* inliers / points, 0 to 1 */
   int inliers, points;
-  double fit_rmse; /* metres */
+  double fit_rmse;   /* metres */
+  double confidence; /* how likely the pose is right (ADD-S < 2 cm), 0 to 1 */
 } pvn3d_object_pose;
 
 /* NULL is ignored. */
@@ -143,6 +147,8 @@ PVN3D_API int pvn3d_result_usable(const pvn3d_result* result);
 /* Why not, when not usable ("" otherwise); valid while the result lives. */
 PVN3D_API const char* pvn3d_result_reason(const pvn3d_result* result);
 PVN3D_API int pvn3d_result_valid_points(const pvn3d_result* result);
+/* Poses found but not reported: their confidence was below pvn3d_options::min_confidence. */
+PVN3D_API int pvn3d_result_low_confidence(const pvn3d_result* result);
 PVN3D_API double pvn3d_result_total_ms(const pvn3d_result* result);
 PVN3D_API size_t pvn3d_result_object_count(const pvn3d_result* result);
 /* PVN3D_ERROR_INVALID_ARGUMENT for an index >= pvn3d_result_object_count(). */

@@ -64,6 +64,9 @@ def test_every_object_of_the_scene_is_found(estimator, frame):
         np.testing.assert_allclose(o.rotation @ o.rotation.T, np.eye(3), atol=1e-6)
         assert o.class_name == estimator.classes[o.class_id]
         assert 0 <= o.score <= 1 and o.keypoints.shape[1] == 3
+        # Poses below the default threshold are counted, not reported.
+        assert pvn3d.DEFAULT_MIN_CONFIDENCE <= o.confidence <= 1, o.confidence
+    assert r.low_confidence >= 0
 
 
 def test_strided_views_rgba_and_k_as_four_numbers_give_the_same_poses(estimator, frame):

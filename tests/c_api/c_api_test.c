@@ -22,6 +22,7 @@
 #define MAX_OBJECTS 16
 
 static int failures = 0;
+static double min_confidence = 0; /* pvn3d_options_init's */
 
 #define CHECK(cond, ...)                                        \
   do {                                                          \
@@ -93,6 +94,8 @@ static void check_poses(const pvn3d_result* r, const GroundTruth* gt, int n_gt, 
     for (size_t i = 0; i < n; ++i) {
       pvn3d_object_pose o;
       CHECK(pvn3d_result_object(r, i, &o) == PVN3D_OK, "%s", pvn3d_last_error());
+      CHECK(o.confidence >= min_confidence && o.confidence <= 1,
+            "%s: confidence %g is not in [%g, 1]", how, o.confidence, min_confidence);
       if (o.class_id != gt[g].obj_id) continue;
       const double d = sqrt(pow(o.translation[0] - gt[g].t[0], 2) +
                             pow(o.translation[1] - gt[g].t[1], 2) +
@@ -176,6 +179,8 @@ int main(int argc, char** argv) {
   pvn3d_options options;
   pvn3d_options_init(&options);
   CHECK(options.frames_in_flight == 2, "default frames in flight %d", options.frames_in_flight);
+  min_confidence = options.min_confidence;
+  CHECK(min_confidence > 0 && min_confidence < 1, "default min_confidence %g", min_confidence);
   pvn3d_estimator* est = NULL;
   if (pvn3d_estimator_create(argv[1], &options, &est) != PVN3D_OK) {
     fprintf(stderr, "c_api_test: %s\n", pvn3d_last_error());

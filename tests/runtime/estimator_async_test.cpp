@@ -46,7 +46,7 @@ TEST_F(EstimatorAsync, TwoFramesInFlightWaitedForInAnyOrderMatchOneAtATime) {
   Frame b = a;
   b.depth = {f.depth.width, f.depth.height, half};
 
-  EstimatorOptions one;
+  EstimatorOptions one = keep_all_poses();
   one.frames_in_flight = 1;
   PoseEstimator serial = make_tiny_estimator(one);
   const FrameResult want_a = serial.estimate(a);
@@ -139,7 +139,7 @@ TEST_F(EstimatorAsync, AMovedFromEstimatorThrowsStateError) {
 
 TEST_F(EstimatorAsync, AFrameBeyondTheDeviceTimeoutFailsTheEstimator) {
   const TinyFrame f = TinyFrame::load();
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.device_timeout_ms = 0;  // wait() gives up unless the device has already finished
   PoseEstimator est = make_tiny_estimator(o);
   const Ticket t = est.submit(f.frame());
@@ -161,12 +161,12 @@ TEST_F(EstimatorAsync, AFrameBeyondTheDeviceTimeoutFailsTheEstimator) {
 
 TEST_F(EstimatorAsync, OptionsOutOfRangeAreRefused) {
   for (int n : {0, 5}) {
-    EstimatorOptions o;
+    EstimatorOptions o = keep_all_poses();
     o.frames_in_flight = n;
     EXPECT_EQ(error_of([&] { make_tiny_estimator(o); }),
               "frames_in_flight = " + std::to_string(n) + " must be 1 to 4");
   }
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.max_frame_pixels = 0;
   EXPECT_EQ(error_of([&] { make_tiny_estimator(o); }).find("max_frame_pixels = 0 must be 1 to "),
             0u);

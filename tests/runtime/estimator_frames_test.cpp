@@ -146,7 +146,7 @@ TEST_F(EstimatorFrames, BadLayoutsAreRefusedNamingTheImage) {
             "the depth image is empty (neither u16 pixels nor float values)");
   EXPECT_EQ(message({0, 48, f.rgb.data}, f.depth_view()),
             "the colour image: width 0 must be 1 to 16384");
-  EstimatorOptions small_frames;
+  EstimatorOptions small_frames = keep_all_poses();
   small_frames.max_frame_pixels = 1000;
   PoseEstimator limited = make_tiny_estimator(small_frames);
   EXPECT_EQ(error_of([&] { limited.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale()); }),

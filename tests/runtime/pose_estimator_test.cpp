@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tests/support/device_test.h"
@@ -16,7 +17,9 @@ namespace {
 
 class Estimator : public DeviceTest {
  protected:
-  PoseEstimator make(EstimatorOptions options = {}) { return make_tiny_estimator(options); }
+  PoseEstimator make(EstimatorOptions options = keep_all_poses()) {
+    return make_tiny_estimator(options);
+  }
 };
 
 TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
@@ -45,8 +48,37 @@ TEST_F(Estimator, RunsTheWholePipelineOnACommittedFrame) {
     EXPECT_NEAR(det, 1.0, 1e-6);
     EXPECT_GE(o.score, 0.0);
     EXPECT_LE(o.score, 1.0);
+    EXPECT_GE(o.confidence, 0.0);
+    EXPECT_LE(o.confidence, 1.0);
   }
   EXPECT_GT(r.times.device_ms, 0.0);
+}
+
+TEST_F(Estimator, PosesBelowTheConfidenceThresholdAreCountedNotReported) {
+  const TinyFrame f = TinyFrame::load();
+  PoseEstimator all = make();
+  const FrameResult a = all.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  ASSERT_FALSE(a.objects.empty());
+  EXPECT_EQ(a.low_confidence, 0);
+  // Half way between the lowest and the highest confidence found: those below go.
+  double lo = 1, hi = 0;
+  for (const ObjectPose& o : a.objects) {
+    lo = std::min(lo, o.confidence);
+    hi = std::max(hi, o.confidence);
+  }
+  EstimatorOptions options = keep_all_poses();
+  options.min_confidence = (lo + hi) / 2;
+  PoseEstimator some = make(options);
+  const FrameResult b = some.estimate(f.rgb_view(), f.depth_view(), f.k(), f.scale());
+  size_t above = 0;
+  for (const ObjectPose& o : a.objects)
+    above += o.confidence >= options.min_confidence;
+  EXPECT_EQ(b.objects.size(), above);
+  EXPECT_EQ(static_cast<size_t>(b.low_confidence), a.objects.size() - above);
+  for (const ObjectPose& o : b.objects)
+    EXPECT_GE(o.confidence, options.min_confidence);
+  options.min_confidence = 1.5;
+  EXPECT_THROW(make(options), std::invalid_argument);
 }
 
 TEST_F(Estimator, RepeatedFramesGiveIdenticalPoses) {
@@ -102,7 +134,7 @@ TEST_F(Estimator, MorePointsThanValidPixelsAreWrapPadded) {
   // 4096 points from a 64 x 48 frame with 2831 valid pixels: every valid pixel is taken once and
   // the sample is wrap-padded to N as the official code does (docs/pvn3d-notes.md 3.5).
   const TinyFrame f = TinyFrame::load();
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.num_points = 4096;
   PoseEstimator est = make(o);
   EXPECT_EQ(est.model().num_points, 4096);
@@ -112,7 +144,7 @@ TEST_F(Estimator, MorePointsThanValidPixelsAreWrapPadded) {
 }
 
 TEST_F(Estimator, FewerPointsThanTheFirstCentresAreRefused) {
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.num_points = 100;  // the tiny network's SA1 picks 128 centres
   try {
     make(o);

@@ -46,7 +46,14 @@ inline std::string tiny_model_path() {
   return path;
 }
 
-inline PoseEstimator make_tiny_estimator(const EstimatorOptions& options = {}) {
+// Random weights give poses of no confidence: keep them all, so that there are poses to check.
+inline EstimatorOptions keep_all_poses() {
+  EstimatorOptions o;
+  o.min_confidence = 0;
+  return o;
+}
+
+inline PoseEstimator make_tiny_estimator(const EstimatorOptions& options = keep_all_poses()) {
   return PoseEstimator(tiny_model_path(), options, shared_device());
 }
 
