@@ -215,8 +215,7 @@ PYBIND11_MODULE(pvn3d, m) {
            py::arg("path"), py::arg("device") = "", py::arg("multi_instance") = false,
            py::arg("num_points") = 0, py::arg("frames_in_flight") = 2,
            py::arg("device_timeout_ms") = pvn3d::EstimatorOptions{}.device_timeout_ms,
-           py::arg("validation") = false,
-           py::arg("min_confidence") = pvn3d::kDefaultMinConfidence,
+           py::arg("validation") = false, py::arg("min_confidence") = pvn3d::kDefaultMinConfidence,
            py::arg("min_instance_votes") = 0)
       .def(
           "estimate",

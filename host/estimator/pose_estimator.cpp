@@ -310,11 +310,11 @@ std::vector<ObjectPose> PoseEstimator::Impl::to_object_poses(
     for (const auto& kp : p.keypoints)
       o.keypoints.push_back(to_array(kp));
     o.fit_rmse = p.fit_rmse;
-    const PoseConfidence c =
-        pose_confidence(model.objects.at(static_cast<size_t>(p.class_id - 1)), p.pose,
-                        {p.num_points, p.num_inliers, p.fit_rmse, static_cast<int>(config.num_points),
-                         valid_points, instance_points(points, p)},
-                        depth);
+    const PoseConfidence c = pose_confidence(
+        model.objects.at(static_cast<size_t>(p.class_id - 1)), p.pose,
+        {p.num_points, p.num_inliers, p.fit_rmse, static_cast<int>(config.num_points), valid_points,
+         instance_points(points, p)},
+        depth);
     o.confidence = c.confidence;
     for (size_t i = 0; i < c.features.size(); ++i)
       o.evidence.features.emplace_back(kConfidenceFeatureNames[i], c.features[i]);
@@ -358,8 +358,13 @@ FrameResult PoseEstimator::Impl::wait(Ticket ticket) {
     }
     if (!poses.empty()) pre->read_depth_metres(*plan, depth_metres);
     const kernels::Intrinsics& k = slot.model_camera;
-    const DepthFrame depth{static_cast<int>(config.width), static_cast<int>(config.height),
-                           depth_metres, k.fx, k.fy, k.cx, k.cy};
+    const DepthFrame depth{static_cast<int>(config.width),
+                           static_cast<int>(config.height),
+                           depth_metres,
+                           k.fx,
+                           k.fy,
+                           k.cx,
+                           k.cy};
     for (ObjectPose& o : to_object_poses(poses, points, depth, r.valid_points)) {
       if (o.confidence < options.min_confidence) {
         ++r.low_confidence;

@@ -390,8 +390,7 @@ std::vector<InstanceResult> frame_instances(const bop::Dataset& dataset, const b
   for (const auto& [obj, gts] : gt_by_obj) {
     check_known_object(dataset, obj, f);
     const bool symmetric = options.symmetric_obj_ids.count(obj) != 0;
-    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric,
-                                   pose_adds);
+    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric, pose_adds);
     instances.insert(instances.end(), out.begin(), out.end());
   }
   return instances;

@@ -104,8 +104,10 @@ std::vector<std::string> Preprocessor::streamed_inputs() const {
   return {color_frame_input(), depth_frame_input()};
 }
 
-kernels::Intrinsics Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const FrameLayout& depth,
-                                    const Intrinsics& frame_k, float depth_scale) const {
+kernels::Intrinsics Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color,
+                                                   const FrameLayout& depth,
+                                                   const Intrinsics& frame_k,
+                                                   float depth_scale) const {
   if (options_.max_frame_bytes <= 0)
     throw std::invalid_argument("this preprocessor takes frames of the model's size only");
   if (color.width != depth.width || color.height != depth.height)
@@ -148,8 +150,9 @@ FrameInfo Preprocessor::read_info(const Plan& plan) const {
 
 void Preprocessor::read_depth_metres(const Plan& plan, std::vector<float>& metres) const {
   if (!options_.output_depth_metres)
-    throw std::logic_error("read_depth_metres: this preprocessor was built without "
-                           "PreprocessOptions::output_depth_metres");
+    throw std::logic_error(
+        "read_depth_metres: this preprocessor was built without "
+        "PreprocessOptions::output_depth_metres");
   metres.resize(static_cast<size_t>(h_ * w_));
   plan.read_output(name("depth_metres"), metres);
 }

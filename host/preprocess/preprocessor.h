@@ -101,8 +101,8 @@ class Preprocessor {
   // std::invalid_argument for a layout the geometry cannot express, a frame larger than
   // max_frame_bytes, colour and depth of different sizes, or bad intrinsics.
   kernels::Intrinsics set_frame_layout(Plan& plan, const kernels::FrameLayout& color,
-                        const kernels::FrameLayout& depth, const kernels::Intrinsics& frame_k,
-                        float depth_scale) const;
+                                       const kernels::FrameLayout& depth,
+                                       const kernels::Intrinsics& frame_k, float depth_scale) const;
 
   // The permutation initialize() uploads (tests reproduce the sample with it).
   const std::vector<int32_t>& sample_order() const { return order_; }

@@ -63,15 +63,15 @@ typedef struct pvn3d_result pvn3d_result;
 
 /* A subset of EstimatorOptions; pvn3d_options_init() gives the C++ defaults. */
 typedef struct pvn3d_options {
-  const char* device;         /* index or name substring; NULL or "": automatic */
-  int num_points;             /* 0: the model's own */
-  int multi_instance;         /* non-zero: several instances per class */
-  int frames_in_flight;       /* 1 to 4 (2) */
-  int64_t max_frame_pixels;   /* the largest frame accepted (1920 x 1440) */
-  uint64_t device_timeout_ms; /* a frame taking longer fails the estimator (600000) */
-  int validation;             /* non-zero: the Khronos validation layer */
-  double min_confidence;      /* poses below this confidence are not reported; 0 keeps all */
-  int min_instance_votes;     /* multi-instance: votes a cluster needs; 0 scales with the points */
+  const char* device;          /* index or name substring; NULL or "": automatic */
+  int num_points;              /* 0: the model's own */
+  int multi_instance;          /* non-zero: several instances per class */
+  int frames_in_flight;        /* 1 to 4 (2) */
+  int64_t max_frame_pixels;    /* the largest frame accepted (1920 x 1440) */
+  uint64_t device_timeout_ms;  /* a frame taking longer fails the estimator (600000) */
+  int validation;              /* non-zero: the Khronos validation layer */
+  double min_confidence;       /* poses below this confidence are not reported; 0 keeps all */
+  int min_instance_votes;      /* multi-instance: votes a cluster needs; 0 scales with the points */
   int max_instances_per_class; /* multi-instance: at most this many per class (4) */
 } pvn3d_options;
 

@@ -230,9 +230,9 @@ TEST(PoseConfidence, AnInconsistentDepthFrameIsRefused) {
                                {kW, kH, small, kF, kF, kCx, kCy}),
                std::invalid_argument);
   const auto depth = render(1.0, 0.8);
-  EXPECT_THROW(pose_confidence(box, at(0.8), {200, 200, 0, 1024, 100, {}},
-                               {kW, kH, depth, 0, kF, kCx, kCy}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      pose_confidence(box, at(0.8), {200, 200, 0, 1024, 100, {}}, {kW, kH, depth, 0, kF, kCx, kCy}),
+      std::invalid_argument);
 }
 
 }  // namespace
