@@ -1,6 +1,7 @@
 // pvn3d-bench-ops: times single ops on the device with GPU timestamps.
 //
-//   pvn3d-bench-ops gemm [--m 1024] [--k 1792] [--n 12288] [--variant auto|texel|tiled]
+//   pvn3d-bench-ops gemm [--m 1024] [--k 1792] [--n 12288] [--variant
+//   auto|texel|texel8x4|texel4x8|texel4x4|tiled]
 //                        [--relu] [--reps 5] [--warmup 1] [--json]
 //   pvn3d-bench-ops conv2d [--cin 256] [--cout 256] [--h 60] [--w 80] [--k 3] ... (see
 //                        bench/conv2d_bench.cpp)
@@ -124,7 +125,8 @@ int main(int argc, char** argv) {
       ->transform(cli::integer_in(1, 1 << 20));
   gemm->add_option("--n", a.n, "columns of X and Y (12288)")
       ->transform(cli::integer_in(1, 1 << 24));
-  gemm->add_option("--variant", a.variant_name, "auto, texel or tiled (auto)")
+  gemm->add_option("--variant", a.variant_name,
+                   "auto, texel, texel8x4, texel4x8, texel4x4 or tiled (auto)")
       ->check(cli::accepted_by(kernels::parse_gemm_variant));
   gemm->add_flag("--relu", a.relu, "fuse a ReLU");
   gemm->add_option("--reps", a.reps, "timed repetitions (5)")

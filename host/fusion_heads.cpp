@@ -26,42 +26,60 @@ std::vector<float> columns(const std::vector<float>& w, int64_t rows, int64_t wi
   return out;
 }
 
-// One head: `name`.{0,1,2}.conv (no bias) + normlayer.bn + ReLU, then `name`.3.conv with bias.
-TensorId add_head(Graph& g, const NetworkConfig& config, const WeightStore& weights,
-                  const FusionOutput& fusion, const std::string& name,
-                  const std::vector<int>& hidden, int64_t out_channels) {
-  int64_t in = config.fused_channels();
-  TensorId x;
-  for (size_t l = 0; l <= hidden.size(); ++l) {
-    const std::string p = name + "." + std::to_string(l);
-    const bool last = l == hidden.size();
-    const int64_t out = last ? out_channels : hidden[l];
+// A head's first layer (or the three heads' first layers stacked, `out` rows of W [out, in]):
+// over the fused tensor (kBroadcast), or over the per-point rows with the global part folded into
+// a device-side bias.
+TensorId add_first_layer(Graph& g, const FusionOutput& fusion, const std::string& name,
+                         const FoldedConv& f, int64_t out, int64_t in) {
+  if (fusion.mode == GlobalFeature::kBroadcast)
+    return add_conv1x1(g, name, fusion.fused, f.weight, f.bias, out, in, true);
+  // W [per_point | global]: the global part plus the bias is one GEMM over one column,
+  // computed into Mpad rows (zero rows beyond `out`) so its output is the packed bias.
+  const int64_t pp = g.desc(fusion.per_point).shape[0];
+  const int64_t gl = in - pp;
+  const int64_t mpad = kernels::gemm_padded_rows(out);
+  std::vector<float> wg = columns(f.weight, out, in, pp, gl);
+  wg.resize(static_cast<size_t>(mpad * gl), 0.0f);
+  std::vector<float> bias = f.bias;
+  bias.resize(static_cast<size_t>(mpad), 0.0f);
+  const TensorId gbias =
+      kernels::add_gemm(g, name + ".global", fusion.global, wg, bias, mpad, gl, {.relu = false});
+  const TensorId packed = g.view(name + ".global_bias", gbias, 0, f32({mpad}));
+  return add_conv1x1_device_bias(g, name, fusion.per_point, columns(f.weight, out, in, 0, pp), out,
+                                 pp, packed, true);
+}
+
+struct HeadSpec {
+  std::string name;  // the official module: SEG_layer, KpOF_layer, CtrOf_layer
+  std::vector<int> hidden;
+  int64_t out_channels;
+};
+
+// `name`.0.conv (no bias) + normlayer.bn, folded.
+FoldedConv first_layer_weights(const WeightStore& weights, const HeadSpec& h, int64_t in) {
+  return fold_conv(weights, h.name + ".0.conv", {h.hidden[0], in, 1}, false,
+                   h.name + ".0.normlayer.bn");
+}
+
+// Layers 1.. of a head from its first layer's output x: `name`.{1,2}.conv (no bias) + BN + ReLU,
+// then `name`.3.conv with bias.
+TensorId add_head_rest(Graph& g, const WeightStore& weights, const HeadSpec& h, TensorId x) {
+  int64_t in = h.hidden[0];
+  for (size_t l = 1; l <= h.hidden.size(); ++l) {
+    const std::string p = h.name + "." + std::to_string(l);
+    const bool last = l == h.hidden.size();
+    const int64_t out = last ? h.out_channels : h.hidden[l];
     const FoldedConv f = fold_conv(weights, p + ".conv", {out, in, 1}, last,
                                    last ? std::string() : p + ".normlayer.bn");
-    if (l > 0) {
-      x = add_conv1x1(g, p, x, f.weight, f.bias, out, in, !last);
-    } else if (fusion.mode == GlobalFeature::kBroadcast) {
-      x = add_conv1x1(g, p, fusion.fused, f.weight, f.bias, out, in, !last);
-    } else {
-      // W [per_point | global]: the global part plus the bias is one GEMM over one column,
-      // computed into Mpad rows (zero rows beyond `out`) so its output is the packed bias.
-      const int64_t pp = g.desc(fusion.per_point).shape[0];
-      const int64_t gl = in - pp;
-      const int64_t mpad = kernels::gemm_padded_rows(out);
-      std::vector<float> wg = columns(f.weight, out, in, pp, gl);
-      wg.resize(static_cast<size_t>(mpad * gl), 0.0f);
-      std::vector<float> bias = f.bias;
-      bias.resize(static_cast<size_t>(mpad), 0.0f);
-      const TensorId gbias =
-          kernels::add_gemm(g, p + ".global", fusion.global, wg, bias, mpad, gl, {.relu = false});
-      const TensorId packed = g.view(p + ".global_bias", gbias, 0, f32({mpad}));
-      x = add_conv1x1_device_bias(g, p, fusion.per_point, columns(f.weight, out, in, 0, pp), out,
-                                  pp, packed, !last);
-    }
+    x = add_conv1x1(g, p, x, f.weight, f.bias, out, in, !last);
     in = out;
   }
   return x;
 }
+
+// Vulkan's largest allowed minStorageBufferOffsetAlignment / minTexelBufferOffsetAlignment: a
+// view at a multiple of this binds on every device.
+constexpr int64_t kAnyDeviceOffsetAlignment = 256;
 
 }  // namespace
 
@@ -112,13 +130,46 @@ FusionOutput add_dense_fusion(Graph& g, const NetworkConfig& config, const Weigh
   return out;
 }
 
+// The three heads' first layers read the same input. Stacked into one GEMM (3072 rows in the full
+// network) they read it once instead of three times, and each head goes on from its rows of the
+// output: the same products and sums per output, so the same values. Stacking needs each head's
+// rows to start at an offset every device can bind; otherwise the heads run separately.
 Heads add_heads(Graph& g, const NetworkConfig& config, const WeightStore& weights,
                 const FusionOutput& fusion) {
+  const HeadSpec specs[3] = {{"SEG_layer", config.heads.seg, config.num_classes},
+                             {"KpOF_layer", config.heads.kp, int64_t{3} * config.num_keypoints},
+                             {"CtrOf_layer", config.heads.ctr, 3}};
+  const int64_t in = config.fused_channels(), n = config.num_points;
+  bool stackable = true;
+  int64_t rows = 0;
+  for (const HeadSpec& h : specs) {
+    stackable = stackable && (rows * n * int64_t{sizeof(float)}) % kAnyDeviceOffsetAlignment == 0;
+    rows += h.hidden[0];
+  }
+  TensorId first[3];
+  if (stackable) {
+    FoldedConv stacked;
+    for (const HeadSpec& h : specs) {
+      const FoldedConv f = first_layer_weights(weights, h, in);
+      stacked.weight.insert(stacked.weight.end(), f.weight.begin(), f.weight.end());
+      stacked.bias.insert(stacked.bias.end(), f.bias.begin(), f.bias.end());
+    }
+    const TensorId x = add_first_layer(g, fusion, "heads.0", stacked, rows, in);
+    int64_t row0 = 0;
+    for (size_t i = 0; i < 3; ++i) {
+      first[i] = rows_of(g, specs[i].name + ".0", x, row0, specs[i].hidden[0], n);
+      row0 += specs[i].hidden[0];
+    }
+  } else {
+    for (size_t i = 0; i < 3; ++i)
+      first[i] =
+          add_first_layer(g, fusion, specs[i].name + ".0",
+                          first_layer_weights(weights, specs[i], in), specs[i].hidden[0], in);
+  }
   Heads h;
-  h.seg = add_head(g, config, weights, fusion, "SEG_layer", config.heads.seg, config.num_classes);
-  h.kp = add_head(g, config, weights, fusion, "KpOF_layer", config.heads.kp,
-                  int64_t{3} * config.num_keypoints);
-  h.ctr = add_head(g, config, weights, fusion, "CtrOf_layer", config.heads.ctr, 3);
+  h.seg = add_head_rest(g, weights, specs[0], first[0]);
+  h.kp = add_head_rest(g, weights, specs[1], first[1]);
+  h.ctr = add_head_rest(g, weights, specs[2], first[2]);
   return h;
 }
 

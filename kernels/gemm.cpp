@@ -6,25 +6,49 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/gemm_tuning.h"
 #include "kernels/loop_budget.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
 #include "runtime/int_math.h"
+#include "runtime/variant_tuner.h"
 
 namespace pvn3d::kernels {
 
 namespace {
 
-// gemm_texel: each invocation owns 8 x 8 outputs; 8 x 8 invocations per workgroup keep one
-// workgroup's slices of X and W (64 columns, 64 rows) hot in the cache across its K loop.
-constexpr uint32_t kTexelBlock = 8;
+// gemm_texel: each invocation owns 8 x 8 outputs (or a smaller block); 8 x 8 invocations per
+// workgroup keep one workgroup's slices of X and W (64 columns, 64 rows) hot in the cache across
+// its K loop.
 constexpr uint32_t kTexelLocalX = 8;
 constexpr uint32_t kTexelLocalY = 8;
 // gemm_tiled: fixed in the shader.
 constexpr uint32_t kTiledBlock = 64;
 
+struct TexelBlock {
+  int64_t rows, cols;
+};
+
+TexelBlock texel_block(GemmVariant v) {
+  switch (v) {
+    case GemmVariant::kTexel8x4:
+      return {8, 4};
+    case GemmVariant::kTexel4x8:
+      return {4, 8};
+    case GemmVariant::kTexel4x4:
+      return {4, 4};
+    default:
+      return {8, 8};
+  }
+}
+
 }  // namespace
+
+bool is_texel_variant(GemmVariant v) {
+  return std::find(std::begin(kGemmTexelVariants), std::end(kGemmTexelVariants), v) !=
+         std::end(kGemmTexelVariants);
+}
 
 const char* gemm_variant_name(GemmVariant v) {
   return enum_name(kGemmVariantNames, v);
@@ -75,12 +99,29 @@ GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
       rec.texel_buffer_fits(x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT,
                             static_cast<uint64_t>(k_ * n / (x_vec4 ? 4 : 1))) &&
       rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, static_cast<uint64_t>(k_ * mpad_ / 4));
+  if (v == GemmVariant::kAuto && rec.tuner() && texel_ok) v = tuned(rec, n);
   if (v == GemmVariant::kAuto)
     v = rec.device().is_cpu() && texel_ok ? GemmVariant::kTexel : GemmVariant::kTiled;
-  if (v == GemmVariant::kTexel && !texel_ok)
+  if (is_texel_variant(v) && !texel_ok)
     throw GraphError("the texel GEMM cannot read x [" + std::to_string(k_) + ", " +
                      std::to_string(n) + "] as a texel buffer on this device; use the tiled one");
   return v;
+}
+
+// Candidates: every texel block, and on GPUs the shared-memory tiled GEMM as well (on lavapipe
+// it runs about 10x slower than the texel GEMM, bench/RESULTS.md, so it is not timed there).
+GemmVariant GemmOp::tuned(const OpRecorder& rec, int64_t n) const {
+  std::vector<std::string> candidates;
+  for (GemmVariant v : kGemmTexelVariants)
+    candidates.emplace_back(gemm_variant_name(v));
+  if (!rec.device().is_cpu()) candidates.emplace_back(gemm_variant_name(GemmVariant::kTiled));
+  const std::string shape =
+      "M=" + std::to_string(m_) + " K=" + std::to_string(k_) + " N=" + std::to_string(n);
+  const int64_t columns = tuning_columns(n);
+  return parse_gemm_variant(
+      rec.tuner()->choose("gemm", shape, candidates, [&](const std::string& name) {
+        return time_gemm_variant(rec.context(), m_, k_, columns, parse_gemm_variant(name));
+      }));
 }
 
 void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -97,17 +138,24 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   expect_within_loop_budget(
       rec, static_cast<uint64_t>(std::max<int64_t>(k_ + 40, 21 * int64_t{ceil_div(k_, 16)} + 50)),
       "gemm with K = " + std::to_string(k_));
-  if (resolve(rec, n) == GemmVariant::kTexel) {
+  const GemmVariant variant = resolve(rec, n);
+  if (is_texel_variant(variant)) {
     const bool x_vec4 = n % 4 == 0;
+    const TexelBlock block = texel_block(variant);
     SpecConstants spec;
-    spec.set(0, kTexelLocalX).set(1, kTexelLocalY).set_bool(2, options_.relu).set_bool(3, x_vec4);
+    spec.set(0, kTexelLocalX)
+        .set(1, kTexelLocalY)
+        .set_bool(2, options_.relu)
+        .set_bool(3, x_vec4)
+        .set_bool(4, block.rows == 8)
+        .set_bool(5, block.cols == 8);
     const Pipeline& pipe = rec.pipeline(shaders::gemm_texel, spec);
     const Binding bindings[] = {
         Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
         Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT), Binding::read(in[2]),
         Binding::write(out[0])};
-    const std::array<uint32_t, 3> groups{group_count(ceil_div(n, kTexelBlock), kTexelLocalX),
-                                         group_count(ceil_div(m_, kTexelBlock), kTexelLocalY), 1};
+    const std::array<uint32_t, 3> groups{group_count(ceil_div(n, block.cols), kTexelLocalX),
+                                         group_count(ceil_div(m_, block.rows), kTexelLocalY), 1};
     rec.dispatch(pipe, bindings, push, groups);
   } else {
     const Pipeline& pipe =

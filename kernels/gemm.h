@@ -16,9 +16,17 @@
 
 namespace pvn3d::kernels {
 
-enum class GemmVariant { kAuto, kTexel, kTiled };
+// kTexel: gemm_texel with 8 x 8 outputs per invocation; kTexel8x4 / 4x8 / 4x4 the same shader
+// with smaller blocks (rows x columns of Y), fewer registers for fewer FMAs per fetch.
+enum class GemmVariant { kAuto, kTexel, kTexel8x4, kTexel4x8, kTexel4x4, kTiled };
 inline constexpr EnumName<GemmVariant> kGemmVariantNames[] = {
-    {GemmVariant::kAuto, "auto"}, {GemmVariant::kTexel, "texel"}, {GemmVariant::kTiled, "tiled"}};
+    {GemmVariant::kAuto, "auto"},         {GemmVariant::kTexel, "texel"},
+    {GemmVariant::kTexel8x4, "texel8x4"}, {GemmVariant::kTexel4x8, "texel4x8"},
+    {GemmVariant::kTexel4x4, "texel4x4"}, {GemmVariant::kTiled, "tiled"}};
+// The texel variants, the 8 x 8 block first.
+inline constexpr GemmVariant kGemmTexelVariants[] = {
+    GemmVariant::kTexel, GemmVariant::kTexel8x4, GemmVariant::kTexel4x8, GemmVariant::kTexel4x4};
+bool is_texel_variant(GemmVariant v);
 
 const char* gemm_variant_name(GemmVariant v);
 // Throws std::invalid_argument listing the valid names.
@@ -26,8 +34,9 @@ GemmVariant parse_gemm_variant(const std::string& name);
 
 struct GemmOptions {
   bool relu = false;
-  // kAuto: gemm_texel on CPU devices, gemm_tiled elsewhere, unless the context's "gemm" variant
-  // override (PVN3D_GEMM=texel|tiled) says otherwise.
+  // kAuto: the context's "gemm" variant override (PVN3D_GEMM=texel|texel8x4|texel4x8|texel4x4|
+  // tiled) when set; else, when the context autotunes, the fastest variant measured for this
+  // shape (kernels/gemm_tuning.h); else gemm_texel on CPU devices, gemm_tiled elsewhere.
   GemmVariant variant = GemmVariant::kAuto;
 };
 
@@ -45,6 +54,9 @@ class GemmOp : public Op {
   GemmVariant resolve(const OpRecorder& rec, int64_t n) const;
 
  private:
+  // The tuner's choice for this shape (the context autotunes).
+  GemmVariant tuned(const OpRecorder& rec, int64_t n) const;
+
   int64_t m_, k_, mpad_;
   GemmOptions options_;
 };

@@ -9,6 +9,7 @@
 #include "runtime/error.h"
 #include "runtime/pipeline.h"
 #include "runtime/pipeline_cache_file.h"
+#include "runtime/variant_tuner.h"
 
 namespace pvn3d {
 
@@ -99,6 +100,7 @@ ContextOptions ContextOptions::from_environment() {
   }
   o.pipeline_cache_dir = pvn3d::pipeline_cache_dir(env("PVN3D_PIPELINE_CACHE_DIR"),
                                                    env("XDG_CACHE_HOME"), env("HOME"));
+  o.autotune = env("PVN3D_AUTOTUNE") == "1";
   return o;
 }
 
@@ -137,7 +139,13 @@ Context::Context(const ContextOptions& options) {
         *this, options.pipeline_cache_dir.empty()
                    ? std::filesystem::path()
                    : options.pipeline_cache_dir / pipeline_cache_file_name(info_));
+    if (options.autotune)
+      tuner_ = std::make_unique<VariantTuner>(
+          info_, options.pipeline_cache_dir.empty()
+                     ? std::filesystem::path()
+                     : options.pipeline_cache_dir / variant_tuner_file_name(info_));
   } catch (...) {
+    tuner_.reset();
     pipelines_.reset();
     if (device_) vkDestroyDevice(device_, nullptr);
     if (messenger_) destroy_messenger_(instance_, messenger_, nullptr);
@@ -154,9 +162,11 @@ Context::Context(const ExternalDevice& device, const ContextOptions& options) {
   if (device.queue_mutex) queue_mutex_ = device.queue_mutex;
   adopt_device(device, options);
   pipelines_ = std::make_unique<PipelineCache>(*this);
+  if (options.autotune) tuner_ = std::make_unique<VariantTuner>(info_, std::filesystem::path());
 }
 
 Context::~Context() {
+  tuner_.reset();
   pipelines_.reset();
   if (!owns_device_) return;  // the application's: its work and its objects are its own
   // Work still in flight (a plan destroyed after a timeout) must finish before its buffers go.

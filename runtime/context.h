@@ -20,6 +20,7 @@
 namespace pvn3d {
 
 class PipelineCache;
+class VariantTuner;
 
 struct ContextOptions {
   // Enable VK_LAYER_KHRONOS_validation and record its messages (see validation_messages()).
@@ -51,10 +52,15 @@ struct ContextOptions {
   // Folder of the driver's pipeline cache file (runtime/pipeline_cache_file.h), loaded at
   // creation and saved when the Context is destroyed; empty: the cache lives in memory only.
   std::filesystem::path pipeline_cache_dir;
+  // Choose shader variants by timing them on this device at plan creation (runtime/
+  // variant_tuner.h); the choices are kept in pipeline_cache_dir beside the pipeline cache. Off:
+  // each op's fixed rule (which suits the machines it was measured on). Default: on with
+  // PVN3D_AUTOTUNE=1. A variant forced in variant_overrides is never tuned.
+  bool autotune = false;
 
   // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE,
   // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D and PVN3D_CONV into variant_overrides;
-  // pipeline_cache_dir from PVN3D_PIPELINE_CACHE_DIR, XDG_CACHE_HOME or HOME).
+  // pipeline_cache_dir from PVN3D_PIPELINE_CACHE_DIR, XDG_CACHE_HOME or HOME; PVN3D_AUTOTUNE).
   // The environment is read here and nowhere else.
   static ContextOptions from_environment();
 };
@@ -81,7 +87,8 @@ class Context {
  public:
   explicit Context(const ContextOptions& options = ContextOptions::from_environment());
   // On the application's device. Of `options`, only device_memory_limit, push_descriptors,
-  // variant_overrides and print_validation apply; validation is the application's.
+  // variant_overrides, autotune (choices in memory only) and print_validation apply; validation
+  // is the application's.
   Context(const ExternalDevice& device, const ContextOptions& options);
   ~Context();
   Context(const Context&) = delete;
@@ -121,6 +128,8 @@ class Context {
   void submit_and_wait(VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns) const;
 
   PipelineCache& pipelines() const { return *pipelines_; }
+  // The variant tuner when ContextOptions::autotune is on, else nullptr.
+  VariantTuner* tuner() const { return tuner_.get(); }
 
   // Device memory accounting: every Buffer adds its allocation here while it lives.
   uint64_t device_memory_limit() const { return memory_limit_; }
@@ -158,6 +167,7 @@ class Context {
   std::map<std::string, std::string> variant_overrides_;
   PFN_vkCmdPushDescriptorSetKHR push_descriptor_fn_ = nullptr;
   std::unique_ptr<PipelineCache> pipelines_;
+  std::unique_ptr<VariantTuner> tuner_;
 
   uint64_t memory_limit_ = 0;
   mutable std::atomic<uint64_t> memory_in_use_{0};

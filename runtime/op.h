@@ -19,6 +19,9 @@
 
 namespace pvn3d {
 
+class Context;
+class VariantTuner;
+
 struct TensorId {
   uint32_t index = UINT32_MAX;
   bool valid() const { return index != UINT32_MAX; }
@@ -62,6 +65,10 @@ class OpRecorder {
   // The context's forced variant for op family `family` (ContextOptions::variant_overrides);
   // empty when the op should choose.
   virtual std::string variant_override(const std::string& family) const = 0;
+  // The context, for ops that time their candidate variants on it (kernels/gemm.cpp), and its
+  // variant tuner (ContextOptions::autotune), nullptr when the op should use its fixed rule.
+  virtual Context& context() const = 0;
+  virtual VariantTuner* tuner() const = 0;
   // True when `format` can be read as a uniform texel buffer of `elements` texels on this device.
   virtual bool texel_buffer_fits(VkFormat format, uint64_t elements) const = 0;
   virtual const Pipeline& pipeline(const ShaderCode& code, const SpecConstants& spec) = 0;

@@ -1,8 +1,7 @@
 #include "runtime/pipeline_cache_file.h"
 
-#include <unistd.h>
+#include "runtime/atomic_file.h"
 
-#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -62,12 +61,16 @@ std::string vulkan_header_mismatch(std::span<const uint8_t> data, const DeviceIn
 
 }  // namespace
 
-std::string pipeline_cache_file_name(const DeviceInfo& info) {
+std::string device_cache_key(const DeviceInfo& info) {
   std::string uuid;
   for (uint8_t b : info.pipeline_cache_uuid)
     uuid += hex(b, 2);
-  return "pipelines-" + hex(info.vendor_id, 4) + "-" + hex(info.device_id, 4) + "-" +
-         hex(info.driver_version, 8) + "-" + uuid + ".bin";
+  return hex(info.vendor_id, 4) + "-" + hex(info.device_id, 4) + "-" + hex(info.driver_version, 8) +
+         "-" + uuid;
+}
+
+std::string pipeline_cache_file_name(const DeviceInfo& info) {
+  return "pipelines-" + device_cache_key(info) + ".bin";
 }
 
 std::filesystem::path pipeline_cache_dir(const std::string& own, const std::string& xdg_cache_home,
@@ -124,34 +127,12 @@ PipelineCacheData read_pipeline_cache(const std::filesystem::path& path, const D
 }
 
 std::string write_pipeline_cache(const std::filesystem::path& path, std::span<const uint8_t> data) {
-  std::error_code ec;
-  std::filesystem::create_directories(path.parent_path(), ec);
-  if (ec) return path.parent_path().string() + ": cannot create the folder: " + ec.message();
-  // A name no other process or thread uses, in the same folder so that the rename is atomic.
-  static std::atomic<uint64_t> serial{0};
-  const std::filesystem::path tmp = path.string() + ".tmp." +
-                                    std::to_string(static_cast<long long>(::getpid())) + "." +
-                                    std::to_string(serial++);
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    const uint64_t size = data.size(), checksum = fnv1a64(data);
-    f.write(kMagic, sizeof(kMagic));
-    f.write(reinterpret_cast<const char*>(&size), sizeof size);
-    f.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-    f.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
-    f.close();
-    if (!f) {
-      std::filesystem::remove(tmp, ec);
-      return tmp.string() + ": could not be written";
-    }
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::string why = path.string() + ": could not replace it: " + ec.message();
-    std::filesystem::remove(tmp, ec);
-    return why;
-  }
-  return "";
+  const uint64_t size = data.size(), checksum = fnv1a64(data);
+  std::string bytes(kMagic, sizeof(kMagic));
+  bytes.append(reinterpret_cast<const char*>(&size), sizeof size);
+  bytes.append(reinterpret_cast<const char*>(&checksum), sizeof checksum);
+  bytes.append(reinterpret_cast<const char*>(data.data()), data.size());
+  return write_file_atomically(path, bytes);
 }
 
 }  // namespace pvn3d

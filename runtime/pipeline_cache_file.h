@@ -21,7 +21,10 @@
 
 namespace pvn3d {
 
-// "pipelines-10de-2330-9b1c4000-<32 hex digits>.bin"
+// What names one device and driver build in the cache folder's file names: vendor, device and
+// driver version, and the pipelineCacheUUID: "10de-2330-9b1c4000-<32 hex digits>".
+std::string device_cache_key(const DeviceInfo& info);
+// "pipelines-<device_cache_key>.bin"
 std::string pipeline_cache_file_name(const DeviceInfo& info);
 
 // The folder the environment's values ask for (ContextOptions::from_environment passes them):

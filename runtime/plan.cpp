@@ -56,6 +56,9 @@ class Plan::Recorder : public OpRecorder {
     return plan_.ctx_.variant_override(family);
   }
 
+  Context& context() const override { return plan_.ctx_; }
+  VariantTuner* tuner() const override { return plan_.ctx_.tuner(); }
+
   bool texel_buffer_fits(VkFormat format, uint64_t elements) const override {
     return texel_bytes(format) != 0 &&
            plan_.ctx_.format_supports(format, VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) &&

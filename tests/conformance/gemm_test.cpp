@@ -1,4 +1,5 @@
-// gemm_texel and gemm_tiled against gemm_reference on a table of shapes, aligned and not.
+// gemm_texel (every block size) and gemm_tiled against gemm_reference on a table of shapes, aligned
+// and not.
 #include <gtest/gtest.h>
 
 #include "kernels/gemm.h"
@@ -43,7 +44,8 @@ std::vector<GemmCase> cases() {
       {40, 72, {130}, false, true, {}}, {128, 262, {1024}, true, true, {}},
   };
   std::vector<GemmCase> all;
-  for (GemmVariant v : {GemmVariant::kTexel, GemmVariant::kTiled}) {
+  for (GemmVariant v : {GemmVariant::kTexel, GemmVariant::kTexel8x4, GemmVariant::kTexel4x8,
+                        GemmVariant::kTexel4x4, GemmVariant::kTiled}) {
     for (GemmCase c : shapes) {
       c.variant = v;
       all.push_back(c);
@@ -83,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(table, GemmConformance, ::testing::ValuesIn(cases()),
 
 // The descriptor-pool path (devices without push descriptors) on one odd shape per variant.
 TEST_F(DeviceTest, GemmConformsWithDescriptorPools) {
-  for (GemmVariant v : {GemmVariant::kTexel, GemmVariant::kTiled}) {
+  for (GemmVariant v : {GemmVariant::kTexel, GemmVariant::kTexel4x4, GemmVariant::kTiled}) {
     const int64_t m = 19, k = 45, n = 301;
     const std::string tag = std::string("pool") + kernels::gemm_variant_name(v);
     const auto x = random_uniform(k * n, tag + "x");

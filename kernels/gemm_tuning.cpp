@@ -1,0 +1,43 @@
+#include "kernels/gemm_tuning.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "runtime/plan.h"
+
+namespace pvn3d::kernels {
+
+int64_t tuning_columns(int64_t n) {
+  constexpr int64_t kMaxColumns = 4096;
+  return n <= kMaxColumns ? n : kMaxColumns + n % 4;
+}
+
+double time_gemm_variant(Context& ctx, int64_t m, int64_t k, int64_t n, GemmVariant variant,
+                         int reps) {
+  if (variant == GemmVariant::kAuto)
+    throw std::invalid_argument("time_gemm_variant: name a variant, not auto");
+  // Values do not change the time (no denormals, no data-dependent control flow).
+  const std::vector<float> w(static_cast<size_t>(m * k), 0.01f);
+  const std::vector<float> bias(static_cast<size_t>(m), 0.5f);
+  Graph g;
+  const TensorId x = g.input("x", f32({k, n}));
+  g.output("y", add_gemm(g, "gemm", x, w, bias, m, k, {.relu = true, .variant = variant}));
+  PlanOptions options;
+  options.profile = true;
+  Plan plan(ctx, std::move(g), options);
+  plan.set_input("x", std::vector<float>(static_cast<size_t>(k * n), 0.25f));
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r <= reps; ++r) {
+    plan.run();
+    if (r == 0) continue;  // the warm-up: first-dispatch compilation and cold caches
+    double ms = 0;
+    for (const NodeProfile& p : plan.profile())
+      ms += p.ms;
+    best = std::min(best, ms);
+  }
+  return best;
+}
+
+}  // namespace pvn3d::kernels
