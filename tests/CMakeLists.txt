@@ -183,6 +183,9 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.track_sequence EXIT 0
                      EXPECT "\nALL +[1-9][0-9]* .*tracking: 12 frames, [1-9][0-9]* detections .*tracking losses.*per frame [0-9.]+ ms mean"
                      COMMAND sh -c "${cli} synth --out ${out}/track_sequence --frames 12 --frames-per-scene 6 --width 160 --height 120 --sequence --moving-object --occlusion-frames 0 --seed 9 --threads 2 --overwrite > /dev/null && ${cli} track --model ${shipped_model} --dataset ${out}/track_sequence --redetect-every 4 --out ${out}/track_sequence/track.json")
+  pvn3d_process_test(cli.track_keep_better EXIT 0
+                     EXPECT "tracking: 6 frames, [1-9][0-9]* detections .*seed mode: keep better"
+                     COMMAND sh -c "${cli} synth --out ${out}/track_keep_better --frames 6 --frames-per-scene 6 --width 160 --height 120 --sequence --moving-object --occlusion-frames 0 --seed 10 --threads 2 --overwrite > /dev/null && ${cli} track --model ${shipped_model} --dataset ${out}/track_keep_better --redetect-every 2 --keep-better --out ${out}/track_keep_better/track.json && grep -o 'seed_mode.: .keep better' ${out}/track_keep_better/track.json | sed 's/.*: ./seed mode: /'")
   pvn3d_process_test(cli.track_frame_of_another_size EXIT nonzero
                      EXPECT "64 x 48 but the tracker takes 160 x 120"
                      COMMAND sh -c "${cli} synth --out ${out}/track_small --frames 2 --frames-per-scene 2 --width 64 --height 48 --sequence --seed 9 --threads 2 --overwrite > /dev/null && ${cli} track --model ${shipped_model} --dataset ${out}/track_small --out ${out}/track_small/track.json")

@@ -33,7 +33,7 @@ struct TrackArgs {
   long long redetect_every = 0, max_frames = 0, iterations = 6;
   double min_confidence = 0.15, gate = 0.015, initial_gate = 0.04;
   bool model_normals = false, culling = false;
-  bool multi_instance = false;
+  bool multi_instance = false, keep_better = false;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -52,6 +52,7 @@ nlohmann::json tracking_json(const TrackingStats& s, const TrackArgs& a) {
           {"detections", s.detections},
           {"losses", s.losses},
           {"redetect_every", a.redetect_every},
+          {"seed_mode", a.keep_better ? "keep better" : "replace"},
           {"track_ms_mean", mean(s.track_ms)},
           {"track_ms_median", percentile(s.track_ms, 0.5)},
           {"track_ms_p95", percentile(s.track_ms, 0.95)},
@@ -106,6 +107,9 @@ int track_command(int argc, char** argv) {
   app.add_flag("--model-normals", a.model_normals,
                "with --back-face-culling: fit along the model's normals, not the depth image's");
   app.add_flag("--multi-instance", a.multi_instance, "detect every centre cluster an instance");
+  app.add_flag("--keep-better", a.keep_better,
+               "a detection does not replace the tracked poses: each detected pose challenges its "
+               "tracked one and the one the depth supports better is kept");
   app.add_option("--device", a.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
@@ -129,6 +133,7 @@ int track_command(int argc, char** argv) {
   TrackingPredictorOptions p;
   p.model_path = a.model;
   p.multi_instance = a.multi_instance;
+  p.keep_better = a.keep_better;
   p.device = open_device(a.device);
   p.tracker.redetect_every = static_cast<int>(a.redetect_every);
   p.tracker.iterations = static_cast<int>(a.iterations);

@@ -15,6 +15,10 @@ constexpr float kUnitsPerMetre = 10000.0f;
 EstimatorOptions estimator_options(const TrackingPredictorOptions& o) {
   EstimatorOptions e;
   e.multi_instance = o.multi_instance;
+  // Every detected pose seeds the tracker, as `pvn3d eval` scores every pose by default: the
+  // tracker judges each against the depth after its first ICP (TrackedObject::confidence), and
+  // an object the detection's confidence dropped would stay untracked until the next detection.
+  e.min_confidence = 0;
   return e;
 }
 
@@ -23,7 +27,8 @@ EstimatorOptions estimator_options(const TrackingPredictorOptions& o) {
 TrackingPredictor::TrackingPredictor(const TrackingPredictorOptions& o)
     : device_(o.device ? o.device : open_device()),
       estimator_(o.model_path, estimator_options(o), device_),
-      name_("pvn3d-track:" + o.model_path) {
+      name_("pvn3d-track:" + o.model_path),
+      keep_better_(o.keep_better) {
   TrackerOptions t = o.tracker;
   t.width = 0;  // the model's size: the frames must suit the estimator anyway
   t.height = 0;
@@ -37,12 +42,16 @@ std::vector<PosePrediction> TrackingPredictor::predict(const FrameInput& f) {
   const CameraIntrinsics k = intrinsics_of(f);
   const DepthImage depth{f.depth_width, f.depth_height, depth_};
   ++stats_.frames;
-  const bool detect = f.scene_id != scene_ || tracker_->needs_detection();
+  const bool new_scene = f.scene_id != scene_;
+  const bool detect = new_scene || tracker_->needs_detection();
   if (detect) {
     scene_ = f.scene_id;
     const auto t0 = std::chrono::steady_clock::now();
+    // A new scene starts from the detection alone; within a scene it replaces what is tracked or
+    // (keep_better) challenges it.
     tracker_->seed(
-        estimator_.estimate({f.rgb.width, f.rgb.height, f.rgb.data}, depth, k, kUnitsPerMetre));
+        estimator_.estimate({f.rgb.width, f.rgb.height, f.rgb.data}, depth, k, kUnitsPerMetre),
+        new_scene || !keep_better_ ? SeedMode::kReplace : SeedMode::kKeepBetter);
     stats_.detection_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ++stats_.detections;

@@ -3,7 +3,9 @@
 // image ids); each scene starts with a detection by the PVN3D estimator, and a new detection runs
 // at the start of any frame after the tracker asked for one (a loss, nothing tracked, or every
 // `redetect_every` frames). The tracker then refines the poses on the frame itself, so a
-// detection frame reports detection + ICP. An object lost in a frame is not predicted in it.
+// detection frame reports detection + ICP. With keep_better, a detection within a scene
+// challenges the tracked poses and the one the depth supports better is kept
+// (SeedMode::kKeepBetter). An object lost in a frame is not predicted in it.
 #pragma once
 
 #include <memory>
@@ -31,6 +33,9 @@ struct TrackingPredictorOptions {
   std::string models_dir;
   bool model_normals = false;  // load the meshes' normals too (back faces skipped)
   TrackerOptions tracker;      // model points, width, height and device are set here
+  // Within a scene, detections challenge the tracked poses (SeedMode::kKeepBetter) instead of
+  // replacing them (measured slightly worse on the generated sequences: bench/RESULTS.md).
+  bool keep_better = false;
 };
 
 class TrackingPredictor final : public PosePredictor {
@@ -46,6 +51,7 @@ class TrackingPredictor final : public PosePredictor {
   PoseEstimator estimator_;
   std::unique_ptr<Tracker> tracker_;
   std::string name_;
+  bool keep_better_ = false;
   int scene_ = -1;
   std::vector<uint16_t> depth_;
   TrackingStats stats_;

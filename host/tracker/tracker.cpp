@@ -92,6 +92,11 @@ struct Tracker::Impl {
     tracker::SeedObject pose;
     int frames = 0;
   };
+  // A detected pose against tracks[track] (SeedMode::kKeepBetter) until the next track().
+  struct Challenger {
+    Track track;
+    size_t against = 0;
+  };
 
   std::shared_ptr<Context> ctx;
   TrackerOptions options;
@@ -100,6 +105,7 @@ struct Tracker::Impl {
   int width = 0, height = 0;
   std::unique_ptr<Plan> plan;
   std::vector<Track> tracks;
+  std::vector<Challenger> challengers;
   int frames_since_seed = 0;
   bool needs = true;
 
@@ -139,12 +145,34 @@ struct Tracker::Impl {
     plan = std::make_unique<Plan>(*ctx, tracker::build_track_graph(g, m));
   }
 
-  void seed(const FrameResult& detection) {
+  void seed(const FrameResult& detection, SeedMode mode) {
     std::vector<tracker::SeedObject> objects =
         tracker::checked_seed(detection, classes, has_model, options.max_objects);
-    tracks.clear();
-    for (const auto& o : objects)
-      tracks.push_back({o, 0});
+    challengers.clear();
+    if (mode == SeedMode::kReplace) tracks.clear();
+    // Each detected object challenges the nearest tracked object of its class not challenged yet,
+    // else is a new track.
+    std::vector<bool> challenged(tracks.size(), false);
+    std::vector<Track> added;
+    for (const auto& o : objects) {
+      size_t best = tracks.size();
+      double best_d = 0;
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        if (challenged[t] || tracks[t].pose.class_id != o.class_id) continue;
+        const double d = (tracks[t].pose.translation - o.translation).norm();
+        if (best == tracks.size() || d < best_d) best = t, best_d = d;
+      }
+      if (best < tracks.size()) {
+        challenged[best] = true;
+        challengers.push_back({{o, 0}, best});
+      } else {
+        added.push_back({o, 0});
+      }
+    }
+    for (Track& t : added)
+      if (tracks.size() < static_cast<size_t>(options.max_objects)) tracks.push_back(std::move(t));
+    while (tracks.size() + challengers.size() > static_cast<size_t>(options.max_objects))
+      challengers.pop_back();
     frames_since_seed = 0;
     needs = tracks.empty();
   }
@@ -202,6 +230,7 @@ struct Tracker::Impl {
           lost.push_back(classes[t.pose.class_id] + " (no depth in the frame)");
         }
         tracks.clear();
+        challengers.clear();
       } else {
         refine(depth, k, depth_scale, r, lost);
       }
@@ -222,14 +251,29 @@ struct Tracker::Impl {
     return r;
   }
 
+  // Whether assessment x beats y: not lost against lost, else the higher confidence, then the
+  // smaller residual.
+  static bool better(const tracker::TrackAssessment& x, const tracker::TrackAssessment& y) {
+    const bool x_ok = x.loss == TrackLoss::kNone, y_ok = y.loss == TrackLoss::kNone;
+    if (x_ok != y_ok) return x_ok;
+    if (x.confidence != y.confidence) return x.confidence > y.confidence;
+    return x.rms_residual < y.rms_residual;
+  }
+
   void refine(const DepthImage& depth, const CameraIntrinsics& k, float depth_scale, TrackResult& r,
               std::vector<std::string>& lost) {
     auto t = Clock::now();
     std::vector<float> poses(static_cast<size_t>(options.max_objects) * kernels::kTrackPoseWords,
                              0.0f);
-    for (size_t s = 0; s < tracks.size(); ++s) {
+    // Slots: the tracks, then the challengers.
+    std::vector<const Track*> slots;
+    for (const Track& t : tracks)
+      slots.push_back(&t);
+    for (const Challenger& c : challengers)
+      slots.push_back(&c.track);
+    for (size_t s = 0; s < slots.size(); ++s) {
       float* w = &poses[s * kernels::kTrackPoseWords];
-      const tracker::SeedObject& p = tracks[s].pose;
+      const tracker::SeedObject& p = slots[s]->pose;
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j)
           w[3 * i + j] = static_cast<float>(p.rotation(i, j));
@@ -248,9 +292,13 @@ struct Tracker::Impl {
     plan->read_output("poses", poses);
     std::vector<float> sums(static_cast<size_t>(options.max_objects) * kernels::kTrackSumWords);
     plan->read_output("sums", sums);
-    std::vector<Track> kept;
-    for (size_t s = 0; s < tracks.size(); ++s) {
-      Track next = tracks[s];
+    struct Refined {
+      Track next;
+      tracker::TrackAssessment a;
+    };
+    std::vector<Refined> refined;
+    for (size_t s = 0; s < slots.size(); ++s) {
+      Track next = *slots[s];
       const float* w = &poses[s * kernels::kTrackPoseWords];
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j)
@@ -258,9 +306,25 @@ struct Tracker::Impl {
         next.pose.translation[i] = w[9 + i];
       }
       const bool finite = next.pose.rotation.allFinite() && next.pose.translation.allFinite();
-      const tracker::TrackAssessment a = tracker::assess_track(
-          std::span<const float>(&sums[s * kernels::kTrackSumWords], kernels::kTrackSumWords),
-          finite, options.min_confidence, options.min_view_fraction);
+      refined.push_back(
+          {next, tracker::assess_track(std::span<const float>(&sums[s * kernels::kTrackSumWords],
+                                                              kernels::kTrackSumWords),
+                                       finite, options.min_confidence, options.min_view_fraction)});
+    }
+    // A challenger that the depth supports better takes its track's place (a fresh track).
+    for (size_t c = 0; c < challengers.size(); ++c) {
+      Refined& mine = refined[tracks.size() + c];
+      Refined& theirs = refined[challengers[c].against];
+      if (better(mine.a, theirs.a)) {
+        theirs = mine;
+        tracks[challengers[c].against] = challengers[c].track;
+      }
+    }
+    challengers.clear();
+    std::vector<Track> kept;
+    for (size_t s = 0; s < tracks.size(); ++s) {
+      Track next = refined[s].next;
+      const tracker::TrackAssessment& a = refined[s].a;
       if (a.loss != TrackLoss::kNone) {
         r.objects.push_back(report(tracks[s], a));  // the last good pose, marked lost
         lost.push_back(classes[next.pose.class_id] + " (" + track_loss_name(a.loss) + ")");
@@ -280,8 +344,8 @@ Tracker::~Tracker() = default;
 Tracker::Tracker(Tracker&&) noexcept = default;
 Tracker& Tracker::operator=(Tracker&&) noexcept = default;
 
-void Tracker::seed(const FrameResult& detection) {
-  impl_->seed(detection);
+void Tracker::seed(const FrameResult& detection, SeedMode mode) {
+  impl_->seed(detection, mode);
 }
 
 TrackResult Tracker::track(const DepthImage& depth, const CameraIntrinsics& k, float depth_scale) {

@@ -125,6 +125,19 @@ struct TrackResult {
   TrackTimes times;
 };
 
+// How seed() treats what is tracked already.
+enum class SeedMode {
+  // The detection replaces every tracked object (a new scene, or the app's own choice).
+  kReplace,
+  // Beyond the paper: each detected object of a class that is tracked already challenges the
+  // nearest tracked object of its class. The next track() refines both poses and keeps the one
+  // the depth supports better (the higher confidence; a lost pose never wins), so a periodic
+  // redetection cannot replace a good track by a worse detection, and a detection corrects a
+  // track that drifted. Tracked objects the detection missed stay tracked; detected objects of
+  // classes not tracked are added. Challengers beyond max_objects slots are dropped.
+  kKeepBetter,
+};
+
 class PVN3D_API Tracker {
  public:
   // `model`: the estimator's model() (class names, input size). `device`: share an estimator's
@@ -135,8 +148,8 @@ class PVN3D_API Tracker {
   Tracker(Tracker&&) noexcept;
   Tracker& operator=(Tracker&&) noexcept;
 
-  // Replaces the tracked objects by the detection's (an unusable detection tracks nothing).
-  void seed(const FrameResult& detection);
+  // Takes the detection's objects (an unusable detection has none) as `mode` says.
+  void seed(const FrameResult& detection, SeedMode mode = SeedMode::kReplace);
   // `depth_scale`: raw depth units per metre, as PoseEstimator::estimate.
   TrackResult track(const DepthImage& depth, const CameraIntrinsics& k, float depth_scale);
 

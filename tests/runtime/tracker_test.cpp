@@ -1,7 +1,8 @@
 // The tracker (include/pvn3d/tracker.h) on ray-cast box sequences whose truth is known: it
 // follows moving boxes from a perturbed seed, reports a loss (and asks for a detection) when an
 // object is fully occluded, leaves the image or has no depth, recovers when seeded again, asks
-// every K frames, and refuses bad input with errors that name it.
+// every K frames, keeps the better of a tracked and a detected pose, and refuses bad input with
+// errors that name it.
 #include "pvn3d/tracker.h"
 
 #include <gtest/gtest.h>
@@ -165,6 +166,56 @@ TEST_F(TrackerTest, FullOcclusionIsALossAndASeedRecovers) {
   for (size_t o = 0; o < 2; ++o) {
     EXPECT_FALSE(back.objects[o].lost);
     EXPECT_LT(translation_error(back.objects[o], boxes[o]), 0.002);
+  }
+}
+
+// SeedMode::kKeepBetter: a wrong detection does not replace a good track, a right one replaces a
+// wrong track, and a detected class not tracked yet is added.
+TEST_F(TrackerTest, AKeepBetterSeedKeepsThePoseTheDepthSupportsBetter) {
+  Tracker tracker(box_model(), box_options(), shared_device());
+  const auto boxes = boxes_at(0);
+  const Frame f = frame_of(boxes);
+  // Box A tracked right, box B tracked turned by 90 degrees about its own z axis (a look-alike
+  // pose the depth supports badly).
+  FrameResult start = seed_from(boxes, 0, 0);
+  const Eigen::Matrix3d turned =
+      boxes[1].rotation * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  start.objects[1] = object_pose(2, "box_b", turned, boxes[1].translation);
+  tracker.seed(start);
+  const TrackResult first = tracker.track(f.depth(), f.k(), f.f.depth_scale);
+  ASSERT_EQ(first.objects.size(), 2u);
+  EXPECT_FALSE(first.objects[0].lost);
+  const double b_error = rotation_error(first.objects[1], boxes[1]);
+  EXPECT_GT(b_error, 0.5) << "the turned pose must stay wrong for this test to mean anything";
+  // The detection: box A 6 cm off (beyond the ICP's reach), box B right.
+  FrameResult detection = seed_from(boxes, 0, 0);
+  detection.objects[0].translation[0] += 0.06;
+  tracker.seed(detection, SeedMode::kKeepBetter);
+  EXPECT_EQ(tracker.tracked_objects(), 2);
+  const TrackResult r = tracker.track(f.depth(), f.k(), f.f.depth_scale);
+  ASSERT_EQ(r.objects.size(), 2u);
+  // A: the track won (it goes on), and stays right.
+  EXPECT_FALSE(r.objects[0].lost);
+  EXPECT_EQ(r.objects[0].frames_tracked, 2);
+  EXPECT_LT(translation_error(r.objects[0], boxes[0]), 0.002);
+  // B: the detection won (a fresh track), and is right.
+  EXPECT_FALSE(r.objects[1].lost) << track_loss_name(r.objects[1].loss);
+  EXPECT_EQ(r.objects[1].frames_tracked, 1);
+  EXPECT_LT(rotation_error(r.objects[1], boxes[1]), 0.02);
+  EXPECT_LT(translation_error(r.objects[1], boxes[1]), 0.002);
+
+  // Only box B tracked; a detection of both adds box A.
+  FrameResult only_b = seed_from(boxes, 0, 0);
+  only_b.objects.erase(only_b.objects.begin());
+  tracker.seed(only_b);
+  EXPECT_EQ(tracker.tracked_objects(), 1);
+  tracker.seed(seed_from(boxes, 0.003, 0.01), SeedMode::kKeepBetter);
+  EXPECT_EQ(tracker.tracked_objects(), 2);
+  const TrackResult both = tracker.track(f.depth(), f.k(), f.f.depth_scale);
+  ASSERT_EQ(both.objects.size(), 2u);
+  for (size_t o = 0; o < 2; ++o) {
+    EXPECT_FALSE(both.objects[o].lost);
+    EXPECT_LT(translation_error(both.objects[o], boxes[both.objects[o].class_id - 1]), 0.002);
   }
 }
 
