@@ -10,7 +10,11 @@
 //     for (const pvn3d::TrackedObject& t : r.objects) if (!t.lost) use(t.rotation, t.translation);
 //   }
 //
-// A detection (a PoseEstimator's FrameResult) seeds the tracked objects. Then per frame, on the
+// A detection (a PoseEstimator's FrameResult) seeds the tracked objects. Seed with every detected
+// pose (EstimatorOptions::min_confidence = 0): the tracker's first ICP and its own confidence
+// judge each one against the depth, and a pose the estimator's threshold dropped is not tracked
+// until the next detection (on the generated sequences of bench/RESULTS.md, ADD-S AUC 62.6
+// seeding every pose against 36.8 at the estimator's default threshold). Then per frame, on the
 // device, each object's last pose is refined against the new depth image by point-to-plane ICP
 // with projective data association: the object's model points are put into the camera frame by
 // the pose and projected to their pixels, whose depth is back-projected and whose normal comes
