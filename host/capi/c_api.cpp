@@ -3,61 +3,15 @@
 #include "pvn3d/pvn3d.h"
 
 #include <memory>
-#include <new>
 #include <stdexcept>
 #include <string>
 
-#include "pvn3d/pose_estimator.h"
-
-struct pvn3d_estimator {
-  pvn3d::PoseEstimator estimator;
-};
-
-struct pvn3d_result {
-  pvn3d::FrameResult result;
-};
+#include "host/capi/c_api_support.h"
 
 namespace {
 
-thread_local std::string last_error;
-
-pvn3d_status fail(pvn3d_status status, const std::string& message) {
-  last_error = message;
-  return status;
-}
-
-// Runs `f`, mapping each exception to its status (the most specific class first).
-template <typename F>
-pvn3d_status guarded(F&& f) {
-  try {
-    f();
-    return PVN3D_OK;
-  } catch (const std::invalid_argument& e) {
-    return fail(PVN3D_ERROR_INVALID_ARGUMENT, e.what());
-  } catch (const pvn3d::ModelError& e) {
-    return fail(PVN3D_ERROR_MODEL, e.what());
-  } catch (const pvn3d::FileError& e) {
-    return fail(PVN3D_ERROR_FILE, e.what());
-  } catch (const pvn3d::VulkanError& e) {
-    return fail(PVN3D_ERROR_VULKAN, e.what());
-  } catch (const pvn3d::GraphError& e) {
-    return fail(PVN3D_ERROR_GRAPH, e.what());
-  } catch (const pvn3d::StateError& e) {
-    return fail(PVN3D_ERROR_STATE, e.what());
-  } catch (const std::bad_alloc&) {
-    return fail(PVN3D_ERROR_OUT_OF_MEMORY, "out of host memory");
-  } catch (const std::exception& e) {
-    return fail(PVN3D_ERROR_INTERNAL, e.what());
-  } catch (...) {
-    return fail(PVN3D_ERROR_INTERNAL, "an unknown exception");
-  }
-}
-
-// Throws std::invalid_argument naming the NULL argument of `function`.
-void require(const void* p, const char* function, const char* argument) {
-  if (p == nullptr)
-    throw std::invalid_argument(std::string(function) + ": " + argument + " is NULL");
-}
+using pvn3d::capi::guarded;
+using pvn3d::capi::require;
 
 pvn3d::Frame to_frame(const pvn3d_frame& f) {
   if (f.color_format < PVN3D_COLOR_RGB8 || f.color_format > PVN3D_COLOR_BGRA8)
@@ -88,7 +42,7 @@ pvn3d::Frame to_frame(const pvn3d_frame& f) {
 extern "C" {
 
 const char* pvn3d_last_error(void) {
-  return last_error.c_str();
+  return pvn3d::capi::last_error.c_str();
 }
 
 const char* pvn3d_status_name(pvn3d_status status) {

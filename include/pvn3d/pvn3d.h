@@ -155,6 +155,79 @@ PVN3D_API size_t pvn3d_result_object_count(const pvn3d_result* result);
 PVN3D_API pvn3d_status pvn3d_result_object(const pvn3d_result* result, size_t index,
                                            pvn3d_object_pose* out);
 
+/* The tracker (pvn3d/tracker.h): a pose for every frame between detections.
+ *
+ *   pvn3d_tracker* tr = NULL;
+ *   pvn3d_tracker_create(est, NULL, points, counts, NULL, &tr);   // points[c]: xyz per class c
+ *   for (each frame) {
+ *     if (pvn3d_tracker_needs_detection(tr)) { pvn3d_estimate(est, &f, &r);
+ *                                              pvn3d_tracker_seed(tr, r, 0); }
+ *     pvn3d_tracker_track(tr, &f, &t);   // f's depth only: depth_u16, packed, the model's size
+ *     ... pvn3d_track_result_object(t, i, &o) ...
+ *   }
+ */
+typedef struct pvn3d_tracker pvn3d_tracker;
+typedef struct pvn3d_track_result pvn3d_track_result;
+
+/* A subset of TrackerOptions; pvn3d_tracker_options_init() gives the C++ defaults. */
+typedef struct pvn3d_tracker_options {
+  int max_objects;         /* objects tracked at once (8) */
+  int iterations;          /* ICP iterations per frame (6) */
+  float initial_gate;      /* metres, the first iteration's (0.04) */
+  float gate;              /* metres, the last iterations' and the confidence's (0.015) */
+  float min_confidence;    /* below this an object is lost (0.3) */
+  float min_view_fraction; /* less of it in view and it is lost (0.5) */
+  int redetect_every;      /* ask for a detection every this many frames (0: when needed) */
+} pvn3d_tracker_options;
+
+PVN3D_API void pvn3d_tracker_options_init(pvn3d_tracker_options* options);
+
+/* On the estimator's device, for its classes and input size. For each class c = 1 ..
+ * class_count - 1: model_points[c] holds point_counts[c] points (x y z, metres, object frame),
+ * model_normals[c] as many unit normals or NULL; model_points[0] and classes with no points are
+ * ignored (NULL, 0). model_normals may be NULL. options may be NULL (the defaults). */
+PVN3D_API pvn3d_status pvn3d_tracker_create(const pvn3d_estimator* estimator,
+                                            const pvn3d_tracker_options* options,
+                                            const float* const* model_points,
+                                            const size_t* point_counts,
+                                            const float* const* model_normals, pvn3d_tracker** out);
+/* NULL is ignored. */
+PVN3D_API void pvn3d_tracker_destroy(pvn3d_tracker* tracker);
+/* keep_better = 0: the detection replaces what is tracked; non-zero: each detected pose
+ * challenges the tracked one of its class and the better supported is kept (SeedMode). */
+PVN3D_API pvn3d_status pvn3d_tracker_seed(pvn3d_tracker* tracker, const pvn3d_result* detection,
+                                          int keep_better);
+/* Of the frame only its depth is read: depth_u16, packed rows (depth_stride 0 or width x 2), at
+ * the tracker's size; fx .. cy and depth_scale as for pvn3d_estimate. */
+PVN3D_API pvn3d_status pvn3d_tracker_track(pvn3d_tracker* tracker, const pvn3d_frame* frame,
+                                           pvn3d_track_result** out);
+/* Non-zero before the first seed, after a loss, with nothing tracked, or every redetect_every
+ * frames. */
+PVN3D_API int pvn3d_tracker_needs_detection(const pvn3d_tracker* tracker);
+
+/* One tracked object (TrackedObject). class_name and loss stay valid while the result lives. */
+typedef struct pvn3d_tracked_object {
+  int class_id;
+  const char* class_name;
+  int instance;
+  double rotation[9];    /* object -> camera, row-major; when lost, the last pose tracked */
+  double translation[3]; /* metres */
+  int lost;              /* non-zero: lost in this frame (the pose is not fresh) */
+  const char* loss;      /* "none", "low confidence", "left the view", "no depth", ... */
+  double confidence;     /* the share of its model points in view that lie on the depth */
+  int frames_tracked;    /* since its detection, this frame included */
+} pvn3d_tracked_object;
+
+/* NULL is ignored. */
+PVN3D_API void pvn3d_track_result_destroy(pvn3d_track_result* result);
+PVN3D_API size_t pvn3d_track_result_object_count(const pvn3d_track_result* result);
+/* PVN3D_ERROR_INVALID_ARGUMENT for an index >= pvn3d_track_result_object_count(). */
+PVN3D_API pvn3d_status pvn3d_track_result_object(const pvn3d_track_result* result, size_t index,
+                                                 pvn3d_tracked_object* out);
+/* Whether this frame asks for a detection, and why ("" when not). */
+PVN3D_API int pvn3d_track_result_needs_detection(const pvn3d_track_result* result);
+PVN3D_API const char* pvn3d_track_result_detection_reason(const pvn3d_track_result* result);
+
 #ifdef __cplusplus
 }
 #endif

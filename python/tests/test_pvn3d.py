@@ -135,3 +135,38 @@ def test_errors_are_python_exceptions_with_pvn3ds_messages(estimator, frame):
         estimator.estimate(rgb, depth, (1.0, 2.0), scale)
     with pytest.raises(ValueError, match="frames_in_flight = 9 must be 1 to 4"):
         pvn3d.Estimator(MODEL, frames_in_flight=9)
+
+
+def test_the_tracker_follows_the_seeded_objects_on_the_same_frame(estimator, frame):
+    rgb, depth, K, scale = frame
+    detection = estimator.estimate(rgb, depth, K, scale)
+    # Stand-in model points for every class: the corners and centre of a 4 cm cube.
+    cube = np.array([[x, y, z] for x in (-0.02, 0.02) for y in (-0.02, 0.02)
+                     for z in (-0.02, 0.02)] + [[0.0, 0.0, 0.0]])
+    points = [None] + [cube] * (len(estimator.classes) - 1)
+    tracker = pvn3d.Tracker(estimator, points, min_confidence=0.0, min_view_fraction=0.0)
+    assert tracker.needs_detection
+    tracker.seed(detection)
+    assert not tracker.needs_detection
+    assert tracker.tracked_objects == len(detection.objects)
+    t = tracker.track(depth, K, scale)
+    assert [o.class_id for o in t.objects] == [o.class_id for o in detection.objects]
+    for o, d in zip(t.objects, detection.objects):
+        assert o.rotation.shape == (3, 3)
+        assert np.linalg.norm(o.translation - d.translation) < 0.1, o.class_name
+        assert 0 <= o.confidence <= 1
+        assert (o.loss == "none") == (not o.lost)
+        assert o.lost or o.frames_tracked == 1
+    tracker.seed(detection, keep_better=True)
+    assert tracker.tracked_objects == len(detection.objects)
+
+
+def test_the_tracker_refuses_bad_input_by_name(estimator, frame):
+    rgb, depth, K, scale = frame
+    with pytest.raises(ValueError, match=r"model_points\[1\] must be None or an N x 3 array"):
+        pvn3d.Tracker(estimator, [None, np.zeros((4, 2))])
+    tracker = pvn3d.Tracker(estimator, [None, np.zeros((1, 3))])
+    with pytest.raises(TypeError, match="depth must be a numpy array of uint16"):
+        tracker.track(depth.astype(np.float32), K, scale)
+    with pytest.raises(ValueError, match="but the tracker takes"):
+        tracker.track(depth[:10, :10].copy(), K, scale)

@@ -116,6 +116,91 @@ static void check_poses(const pvn3d_result* r, const GroundTruth* gt, int n_gt, 
   }
 }
 
+/* The tracker through the C API: seeded by the detection, it reports every seeded object on the
+ * same frame with a finite pose (those its cube-shaped stand-in points fit are tracked within a
+ * few centimetres of the detection), and refuses bad calls with messages that name them. */
+#define CUBE_POINTS (6 * 5 * 5)
+static void check_tracker(pvn3d_estimator* est, const pvn3d_result* detection,
+                          const pvn3d_frame* f) {
+  static float cube[CUBE_POINTS * 3];
+  int n = 0;
+  for (int face = 0; face < 6; ++face)
+    for (int a = 0; a < 5; ++a)
+      for (int b = 0; b < 5; ++b, ++n) {
+        const float u = -0.02f + 0.01f * a, v = -0.02f + 0.01f * b, w = face % 2 ? 0.02f : -0.02f;
+        const int axis = face / 2;
+        cube[3 * n + axis] = w;
+        cube[3 * n + (axis + 1) % 3] = u;
+        cube[3 * n + (axis + 2) % 3] = v;
+      }
+  const size_t classes = pvn3d_estimator_class_count(est);
+  const float* points[16] = {NULL};
+  size_t counts[16] = {0};
+  for (size_t c = 1; c < classes && c < 16; ++c) {
+    points[c] = cube;
+    counts[c] = CUBE_POINTS;
+  }
+  pvn3d_tracker* tr = NULL;
+  CHECK(pvn3d_tracker_create(est, NULL, NULL, counts, NULL, &tr) == PVN3D_ERROR_INVALID_ARGUMENT &&
+            strcmp(pvn3d_last_error(), "pvn3d_tracker_create: model_points is NULL") == 0,
+        "%s", pvn3d_last_error());
+  pvn3d_tracker_options options;
+  pvn3d_tracker_options_init(&options);
+  CHECK(options.max_objects == 8 && options.iterations == 6, "tracker defaults %d, %d",
+        options.max_objects, options.iterations);
+  options.min_confidence = 0; /* the stand-in points fit no object well: keep every track */
+  options.min_view_fraction = 0;
+  if (pvn3d_tracker_create(est, &options, points, counts, NULL, &tr) != PVN3D_OK) {
+    CHECK(0, "pvn3d_tracker_create: %s", pvn3d_last_error());
+    return;
+  }
+  CHECK(pvn3d_tracker_needs_detection(tr), "a new tracker needs a detection");
+  CHECK(pvn3d_tracker_seed(tr, detection, 0) == PVN3D_OK, "%s", pvn3d_last_error());
+  CHECK(!pvn3d_tracker_needs_detection(tr), "a seeded tracker needs no detection");
+  pvn3d_track_result* t = NULL;
+  CHECK(pvn3d_tracker_track(tr, f, &t) == PVN3D_OK, "%s", pvn3d_last_error());
+  if (t) {
+    const size_t seeded = pvn3d_result_object_count(detection);
+    CHECK(pvn3d_track_result_object_count(t) == seeded, "tracked %zu of %zu seeded objects",
+          pvn3d_track_result_object_count(t), seeded);
+    for (size_t i = 0; i < pvn3d_track_result_object_count(t); ++i) {
+      pvn3d_tracked_object o;
+      pvn3d_object_pose d;
+      CHECK(pvn3d_track_result_object(t, i, &o) == PVN3D_OK, "%s", pvn3d_last_error());
+      CHECK(pvn3d_result_object(detection, i, &d) == PVN3D_OK, "%s", pvn3d_last_error());
+      CHECK(o.class_id == d.class_id && strcmp(o.class_name, d.class_name) == 0,
+            "tracked object %zu is %s, detected %s", i, o.class_name, d.class_name);
+      CHECK(o.confidence >= 0 && o.confidence <= 1, "confidence %g", o.confidence);
+      const double moved = sqrt(pow(o.translation[0] - d.translation[0], 2) +
+                                pow(o.translation[1] - d.translation[1], 2) +
+                                pow(o.translation[2] - d.translation[2], 2));
+      CHECK(isfinite(moved) && moved < 0.1, "%s moved %g m in one frame", o.class_name, moved);
+      CHECK(o.lost ? strcmp(o.loss, "none") != 0 : strcmp(o.loss, "none") == 0, "lost %d, loss %s",
+            o.lost, o.loss);
+    }
+    pvn3d_tracked_object past;
+    CHECK(pvn3d_track_result_object(t, pvn3d_track_result_object_count(t), &past) ==
+              PVN3D_ERROR_INVALID_ARGUMENT,
+          "index past the end");
+    pvn3d_track_result_destroy(t);
+  }
+  pvn3d_frame other = *f;
+  other.width = f->width / 2;
+  other.height = f->height / 2;
+  CHECK(pvn3d_tracker_track(tr, &other, &t) == PVN3D_ERROR_INVALID_ARGUMENT &&
+            strstr(pvn3d_last_error(), "but the tracker takes") != NULL,
+        "%s", pvn3d_last_error());
+  other = *f;
+  other.depth_stride = (size_t)f->width * 2 + 8;
+  CHECK(pvn3d_tracker_track(tr, &other, &t) == PVN3D_ERROR_INVALID_ARGUMENT &&
+            strstr(pvn3d_last_error(), "packed rows") != NULL,
+        "%s", pvn3d_last_error());
+  CHECK(pvn3d_tracker_seed(tr, NULL, 0) == PVN3D_ERROR_INVALID_ARGUMENT &&
+            strcmp(pvn3d_last_error(), "pvn3d_tracker_seed: detection is NULL") == 0,
+        "%s", pvn3d_last_error());
+  pvn3d_tracker_destroy(tr);
+}
+
 static void check_bad_calls(pvn3d_estimator* est, const pvn3d_frame* good) {
   pvn3d_estimator* none = NULL;
   CHECK(pvn3d_estimator_create(NULL, NULL, &none) == PVN3D_ERROR_INVALID_ARGUMENT, "NULL path");
@@ -213,6 +298,7 @@ int main(int argc, char** argv) {
   CHECK(pvn3d_estimate(est, &f, &r) == PVN3D_OK, "%s", pvn3d_last_error());
   if (r) {
     check_poses(r, gt, n_gt, "estimate");
+    check_tracker(est, r, &f);
     pvn3d_object_pose o;
     CHECK(pvn3d_result_object(r, pvn3d_result_object_count(r), &o) ==
               PVN3D_ERROR_INVALID_ARGUMENT,
