@@ -80,6 +80,8 @@ TensorId add_head_rest(Graph& g, const WeightStore& weights, const HeadSpec& h, 
 // Vulkan's largest allowed minStorageBufferOffsetAlignment / minTexelBufferOffsetAlignment: a
 // view at a multiple of this binds on every device.
 constexpr int64_t kAnyDeviceOffsetAlignment = 256;
+// Vulkan's smallest allowed maxStorageBufferRange: one binding of this many bytes works anywhere.
+constexpr int64_t kAnyDeviceStorageRange = int64_t{1} << 27;
 
 }  // namespace
 
@@ -130,41 +132,49 @@ FusionOutput add_dense_fusion(Graph& g, const NetworkConfig& config, const Weigh
   return out;
 }
 
-// The three heads' first layers read the same input. Stacked into one GEMM (3072 rows in the full
-// network) they read it once instead of three times, and each head goes on from its rows of the
-// output: the same products and sums per output, so the same values. Stacking needs each head's
-// rows to start at an offset every device can bind; otherwise the heads run separately.
+// The three heads' first layers read the same input. Stacked into one GEMM they read it once
+// instead of once per head, and each head goes on from its rows of the output: the same products
+// and sums per output, so the same values. Heads are stacked in order while the stack's output
+// fits one storage binding on every device (Vulkan guarantees maxStorageBufferRange >= 2^27
+// bytes: the full network's three 1024 x 12288 layers are 144 MiB together, so there SEG_layer
+// and KpOF_layer share a GEMM and CtrOf_layer has its own) and each head's rows start at an
+// offset every device can bind.
 Heads add_heads(Graph& g, const NetworkConfig& config, const WeightStore& weights,
                 const FusionOutput& fusion) {
   const HeadSpec specs[3] = {{"SEG_layer", config.heads.seg, config.num_classes},
                              {"KpOF_layer", config.heads.kp, int64_t{3} * config.num_keypoints},
                              {"CtrOf_layer", config.heads.ctr, 3}};
   const int64_t in = config.fused_channels(), n = config.num_points;
-  bool stackable = true;
-  int64_t rows = 0;
-  for (const HeadSpec& h : specs) {
-    stackable = stackable && (rows * n * int64_t{sizeof(float)}) % kAnyDeviceOffsetAlignment == 0;
-    rows += h.hidden[0];
-  }
+  const int64_t row_bytes = n * int64_t{sizeof(float)};
   TensorId first[3];
-  if (stackable) {
-    FoldedConv stacked;
-    for (const HeadSpec& h : specs) {
-      const FoldedConv f = first_layer_weights(weights, h, in);
-      stacked.weight.insert(stacked.weight.end(), f.weight.begin(), f.weight.end());
-      stacked.bias.insert(stacked.bias.end(), f.bias.begin(), f.bias.end());
+  for (size_t begin = 0; begin < 3;) {
+    // The stack [begin, end): grown while it fits.
+    size_t end = begin + 1;
+    int64_t rows = specs[begin].hidden[0];
+    while (end < 3 && (rows * row_bytes) % kAnyDeviceOffsetAlignment == 0 &&
+           (rows + specs[end].hidden[0]) * row_bytes <= kAnyDeviceStorageRange)
+      rows += specs[end++].hidden[0];
+    if (end == begin + 1) {
+      first[begin] = add_first_layer(g, fusion, specs[begin].name + ".0",
+                                     first_layer_weights(weights, specs[begin], in),
+                                     specs[begin].hidden[0], in);
+    } else {
+      FoldedConv stacked;
+      std::string name = "heads";
+      for (size_t i = begin; i < end; ++i) {
+        const FoldedConv f = first_layer_weights(weights, specs[i], in);
+        stacked.weight.insert(stacked.weight.end(), f.weight.begin(), f.weight.end());
+        stacked.bias.insert(stacked.bias.end(), f.bias.begin(), f.bias.end());
+        name += "." + specs[i].name;
+      }
+      const TensorId x = add_first_layer(g, fusion, name + ".0", stacked, rows, in);
+      int64_t row0 = 0;
+      for (size_t i = begin; i < end; ++i) {
+        first[i] = rows_of(g, specs[i].name + ".0", x, row0, specs[i].hidden[0], n);
+        row0 += specs[i].hidden[0];
+      }
     }
-    const TensorId x = add_first_layer(g, fusion, "heads.0", stacked, rows, in);
-    int64_t row0 = 0;
-    for (size_t i = 0; i < 3; ++i) {
-      first[i] = rows_of(g, specs[i].name + ".0", x, row0, specs[i].hidden[0], n);
-      row0 += specs[i].hidden[0];
-    }
-  } else {
-    for (size_t i = 0; i < 3; ++i)
-      first[i] =
-          add_first_layer(g, fusion, specs[i].name + ".0",
-                          first_layer_weights(weights, specs[i], in), specs[i].hidden[0], in);
+    begin = end;
   }
   Heads h;
   h.seg = add_head_rest(g, weights, specs[0], first[0]);

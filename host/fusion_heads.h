@@ -15,8 +15,8 @@
 // first-layer FLOPs). kBroadcast builds the 1792-channel tensor as the official code does. Both
 // give the same result up to float rounding (tests compare both with the CPU reference).
 //
-// The heads' first layers read the same input: add_heads stacks them into one GEMM ("heads.0",
-// 3 x 1024 rows in the full network) and each head continues from its rows of the output.
+// The heads' first layers read the same input: add_heads stacks them into GEMMs ("heads.<names>.0")
+// as far as one storage binding allows, and each head continues from its rows of the output.
 //
 // Layout: the fused tensor is declared before the branches that feed it (declare_fusion_input), so
 // the RGB branch and the point branch write their embeddings straight into its rows; conv2_rgb,
