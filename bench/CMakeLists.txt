@@ -14,7 +14,7 @@ target_link_libraries(pvn3d-bench-pose PRIVATE pvn3d_internal pvn3d_cli_options)
 pvn3d_warnings(pvn3d-bench-pose)
 # The whole estimator frame by frame. Every bench tool parses its options like pvn3d does
 # (host/cli/cli_options.h).
-add_executable(pvn3d-bench bench_network.cpp throughput.cpp synthetic_frame.cpp)
+add_executable(pvn3d-bench bench_network.cpp throughput.cpp first_pose.cpp synthetic_frame.cpp)
 target_link_libraries(pvn3d-bench PRIVATE pvn3d_internal pvn3d_cli_options)
 pvn3d_warnings(pvn3d-bench)
 # The tracker frame by frame on a rendered video sequence, and its recovery after an occlusion.

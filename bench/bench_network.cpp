@@ -5,13 +5,15 @@
 //   W (2)]
 //               [--device D] [--points N] [--size HxW] [--top 15] [--json out.json]
 //               [--sweep points|size] [--mean-shift auto|official|densest] [--throughput]
+//               [--first-pose] [--no-warm-up]
 //   pvn3d-bench --network-only --model M --inputs io.safetensors [--frames K] [--warmup W]
 //   pvn3d-bench --help: the options
 //
 // With --config the weights are random (speed does not depend on them) and the frame is a
 // synthetic scene of `pvn3d synth`'s objects rendered at the model's size. GPU stage times come
 // from timestamps around every node, summed by the stage tag the estimator gives each node
-// (preprocess, network, voting).
+// (preprocess, network, voting). --first-pose: construction and first frame with every cache
+// cold and warm (bench/first_pose.h).
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
@@ -24,6 +26,7 @@
 #include <sstream>
 
 #include "bench/bench_util.h"
+#include "bench/first_pose.h"
 #include "bench/synthetic_frame.h"
 #include "bench/throughput.h"
 #include "host/cli/cli_options.h"
@@ -174,7 +177,8 @@ void print_stats(const RunStats& s, int top) {
 struct BenchArgs {
   std::string model, config, device, size, json, sweep, mean_shift = "auto", inputs;
   int classes = 0, frames = 10, warmup = 2, points = 0, top = 15;
-  bool network_only = false, throughput = false;
+  bool network_only = false, throughput = false, first_pose = false, first_pose_child = false,
+       no_warm_up = false;
 };
 
 // The network alone (no preprocessing or voting) on the inputs of a golden file.
@@ -272,11 +276,20 @@ int main(int argc, char** argv) {
   app.add_flag("--throughput", a.throughput,
                "frames per second with 1 and 2 frames in flight, 1 and 2 estimators on one device "
                "(bench/throughput.h)");
+  app.add_flag(
+      "--first-pose", a.first_pose,
+      "time to first pose (construction + first frame), every cache cold and warm, "
+      "with and without the warm-up frame (bench/first_pose.h); --frames later frames (3)");
+  app.add_flag("--no-warm-up", a.no_warm_up,
+               "construct without the warm-up frame (EstimatorOptions::warm_up = false)");
+  // One start of --first-pose, in the child process it runs (not for people).
+  app.add_flag("--first-pose-child", a.first_pose_child)->group("");
   app.add_option("--inputs", a.inputs, "safetensors with rgb, cloud, choose (a golden file)")
       ->type_name("io.safetensors");
   if (const auto status = cli::parse_command_line(app, argc, argv)) return *status;
   return cli::run_tool("pvn3d-bench", [&]() -> int {
     if (a.network_only) return network_only(a, frames->count() > 0, warmup->count() > 0);
+    const int first_pose_frames = frames->count() > 0 ? a.frames : 3;
     if (bool(*model) == bool(*config))
       throw cli::UsageError("--model, --config", "give exactly one of --model M and --config NAME");
     if (*model && (*size || *sweep))
@@ -285,6 +298,11 @@ int main(int argc, char** argv) {
     EstimatorOptions options;
     options.device = a.device;
     options.num_points = a.points;
+    options.warm_up = !a.no_warm_up;
+    if (a.first_pose_child) {
+      if (!*model) throw cli::UsageError("--first-pose-child", "needs --model");
+      return bench::first_pose_child(a.model, options, first_pose_frames);
+    }
     const std::string& ms = a.mean_shift;
     options.mean_shift = ms == "official"  ? MeanShiftMode::kOfficial
                          : ms == "densest" ? MeanShiftMode::kDensest
@@ -335,6 +353,14 @@ int main(int argc, char** argv) {
         s = &temp;
         o.num_points = variants[i].points;
         label = variants[i].label;
+      }
+      if (a.first_pose) {
+        std::printf("model    %s\n", s->label.c_str());
+        const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+        results.push_back(
+            {{"label", label.empty() ? s->label : label},
+             {"first_pose", bench::run_first_pose(self, s->model_path, o, first_pose_frames)}});
+        continue;
       }
       if (a.throughput) {
         std::printf("model    %s\n", s->label.c_str());

@@ -46,6 +46,9 @@ struct PoseEstimator::Impl {
   bool poll(Ticket ticket);
   FrameResult wait(Ticket ticket);
 
+  // Runs a frame of the model's size with no valid depth through slot 0 and ICP's plan once,
+  // results unread (EstimatorOptions::warm_up; host/estimator/warm_up.cpp).
+  void warm_up();
   // Throws StateError when a device error failed the estimator earlier.
   void check_usable() const;
   // Runs `f`; a VulkanError (the device failed: lost, out of memory, timed out) fails the
@@ -69,6 +72,7 @@ struct PoseEstimator::Impl {
   uint64_t next_ticket = 1;
   std::string failure;  // the first device error, once there was one
   std::vector<NodeTime> last_nodes;
+  StartupSummary startup;
 };
 
 template <typename F>

@@ -170,6 +170,7 @@ PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
     icp = std::make_unique<pose::IcpRefiner>(*ctx, points, config.num_points, post->per_class(),
                                              pose::IcpOptions{.iterations = o.icp_iterations});
   }
+  if (o.warm_up) warm_up();
 }
 
 void PoseEstimator::Impl::check_usable() const {
@@ -390,6 +391,10 @@ std::string PoseEstimator::device_name() const {
 MemorySummary PoseEstimator::memory() const {
   const MemoryReport& m = impl().plan->memory();
   return {m.planned_bytes, m.naive_bytes, m.constant_bytes, m.staging_bytes};
+}
+
+StartupSummary PoseEstimator::startup() const {
+  return impl().startup;
 }
 
 std::vector<NodeTime> PoseEstimator::node_times() const {

@@ -48,6 +48,15 @@ IcpRefiner::IcpRefiner(Context& ctx, const std::vector<std::vector<Eigen::Vector
 
 IcpRefiner::~IcpRefiner() = default;
 
+void IcpRefiner::warm_up() {
+  const int slots = classes_ * per_class_;
+  plan_->set_input("points", std::vector<float>(static_cast<size_t>(points_) * 4, 0.0f));
+  plan_->set_input("offsets", std::vector<int32_t>(static_cast<size_t>(slots) + 1, 0));
+  plan_->set_input("poses",
+                   std::vector<float>(static_cast<size_t>(slots) * kernels::kIcpPoseWords, 0.0f));
+  plan_->run();
+}
+
 void IcpRefiner::refine(const InstancePoints& points, std::vector<InstancePose>& poses) {
   const int slots = classes_ * per_class_;
   if (points.per_class != per_class_ || static_cast<int>(points.offsets.size()) != slots + 1 ||

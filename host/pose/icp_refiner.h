@@ -35,6 +35,10 @@ class IcpRefiner {
 
   // Refines `poses` in place (instances of classes without model points are left as they are).
   void refine(const InstancePoints& points, std::vector<InstancePose>& poses);
+  // One run with no instance active (every slot's points empty, every pose off), so that the
+  // correspondence shader is compiled before the first refine() (EstimatorOptions::warm_up).
+  // refine() sets every input again: its results do not depend on this.
+  void warm_up();
 
  private:
   IcpOptions options_;

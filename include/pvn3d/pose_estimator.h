@@ -138,6 +138,13 @@ struct EstimatorOptions {
   bool profile = false;
   // Turn on VK_LAYER_KHRONOS_validation (also $PVN3D_VALIDATION=1). Ignored with a Device.
   bool validation = false;
+  // Run one frame with no valid depth at construction, so that the first estimate() pays no
+  // shader compilation: software Vulkan (lavapipe) compiles a pipeline's code at its first
+  // dispatch, not when the pipeline is created (bench/RESULTS.md, "Time to first pose"). It costs
+  // construction one frame's device time; apps that make many estimators of one model on one
+  // Device may warm only the first (the others reuse its compiled pipelines). Results do not
+  // depend on it.
+  bool warm_up = true;
 };
 
 // ObjectPose is a plain struct: fields may be added in later versions.
@@ -203,6 +210,12 @@ struct ModelSummary {
   std::vector<ObjectSummary> objects;  // for classes 1.., in order
   int64_t parameters = 0;
   std::string source;  // where the weights came from
+};
+
+// What construction did beyond building (EstimatorOptions::warm_up).
+struct StartupSummary {
+  int warm_up_frames = 0;  // frames run at construction: 1 with warm_up, else 0
+  double warm_up_ms = 0;   // the warm-up's wall time (with ICP on, its one run included)
 };
 
 struct MemorySummary {
@@ -278,6 +291,7 @@ class PVN3D_API PoseEstimator {
   Device device() const;
   std::string device_name() const;
   MemorySummary memory() const;
+  StartupSummary startup() const;
   // Per-node GPU times of the last frame waited for (profile = true), in graph order.
   std::vector<NodeTime> node_times() const;
 
