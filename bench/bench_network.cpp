@@ -357,9 +357,9 @@ int main(int argc, char** argv) {
       if (a.first_pose) {
         std::printf("model    %s\n", s->label.c_str());
         const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
-        results.push_back(
-            {{"label", label.empty() ? s->label : label},
-             {"first_pose", bench::run_first_pose(self, s->model_path, o, first_pose_frames)}});
+        json fp = bench::run_first_pose(self, s->model_path, o, first_pose_frames);
+        device_name = fp["device"];
+        results.push_back({{"label", label.empty() ? s->label : label}, {"first_pose", fp}});
         continue;
       }
       if (a.throughput) {

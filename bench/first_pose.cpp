@@ -106,7 +106,8 @@ std::string run_child(const std::vector<std::string>& args,
 int first_pose_child(const std::string& model_path, const EstimatorOptions& options,
                      int later_frames) {
   const auto start = Clock::now();
-  PoseEstimator est(model_path, options);
+  const Device device = open_device(options.device);
+  PoseEstimator est(model_path, options, device);
   const double construction_ms = ms_since(start);
   const SyntheticFrame sf = render_synthetic_frame(est.model().width, est.model().height);
   const Frame frame{sf.rgb_view(), sf.depth_view(), sf.k, sf.units_per_metre};
@@ -119,11 +120,23 @@ int first_pose_child(const std::string& model_path, const EstimatorOptions& opti
     est.estimate(frame);
     later.push_back(ms_since(t));
   }
-  const DeviceInfo& info = context_of(est.device())->info();
+  // A second estimator of the model on the same device, never warmed: the pipelines it creates
+  // are the first one's (the device's pipeline cache), compiled by the first one's frames.
+  EstimatorOptions second_options = options;
+  second_options.warm_up = false;
+  const auto second_start = Clock::now();
+  PoseEstimator second(model_path, second_options, device);
+  const double second_construction_ms = ms_since(second_start);
+  const auto second_first = Clock::now();
+  second.estimate(frame);
+  const double second_first_ms = ms_since(second_first);
+  const DeviceInfo& info = context_of(device)->info();
   std::cout << nlohmann::json{{"construction_ms", construction_ms},
                               {"warm_up_ms", est.startup().warm_up_ms},
                               {"first_frame_ms", first_ms},
                               {"later_frame_ms", median(later)},
+                              {"second_construction_ms", second_construction_ms},
+                              {"second_first_frame_ms", second_first_ms},
                               {"objects", r.objects.size()},
                               {"device", info.name},
                               {"driver", info.driver_info}}
@@ -170,13 +183,17 @@ nlohmann::json run_first_pose(const std::string& self, const std::string& model_
   std::printf("time to first pose on %s (%s), %d later frames\n", device.c_str(), driver.c_str(),
               later_frames);
   std::printf(
-      "  caches  warm-up  construction (warm-up)    first frame   first pose   later frames\n");
+      "  caches  warm-up  construction (warm-up)    first frame   first pose   later frames"
+      "         2nd estimator: construction, first frame\n");
   for (const nlohmann::json& s : starts)
-    std::printf("  %-6s  %-7s  %9.1f ms (%8.1f ms)  %9.1f ms  %9.1f ms  %9.1f ms median\n",
-                s["caches"].get<std::string>().c_str(), s["warm_up"].get<bool>() ? "on" : "off",
-                s["construction_ms"].get<double>(), s["warm_up_ms"].get<double>(),
-                s["first_frame_ms"].get<double>(), s["first_pose_ms"].get<double>(),
-                s["later_frame_ms"].get<double>());
+    std::printf(
+        "  %-6s  %-7s  %9.1f ms (%8.1f ms)  %9.1f ms  %9.1f ms  %9.1f ms median  %9.1f ms  "
+        "%9.1f ms\n",
+        s["caches"].get<std::string>().c_str(), s["warm_up"].get<bool>() ? "on" : "off",
+        s["construction_ms"].get<double>(), s["warm_up_ms"].get<double>(),
+        s["first_frame_ms"].get<double>(), s["first_pose_ms"].get<double>(),
+        s["later_frame_ms"].get<double>(), s["second_construction_ms"].get<double>(),
+        s["second_first_frame_ms"].get<double>());
   return {{"device", device}, {"driver", driver}, {"starts", starts}};
 }
 

@@ -21,9 +21,11 @@ namespace pvn3d::bench {
 nlohmann::json run_first_pose(const std::string& self, const std::string& model_path,
                               const EstimatorOptions& options, int later_frames);
 
-// One start in this process: constructs the estimator, runs the first frame, then `later_frames`
-// more; prints one line of JSON (construction_ms, warm_up_ms, first_frame_ms, later_frame_ms
-// (their median), device, driver) on stdout.
+// One start in this process: opens the device and constructs the estimator on it, runs the first
+// frame, then `later_frames` more, then constructs a second estimator of the model on the same
+// device without warm-up and runs its first frame; prints one line of JSON (construction_ms,
+// warm_up_ms, first_frame_ms, later_frame_ms (their median), second_construction_ms,
+// second_first_frame_ms, device, driver) on stdout.
 int first_pose_child(const std::string& model_path, const EstimatorOptions& options,
                      int later_frames);
 

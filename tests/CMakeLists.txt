@@ -424,6 +424,11 @@ if(PVN3D_BUILD_BENCH)
                      EXPECT "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
                      COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --frames 3 --warmup 1 --json ${out}/bench_smoke.json && grep -q '\"fps_median\"' ${out}/bench_smoke.json && echo json-ok")
   set_property(TEST bench.network_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "nan|inf ms")
+  # pvn3d-bench --first-pose: four child starts (cold and warm caches, warm-up on and off), JSON.
+  pvn3d_process_test(bench.first_pose_smoke EXIT 0 TIMEOUT 600
+                     EXPECT "time to first pose on .*cold +on .*warm +on .*cold +off .*warm +off .*json-ok"
+                     COMMAND sh -c "$<TARGET_FILE:pvn3d-bench> --config tiny --first-pose --frames 1 --json ${out}/first_pose.json && grep -q '\"first_pose_ms\"' ${out}/first_pose.json && echo json-ok")
+  set_property(TEST bench.first_pose_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "nan|inf ms")
   # Every bench tool and mode prints its own usage; option errors read as pvn3d's and exit 2.
   set(help_rows
       "ops\;$<TARGET_FILE:pvn3d-bench-ops>\;gemm"

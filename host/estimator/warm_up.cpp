@@ -1,14 +1,14 @@
 // The warm-up frame (EstimatorOptions::warm_up). lavapipe creates a compute pipeline without
-// compiling it: llvmpipe compiles the shader's code when the pipeline is first dispatched (first
-// frame with a cold Mesa shader cache, tiny model: 6.6 s on Mesa 22.3 and 11.7 s on Mesa 25.0,
-// later frames 64 ms and 99 ms; bench/RESULTS.md, "Time to first pose"). Dispatching each pipeline
+// generating its machine code: llvmpipe does that when the pipeline is first dispatched (first
+// frame with a cold Mesa shader cache, tiny model: 7.8 s on Mesa 22.3 and 16 s on Mesa 25.0,
+// later frames 52 ms and 89 ms; bench/RESULTS.md, "Time to first pose"). Dispatching each pipeline
 // once on stand-in buffers would have to reproduce every binding's kind and texel format (they
 // select llvmpipe's compiled variant) and keep every shader's reads in bounds; running the frame's
 // own recorded command buffer once does both by construction. The frame is the model's size (within
 // max_frame_pixels) with no valid depth, a frame the estimator takes from any app (the result says
 // "not usable"), so nothing runs that a real frame could not run. Its results are never read, and
 // nothing carries over: each frame sets the inputs it reads (set_frame_layout, the streamed
-// frames), as the repeated-frame tests show.
+// frames); tests/runtime/estimator_warm_up_test.cpp compares with unwarmed estimators.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
