@@ -676,9 +676,13 @@ void Plan::submit(std::span<const StreamSource> streams, const SubmitSync& sync)
 }
 
 void Plan::wait() {
+  wait_for(options_.timeout_ns);
+}
+
+void Plan::wait_for(uint64_t timeout_ns) {
   Slot& slot = slots_[static_cast<size_t>(current_)];
   if (!slot.in_flight) return;
-  ctx_.wait(slot.cmd->fence(), options_.timeout_ns);
+  ctx_.wait(slot.cmd->fence(), timeout_ns);
   slot.in_flight = false;
   if (slot.readback.handle()) slot.readback.invalidate();
   ++slot.runs;

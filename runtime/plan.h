@@ -118,6 +118,9 @@ class Plan {
   // Waits for the selected slot's submission (no-op when none is in flight); throws VulkanError
   // with VK_TIMEOUT after PlanOptions::timeout_ns, the slot then still in flight.
   void wait();
+  // wait() bounded by `timeout_ns` instead of PlanOptions::timeout_ns: for a run that is not a
+  // frame (an estimator's warm-up, which compiles shaders, may take far longer than its frames).
+  void wait_for(uint64_t timeout_ns);
   // True when the selected slot has nothing in flight or its submission has finished.
   bool poll() const;
   bool in_flight() const;

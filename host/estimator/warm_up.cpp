@@ -46,7 +46,9 @@ void PoseEstimator::Impl::warm_up() {
                                   zeros(pre->depth_frame_input(), depth.bytes())};
   plan->select_slot(s);
   plan->submit(streams);
-  plan->wait();
+  // Compiling every shader is no frame: device_timeout_ms (which may be tight, even 0) bounds
+  // frames; the warm-up gets at least the default 10 minutes, as the constants' upload does.
+  plan->wait_for(std::max(options.device_timeout_ms * 1000000, kDefaultSubmitTimeoutNs));
   if (icp) icp->warm_up();
   startup.warm_up_frames = 1;
   startup.warm_up_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

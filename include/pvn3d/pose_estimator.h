@@ -132,7 +132,8 @@ struct EstimatorOptions {
   int64_t max_frame_pixels = 1920 * 1440;
   // How long a frame may take on the device before wait() gives up with a VulkanError
   // (VK_TIMEOUT) and the estimator is failed: a hung GPU never ends. 10 minutes by default
-  // (a full-size network takes seconds on software Vulkan).
+  // (a full-size network takes seconds on software Vulkan). It bounds frames, not the warm-up
+  // (warm_up below), which compiles the shaders and waits at least the default.
   uint64_t device_timeout_ms = 600000;
   // GPU timestamps around every node (see node_times()); costs a little per frame.
   bool profile = false;
@@ -141,9 +142,9 @@ struct EstimatorOptions {
   // Run one frame with no valid depth at construction, so that the first estimate() pays no
   // shader compilation: software Vulkan (lavapipe) compiles a pipeline's code at its first
   // dispatch, not when the pipeline is created (bench/RESULTS.md, "Time to first pose"). It costs
-  // construction one frame's device time; apps that make many estimators of one model on one
-  // Device may warm only the first (the others reuse its compiled pipelines). Results do not
-  // depend on it.
+  // construction one frame's device time (seconds for the full model on lavapipe); apps that make
+  // many estimators of one model on one Device may warm only the first (the others reuse its
+  // pipelines, compiled by then). Results do not depend on it.
   bool warm_up = true;
 };
 

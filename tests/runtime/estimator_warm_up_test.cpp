@@ -4,7 +4,7 @@
 // the frame run, none without it), and a warmed estimator gives exactly the results of an
 // unwarmed one on the same frames (the committed 64 x 48 frame, a frame without depth, a frame
 // twice the model's size, a frame in the second slot, with ICP), so the warm-up leaves nothing
-// behind that a frame reads.
+// behind that a frame reads; the frame timeout does not bound it, a small frame limit shrinks it.
 #include <gtest/gtest.h>
 
 #include "pvn3d/pose_estimator.h"
@@ -119,6 +119,13 @@ TEST_F(EstimatorWarmUp, LeavesIcpRefinedPosesAsWithoutIt) {
   expect_same_results(r, cold.estimate(f.frame()));
 }
 
+// device_timeout_ms bounds frames; the warm-up, which compiles, waits at least the default.
+TEST_F(EstimatorWarmUp, IsNotBoundByTheFrameTimeout) {
+  EstimatorOptions o;
+  o.device_timeout_ms = 0;  // no frame could finish in time
+  EXPECT_EQ(make_tiny_estimator(o).startup().warm_up_frames, 1);
+}
+
 // A frame limit below the model's size: the warm-up frame shrinks to fit it.
 TEST_F(EstimatorWarmUp, FitsAFrameLimitBelowTheModelsSize) {
   const TinyFrame f = TinyFrame::load();
@@ -138,6 +145,9 @@ TEST_F(EstimatorWarmUp, FitsAFrameLimitBelowTheModelsSize) {
     }
   const Frame small{{10, 10, rgb}, {10, 10, depth}, {10, 10, 4.5f, 4.5f}, f.scale()};
   expect_same_results(warm.estimate(small), cold.estimate(small));
+  // The smallest limit there is: a 1 x 1 warm-up frame.
+  o.max_frame_pixels = 1;
+  EXPECT_EQ(make_tiny_estimator(o).startup().warm_up_frames, 1);
 }
 
 }  // namespace
