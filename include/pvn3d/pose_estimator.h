@@ -142,12 +142,20 @@ struct EstimatorOptions {
   int64_t max_frame_pixels = 1920 * 1440;
   // How long a frame may take on the device before wait() gives up with a VulkanError
   // (VK_TIMEOUT) and the estimator is failed: a hung GPU never ends. 10 minutes by default
-  // (a full-size network takes seconds on software Vulkan).
+  // (a full-size network takes seconds on software Vulkan). It bounds frames, not the warm-up
+  // (warm_up below), which compiles the shaders and waits at least the default.
   uint64_t device_timeout_ms = 600000;
   // GPU timestamps around every node (see node_times()); costs a little per frame.
   bool profile = false;
   // Turn on VK_LAYER_KHRONOS_validation (also $PVN3D_VALIDATION=1). Ignored with a Device.
   bool validation = false;
+  // Run one frame with no valid depth at construction, so that the first estimate() pays no
+  // shader compilation: software Vulkan (lavapipe) compiles a pipeline's code at its first
+  // dispatch, not when the pipeline is created (bench/RESULTS.md, "Time to first pose"). It costs
+  // construction one frame's device time (seconds for the full model on lavapipe); apps that make
+  // many estimators of one model on one Device may warm only the first (the others reuse its
+  // pipelines, compiled by then). Results do not depend on it.
+  bool warm_up = true;
 };
 
 // ObjectPose is a plain struct: fields may be added in later versions.
@@ -237,6 +245,12 @@ struct ModelSummary {
   std::string source;  // where the weights came from
 };
 
+// What construction did beyond building (EstimatorOptions::warm_up).
+struct StartupSummary {
+  int warm_up_frames = 0;  // frames run at construction: 1 with warm_up, else 0
+  double warm_up_ms = 0;   // the warm-up's wall time (with ICP on, its one run included)
+};
+
 struct MemorySummary {
   size_t activation_bytes = 0;        // planned, after reuse
   size_t activation_naive_bytes = 0;  // without reuse
@@ -310,6 +324,7 @@ class PVN3D_API PoseEstimator {
   Device device() const;
   std::string device_name() const;
   MemorySummary memory() const;
+  StartupSummary startup() const;
   // Per-node GPU times of the last frame waited for (profile = true), in graph order.
   std::vector<NodeTime> node_times() const;
 
