@@ -45,6 +45,15 @@ add_custom_command(OUTPUT "${copy_words_spv}"
                            -o "${copy_words_spv}" "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp"
                    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp" VERBATIM)
 target_sources(pvn3d_unit_tests PRIVATE "${copy_words_spv}")
+# The charts of pvn3d eval --plot, drawn with OpenCV: the CLI's dependency, so not in the unit
+# binary (which runs on machines without OpenCV).
+if(PVN3D_BUILD_CLI)
+  pvn3d_test_binary(pvn3d_plot_tests unit plots/plots_test.cpp ${PROJECT_SOURCE_DIR}/host/cli/plots.cpp
+                    ${PROJECT_SOURCE_DIR}/host/cli/eval_plots.cpp
+                    ${PROJECT_SOURCE_DIR}/host/cli/output_paths.cpp)
+  target_link_libraries(pvn3d_plot_tests PRIVATE pvn3d_cli_options ${OpenCV_LIBS})
+  target_include_directories(pvn3d_plot_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
 file(GLOB conformance_sources CONFIGURE_DEPENDS conformance/*.cpp)
 pvn3d_test_binary(pvn3d_conformance_tests conformance ${conformance_sources})
 file(GLOB slow_sources CONFIGURE_DEPENDS slow/*.cpp)
@@ -193,6 +202,19 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_gt EXIT 0 REQUIRES mini_dataset
                      EXPECT "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/results.json)
+  # --plot: four PNGs (the accuracy curves, the confidence histograms, the occlusion bins), and
+  # the occlusion table; a --plot that is a file or whose parent is missing fails before any frame.
+  pvn3d_process_test(cli.eval_plot_writes_pngs EXIT 0 REQUIRES mini_dataset
+                     EXPECT "by occlusion .*\n  0-10 % .*and the plots in .*cli_plots.*png ok: 4 files of 800x560"
+                     COMMAND sh -c "rm -rf ${out}/cli_plots && ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/plot_results.json --plot ${out}/cli_plots && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_png.py 800 560 ${out}/cli_plots/adds_accuracy.png ${out}/cli_plots/add_s_accuracy.png ${out}/cli_plots/confidence.png ${out}/cli_plots/occlusion.png")
+  pvn3d_process_test(cli.eval_plot_dir_is_a_file EXIT 1 REQUIRES mini_dataset
+                     EXPECT "rgb.png: is not a folder \\(--plot"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_file.json --plot ${data}/frame_tiny/rgb.png)
+  set_property(TEST cli.eval_plot_dir_is_a_file APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
+  pvn3d_process_test(cli.eval_plot_dir_in_a_missing_folder EXIT 1 REQUIRES mini_dataset
+                     EXPECT "nodir/figs: cannot make the folder \\(--plot\\): No such file"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_nodir.json --plot ${out}/nodir/figs)
+  set_property(TEST cli.eval_plot_dir_in_a_missing_folder APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
   pvn3d_process_test(cli.eval_model_missing EXIT nonzero REQUIRES mini_dataset
                      EXPECT "missing.pvn3d: cannot open"
                      COMMAND ${cli} eval --dataset ${mini} --model missing.pvn3d)

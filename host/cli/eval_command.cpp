@@ -10,6 +10,7 @@
 #include "host/cli/cli_options.h"
 #include "host/cli/commands.h"
 #include "host/cli/eval_outputs.h"
+#include "host/cli/eval_plots.h"
 #include "host/cli/icp_models.h"
 #include "host/cli/output_paths.h"
 #include "host/cli/progress.h"
@@ -17,6 +18,7 @@
 #include "host/eval/confidence_report.h"
 #include "host/eval/eval_shard.h"
 #include "host/eval/evaluator.h"
+#include "host/eval/occlusion_report.h"
 #include "host/eval/results_writer.h"
 #include "host/io/file_error.h"
 #include "host/io/json_fields.h"
@@ -61,7 +63,8 @@ namespace {
 
 struct EvalArgs {
   std::string dataset, model, predictor, predictions, split = "test", models, out = "results.json",
-                                                      csv, symmetric = "models_info", device, shard;
+                                                      csv, symmetric = "models_info", device, shard,
+                                                      plot;
   double min_visib = 0, min_confidence = 0;
   long long max_frames = 0, min_votes = 0, max_instances = 4;
   bool multi_instance = false, icp = false, no_bop19 = false;
@@ -168,6 +171,11 @@ int eval_command(int argc, char** argv) {
           ->check(number_in(0, 1));
   app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
+  CLI::Option* plot_option =
+      app.add_option("--plot", e.plot,
+                     "write PNGs there: accuracy against the ADD-S and ADD(S) thresholds per "
+                     "class, the confidence histograms, the accuracy by occlusion")
+          ->type_name("DIR");
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
   PredictorOptions p = predictor_options(
       e, model_option->count() > 0, predictor_option->count() > 0, predictions_option->count() > 0);
@@ -210,6 +218,9 @@ int eval_command(int argc, char** argv) {
     check_outputs({{"--out", out}});
   else
     check_outputs({{"--out", out}, {*csv ? "--csv" : "--csv (default)", info.csv_path}});
+  if (*plot_option && *shard_option)
+    throw UsageError("--plot", "plot the merged shards (pvn3d eval-merge --plot DIR)");
+  if (*plot_option) prepare_plot_dir(e.plot);
 
   const bop::Dataset dataset = bop::Dataset::open(dir, split, e.models);
   if (e.icp) {
@@ -247,14 +258,14 @@ int eval_command(int argc, char** argv) {
               << " (merge the shards with pvn3d eval-merge)\n";
     return kExitOk;
   }
-  write_eval_outputs(report, o, info, out);
+  write_eval_outputs(report, o, info, out, e.plot);
   return kExitOk;
 }
 
 }  // namespace
 
 void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const ReportInfo& info,
-                        const std::string& out) {
+                        const std::string& out, const std::string& plot_dir) {
   write_bop_csv(info.csv_path, report);
   nlohmann::json j = report_json(report, o, info);
   j["confusions"] = confusions_json(report.confusions);
@@ -262,12 +273,16 @@ void write_eval_outputs(const EvalReport& report, const EvalOptions& o, const Re
   const ConfidenceReport confidence =
       confidence_report(report.frame_results, o.adds_threshold, o.confidence_threshold);
   j["confidence"] = confidence_json(confidence);
+  const OcclusionReport occlusion = occlusion_report(report.instances, o);
+  j["occlusion"] = occlusion_json(occlusion);
   j["poses"] = poses_json(report.frame_results);
   write_json_file(out, j);
+  if (!plot_dir.empty()) write_eval_plots(plot_dir, report, o, info.names, confidence, occlusion);
   std::cout << report_table(report, o, info)
             << confusions_table(report.confusions, info, o.confusion_fraction)
-            << confidence_table(confidence, info.names) << "eval: wrote " << out << " and "
-            << info.csv_path << "\n";
+            << confidence_table(confidence, info.names) << occlusion_table(occlusion, o)
+            << "eval: wrote " << out << " and " << info.csv_path
+            << (plot_dir.empty() ? "" : " and the plots in " + plot_dir) << "\n";
 }
 
 const Command kEvalCommand{

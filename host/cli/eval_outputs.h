@@ -14,7 +14,9 @@ std::set<int> symmetric_ids(const std::string& spec, const bop::Dataset& d);
 // The dataset folder's own name (bop::results_csv_name turns it into the toolkit's).
 std::string dataset_name(const std::string& dir);
 
+// `plot_dir` non-empty: also the PNGs of host/cli/eval_plots.h there (prepare_plot_dir first).
 void write_eval_outputs(const EvalReport& report, const EvalOptions& options,
-                        const ReportInfo& info, const std::string& out);
+                        const ReportInfo& info, const std::string& out,
+                        const std::string& plot_dir = "");
 
 }  // namespace pvn3d::cli

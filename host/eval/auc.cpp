@@ -8,7 +8,7 @@
 
 namespace pvn3d {
 
-double vocap_auc(std::span<const double> distances, double max_distance) {
+VocapCurve vocap_curve(std::span<const double> distances, double max_distance) {
   const size_t n = distances.size();
   std::vector<double> d(distances.begin(), distances.end());
   for (double& x : d) {
@@ -21,13 +21,17 @@ double vocap_auc(std::span<const double> distances, double max_distance) {
   std::sort(d.begin(), d.end());
   const size_t m = static_cast<size_t>(
       std::count_if(d.begin(), d.end(), [](double x) { return std::isfinite(x); }));
-  if (m == 0) return 0.0;
+  VocapCurve c;
+  if (m == 0) return c;
   // numpy: np.cumsum(np.ones(n), dtype=float32) / n stays float32; k is exact in float32 up to
   // 2^24 and the quotient is rounded once.
   auto acc = [n](size_t k) {
     return static_cast<double>(static_cast<float>(k) / static_cast<float>(n));
   };
-  std::vector<double> mrec(m + 2), mpre(m + 2);
+  std::vector<double>& mrec = c.recall;
+  std::vector<double>& mpre = c.accuracy;
+  mrec.resize(m + 2);
+  mpre.resize(m + 2);
   mrec[0] = 0.0;
   mpre[0] = 0.0;
   for (size_t k = 1; k <= m; ++k) {
@@ -40,11 +44,19 @@ double vocap_auc(std::span<const double> distances, double max_distance) {
   // accuracy never decreases, and is kept for fidelity.
   for (size_t i = 1; i < m; ++i)
     mpre[i] = std::max(mpre[i], mpre[i - 1]);
+  return c;
+}
+
+double vocap_area(const VocapCurve& c) {
   double ap = 0.0;
-  for (size_t i = 1; i < m + 2; ++i) {
-    if (mrec[i] != mrec[i - 1]) ap += (mrec[i] - mrec[i - 1]) * mpre[i];
+  for (size_t i = 1; i < c.recall.size(); ++i) {
+    if (c.recall[i] != c.recall[i - 1]) ap += (c.recall[i] - c.recall[i - 1]) * c.accuracy[i];
   }
   return ap * 10.0 * 100.0;
+}
+
+double vocap_auc(std::span<const double> distances, double max_distance) {
+  return vocap_area(vocap_curve(distances, max_distance));
 }
 
 double percent_below(std::span<const double> distances, double threshold) {

@@ -10,8 +10,22 @@
 #pragma once
 
 #include <span>
+#include <vector>
 
 namespace pvn3d {
+
+// The curve VOCap integrates (steps 1 and 2 above): points (recall[i], accuracy[i]), i = 0..m+1,
+// recall = [0, d_1..d_m, 0.1] in metres, accuracy = [0, acc_1..acc_m, acc_m] in [0, 1]. On
+// (recall[i-1], recall[i]] the curve is accuracy[i] (the step's right end); the AUC is its area
+// over [0, 0.1] times 1000. Empty when no distance is <= max_distance (the AUC is then 0). The
+// same checks as vocap_auc. The plots of `pvn3d eval --plot` draw this curve, so a plotted curve
+// and a printed AUC cannot disagree.
+struct VocapCurve {
+  std::vector<double> recall, accuracy;
+};
+VocapCurve vocap_curve(std::span<const double> distances, double max_distance = 0.1);
+// 100 x 10 x the area under the curve (vocap_auc is this of vocap_curve).
+double vocap_area(const VocapCurve& curve);
 
 // `max_distance` is cal_auc's max_dis: only the cut-off to infinity. VOCap itself always closes
 // the curve at 0.1 and scales by 10, so other values give what the official code gives, not an

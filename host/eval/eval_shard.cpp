@@ -13,7 +13,7 @@ namespace pvn3d {
 namespace {
 
 constexpr const char* kFormat = "pvn3d eval shard";
-constexpr int kVersion = 2;  // 2: pose_adds and each pose's evidence
+constexpr int kVersion = 3;  // 2: pose_adds and each pose's evidence; 3: visib_fract
 
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
@@ -91,7 +91,8 @@ nlohmann::json frame_json(const FrameEvaluation& f) {
                          {"matched", r.matched},
                          {"add", finite_or_null(r.add)},
                          {"adds", finite_or_null(r.adds)},
-                         {"add_s", finite_or_null(r.add_s)}});
+                         {"add_s", finite_or_null(r.add_s)},
+                         {"visib_fract", finite_or_null(r.visib_fract)}});
   for (const auto& t : f.bop19.targets) {
     nlohmann::json ests = nlohmann::json::array();
     for (const auto& e : t.estimates) {
@@ -150,6 +151,8 @@ FrameEvaluation frame_from(const nlohmann::json& j) {
     i.add = null_is_inf(r.at("add"));
     i.adds = null_is_inf(r.at("adds"));
     i.add_s = null_is_inf(r.at("add_s"));
+    const auto& visib = r.at("visib_fract");
+    i.visib_fract = visib.is_null() ? std::nan("") : visib.get<double>();
     f.instances.push_back(i);
   }
   const auto& b = j.at("bop19");

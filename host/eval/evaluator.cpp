@@ -390,8 +390,10 @@ std::vector<InstanceResult> frame_instances(const bop::Dataset& dataset, const b
   for (const auto& [obj, gts] : gt_by_obj) {
     check_known_object(dataset, obj, f);
     const bool symmetric = options.symmetric_obj_ids.count(obj) != 0;
-    const auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric,
-                                   pose_adds);
+    auto out = match_object(f, obj, gts, poses, *models(obj).points_m, symmetric, pose_adds);
+    if (f.gt_info.size() == f.gt.size())
+      for (InstanceResult& r : out)
+        r.visib_fract = f.gt_info[static_cast<size_t>(r.gt_index)].visib_fract;
     instances.insert(instances.end(), out.begin(), out.end());
   }
   return instances;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -52,6 +53,9 @@ struct InstanceResult {
   int scene_id = 0, im_id = 0, gt_index = 0, obj_id = 0;
   bool matched = false;
   double add = 0, adds = 0, add_s = 0;  // metres; +infinity when not matched
+  // BOP's visib_fract of the instance (scene_gt_info.json): the visible share of its surface's
+  // projection; NaN when the scene has no scene_gt_info.json.
+  double visib_fract = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FramePredictions {

@@ -75,5 +75,18 @@ TEST(PercentBelow, IsStrict) {
   EXPECT_EQ(percent_below(std::vector<double>{}, 0.02), 0.0);
 }
 
+// The curve the plots draw: distances 0.03, inf, 0.01, 0.2 (> 0.1: a failure) of n = 4 sort to
+// 0.01, 0.03, then two failures; the points are (0, 0), (0.01, 1/4), (0.03, 2/4), (0.1, 2/4), and
+// its area (0.01 x 1/4 + 0.02 x 2/4 + 0.07 x 2/4) x 1000 = 47.5 is the AUC.
+TEST(VocapCurve, StepsAtTheSortedDistancesWithTheAccuracyAtTheirRightEnd) {
+  const std::vector<double> d = {0.03, std::numeric_limits<double>::infinity(), 0.01, 0.2};
+  const VocapCurve c = vocap_curve(d);
+  EXPECT_EQ(c.recall, (std::vector<double>{0.0, 0.01, 0.03, 0.1}));
+  EXPECT_EQ(c.accuracy, (std::vector<double>{0.0, 0.25, 0.5, 0.5}));
+  EXPECT_NEAR(vocap_area(c), 47.5, 1e-9);
+  EXPECT_NEAR(vocap_auc(d), 47.5, 1e-9);
+  EXPECT_TRUE(vocap_curve(std::vector<double>{0.5}).recall.empty());
+}
+
 }  // namespace
 }  // namespace pvn3d

@@ -10,6 +10,7 @@
 #include "host/eval/csv_predictor.h"
 #include "host/eval/eval_shard.h"
 #include "host/eval/evaluator.h"
+#include "host/eval/occlusion_report.h"
 #include "host/eval/results_writer.h"
 #include "host/io/json_fields.h"
 #include "tests/support/mini_dataset.h"
@@ -149,6 +150,11 @@ TEST_F(EvalCsv, ThreeShardsMergedAreOneProcessExactly) {
   write_bop_csv(dir.file("merged.csv"), m.report);
   EXPECT_EQ(bytes_of(dir.file("merged.csv")), bytes_of(dir.file("single.csv")));
   EXPECT_EQ(m.report.confusions.size(), single.confusions.size());
+  // Each instance's visib_fract travels with its record: the occlusion bins agree too.
+  const OcclusionReport single_occlusion = occlusion_report(single.instances, o);
+  EXPECT_TRUE(single_occlusion.available);
+  EXPECT_EQ(occlusion_json(occlusion_report(m.report.instances, m.options)),
+            occlusion_json(single_occlusion));
 
   // Refusals: a shard missing, given twice, of another evaluation, not a shard at all.
   auto merge_error = [&](const std::vector<std::string>& files) {
