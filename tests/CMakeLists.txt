@@ -215,6 +215,17 @@ if(PVN3D_BUILD_CLI)
                      EXPECT "nodir/figs: cannot make the folder \\(--plot\\): No such file"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_nodir.json --plot ${out}/nodir/figs)
   set_property(TEST cli.eval_plot_dir_in_a_missing_folder APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
+  # --gt-masks: a random-weight model's segmentation collapses onto few classes; voting within the
+  # dataset's masks gives every instance a pose. Without masks, or without a model: the reason.
+  pvn3d_process_test(cli.eval_gt_masks_give_every_instance_its_points EXIT 0 REQUIRES mini_dataset
+                     EXPECT "predictor pvn3d:.* \\(ground-truth masks\\).*gt masks: every instance has a pose, [1-9][0-9]* of them only with the masks"
+                     COMMAND sh -c "${cli} make-random-model --classes 6 --size 128x96 --out ${out}/gt_masks_random.pvn3d > /dev/null && ${cli} eval --dataset ${mini} --model ${out}/gt_masks_random.pvn3d --no-bop19 --out ${out}/gt_masks_predicted.json > /dev/null && ${cli} eval --dataset ${mini} --model ${out}/gt_masks_random.pvn3d --no-bop19 --gt-masks --out ${out}/gt_masks.json && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/compare_gt_masks.py ${out}/gt_masks_predicted.json ${out}/gt_masks.json")
+  pvn3d_process_test(cli.eval_gt_masks_without_mask_folder EXIT 1 REQUIRES mini_dataset
+                     EXPECT "no_masks/test/000000/mask_visib: missing: --gt-masks votes within the instance masks there"
+                     COMMAND sh -c "rm -rf ${out}/no_masks && cp -r ${mini} ${out}/no_masks && rm -rf ${out}/no_masks/test/*/mask_visib && ${cli} make-random-model --classes 6 --size 128x96 --out ${out}/no_masks/random.pvn3d > /dev/null && ${cli} eval --dataset ${out}/no_masks --model ${out}/no_masks/random.pvn3d --no-bop19 --gt-masks --out ${out}/no_masks/results.json")
+  pvn3d_process_test(cli.eval_gt_masks_needs_model EXIT 2 REQUIRES mini_dataset
+                     EXPECT "pvn3d eval: --gt-masks: needs --model"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --gt-masks)
   pvn3d_process_test(cli.eval_model_missing EXIT nonzero REQUIRES mini_dataset
                      EXPECT "missing.pvn3d: cannot open"
                      COMMAND ${cli} eval --dataset ${mini} --model missing.pvn3d)

@@ -67,7 +67,7 @@ struct EvalArgs {
                                                       plot;
   double min_visib = 0, min_confidence = 0;
   long long max_frames = 0, min_votes = 0, max_instances = 4;
-  bool multi_instance = false, icp = false, no_bop19 = false;
+  bool multi_instance = false, icp = false, no_bop19 = false, gt_masks = false;
 };
 
 // Which predictor the options name: exactly one of --model, --predictor and --predictions.
@@ -94,6 +94,8 @@ PredictorOptions predictor_options(const EvalArgs& e, bool model, bool predictor
     throw UsageError("--model", "--model M, --predictor gt or --predictions CSV is required");
   }
   if (e.icp && p.kind != "model") throw UsageError("--icp", "needs --model");
+  if (e.gt_masks && p.kind != "model") throw UsageError("--gt-masks", "needs --model");
+  p.gt_masks = e.gt_masks;
   p.multi_instance = e.multi_instance;
   p.min_confidence = e.min_confidence;
   p.min_instance_votes = static_cast<int>(e.min_votes);
@@ -155,6 +157,9 @@ int eval_command(int argc, char** argv) {
                "with --model: every centre cluster an instance");
   app.add_flag("--icp", e.icp,
                "with --model: refine every pose by ICP against the dataset's models");
+  app.add_flag("--gt-masks", e.gt_masks,
+               "with --model: vote within the dataset's instance masks (mask_visib) instead of "
+               "the predicted segmentation, to tell segmentation errors from voting errors");
   app.add_option("--min-votes", e.min_votes,
                  "with --multi-instance: votes a cluster needs (0: 3 per 1024 points sampled)")
       ->type_name("N")

@@ -76,12 +76,12 @@ Chart accuracy_chart(const EvalReport& report, const EvalOptions& options,
 Chart confidence_chart(const ConfidenceReport& report) {
   const ConfidenceClass& all = report.all;
   Chart c;
-  c.title = "Confidence of right and wrong poses (every class)";
+  c.title = "Confidence of right (ADD-S < 2 cm) and wrong (> 5 cm) poses, every class";
   c.x = {"confidence", 0, 1, 0.1, 1, {}};
   c.y = {"share of the group's poses (%)", 0, 100, 10, 0, {}};
   Series right, wrong;
-  right.name = "right, ADD-S<2cm (" + std::to_string(all.right) + ")";
-  wrong.name = "wrong, ADD-S>5cm (" + std::to_string(all.wrong) + ")";
+  right.name = "right (" + std::to_string(all.right) + " poses)";
+  wrong.name = "wrong (" + std::to_string(all.wrong) + " poses)";
   right.colour = kRightColour;
   wrong.colour = kWrongColour;
   right.style = wrong.style = SeriesStyle::kBars;

@@ -118,4 +118,21 @@ FrameLayout depth_layout(const DepthImage& image) {
   return f;
 }
 
+FrameLayout label_layout(const LabelImage& image, int classes) {
+  if (image.pixels.empty()) throw std::invalid_argument("the label image is empty");
+  const FrameLayout f = layout(image.width, image.height, FramePixels::kDepthU16, image.row_stride,
+                               "the label image");
+  expect_holds(image.pixels.size_bytes(), f, "the label image");
+  const size_t stride = static_cast<size_t>(f.row_stride) / 2;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const uint16_t v = image.pixels[static_cast<size_t>(y) * stride + static_cast<size_t>(x)];
+      if (v >= classes)
+        throw std::invalid_argument("the label image: pixel (" + std::to_string(x) + ", " +
+                                    std::to_string(y) + ") is class " + std::to_string(v) +
+                                    ", the model has classes 0 to " + std::to_string(classes - 1));
+    }
+  return f;
+}
+
 }  // namespace pvn3d

@@ -17,5 +17,8 @@ kernels::FrameLayout depth_layout(int width, int height, DepthType type, size_t 
 // The same, and the image's memory must hold the layout's bytes.
 kernels::FrameLayout color_layout(const ColorImage& image);
 kernels::FrameLayout depth_layout(const DepthImage& image);
+// A LabelImage as a u16 layout; every value must be below `classes` (the error names the first
+// pixel that is not).
+kernels::FrameLayout label_layout(const LabelImage& image, int classes);
 
 }  // namespace pvn3d

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 #include "host/estimator/device_handle.h"
@@ -142,6 +143,8 @@ PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
   pre_options.sample_seed = o.sample_seed;
   pre_options.max_frame_bytes = o.max_frame_pixels * kFrameBytesPerPixel;
   pre_options.output_depth_metres = true;  // the pose confidence's evidence
+  pre_options.frame_labels = o.labels_from_frame;
+  pre_options.classes = config.num_classes;
   pre = std::make_unique<preprocess::Preprocessor>(config, model.input, pre_options);
   post = std::make_unique<pose::PostProcessor>(config, model.objects, model.voting,
                                                post_options(o, ctx->info(), config.num_points));
@@ -152,7 +155,7 @@ PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
   const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose,
                                            network_options_for(*ctx));
   g.set_stage(kStageVoting);
-  post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz}, "pose");
+  post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz, in.labels}, "pose");
   // The weights are on the device once the plan exists; the host copy is not needed again.
   model.weights = WeightStore();
   PlanOptions plan_options;
@@ -227,7 +230,24 @@ Ticket PoseEstimator::Impl::submit_host(const Frame& f) {
     const auto start = Clock::now();
     const kernels::FrameLayout color = color_layout(f.color);
     const kernels::FrameLayout depth = depth_layout(f.depth);
+    std::optional<kernels::FrameLayout> labels;
+    if (options.labels_from_frame) {
+      if (f.labels.pixels.empty())
+        throw std::invalid_argument(
+            "EstimatorOptions::labels_from_frame is on but the frame has no label image "
+            "(Frame::labels)");
+      labels = label_layout(f.labels, config.num_classes);
+      if (labels->width != color.width || labels->height != color.height)
+        throw std::invalid_argument("the label image is " + std::to_string(labels->width) + " x " +
+                                    std::to_string(labels->height) + " but the colour image " +
+                                    std::to_string(color.width) + " x " +
+                                    std::to_string(color.height));
+    } else if (!f.labels.pixels.empty()) {
+      throw std::invalid_argument(
+          "the frame has a label image but EstimatorOptions::labels_from_frame is off");
+    }
     const int s = begin_frame(color, depth, f.camera, f.depth_scale);
+    if (labels) pre->set_label_layout(*plan, *labels);
     // The frames go as they lie in memory, row padding and all: one copy each.
     const auto copy = [&](const std::string& input, const void* data, int64_t bytes) {
       const std::span<std::byte> to = plan->stream_staging(input, static_cast<size_t>(bytes));
@@ -237,9 +257,11 @@ Ticket PoseEstimator::Impl::submit_host(const Frame& f) {
     const void* depth_data = f.depth.type() == DepthType::kU16
                                  ? static_cast<const void*>(f.depth.pixels.data())
                                  : static_cast<const void*>(f.depth.values.data());
-    const StreamSource streams[] = {
+    std::vector<StreamSource> streams = {
         copy(pre->color_frame_input(), f.color.pixels.data(), color.bytes()),
         copy(pre->depth_frame_input(), depth_data, depth.bytes())};
+    if (labels)
+      streams.push_back(copy(pre->label_frame_input(), f.labels.pixels.data(), labels->bytes()));
     const double upload_ms = ms_between(start, Clock::now());
     const Ticket t = submit_slot(s, streams, {});
     slots[static_cast<size_t>(s)].start = start;

@@ -37,6 +37,10 @@ Device open_vulkan_device(const VulkanDevice& d) {
 Ticket PoseEstimator::submit(const VulkanFrame& f) {
   Impl& e = impl();
   return e.guarded([&] {
+    if (e.options.labels_from_frame)
+      throw std::invalid_argument(
+          "EstimatorOptions::labels_from_frame takes host frames (Frame::labels), not a "
+          "VulkanFrame");
     if (!f.color.buffer) throw std::invalid_argument("VulkanFrame::color.buffer is VK_NULL_HANDLE");
     if (!f.depth.buffer) throw std::invalid_argument("VulkanFrame::depth.buffer is VK_NULL_HANDLE");
     for (const auto& [list, what] : {std::pair{&f.wait, "wait"}, std::pair{&f.signal, "signal"}})

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "host/eval/auc.h"
+#include "host/eval/gt_labels.h"
 #include "host/eval/vsd.h"
 #include "host/io/file_error.h"
 #include "host/mesh/mesh.h"
@@ -294,7 +295,8 @@ void check_known_object(const bop::Dataset& dataset, int obj_id, const bop::Fram
 
 // What the predictor sees of a frame: the images only when it reads them (a predictions file
 // does not).
-FrameInput frame_input(const bop::Dataset& dataset, const bop::Frame& f, bool with_images) {
+FrameInput frame_input(const bop::Dataset& dataset, const bop::Frame& f, bool with_images,
+                       bool with_labels) {
   FrameInput input;
   input.scene_id = f.scene_id;
   input.im_id = f.im_id;
@@ -311,6 +313,7 @@ FrameInput frame_input(const bop::Dataset& dataset, const bop::Frame& f, bool wi
   input.depth_width = depth.width;
   input.depth_height = depth.height;
   input.depth_m = depth.metres;
+  if (with_labels) input.labels = ground_truth_labels(dataset, f, depth.width, depth.height);
   return input;
 }
 
@@ -433,7 +436,8 @@ EvalReport evaluate(const bop::Dataset& dataset, PosePredictor& predictor,
   for (size_t done = 0; done < mine.size(); ++done) {
     const auto& [index, frame] = mine[done];
     const bop::Frame& f = *frame;
-    const FrameInput input = frame_input(dataset, f, predictor.needs_images());
+    const FrameInput input =
+        frame_input(dataset, f, predictor.needs_images(), predictor.needs_gt_labels());
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<PosePrediction> poses = predictor.predict(input);
     const double measured =

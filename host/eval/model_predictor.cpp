@@ -21,17 +21,22 @@ class ModelPredictor final : public PosePredictor {
       : estimator_(o.context
                        ? PoseEstimator(o.model_path, options(o), device_from_context(o.context))
                        : PoseEstimator(o.model_path, options(o))),
-        name_("pvn3d:" + o.model_path) {}
+        name_("pvn3d:" + o.model_path + (o.gt_masks ? " (ground-truth masks)" : "")),
+        gt_masks_(o.gt_masks) {}
 
   std::string name() const override { return name_; }
   bool needs_images() const override { return true; }
+  bool needs_gt_labels() const override { return gt_masks_; }
 
   std::vector<PosePrediction> predict(const FrameInput& f) override {
     depth_as_units(f, kUnitsPerMetre, depth_);
     const CameraIntrinsics k = intrinsics_of(f);
-    const FrameResult r =
-        estimator_.estimate({f.rgb.width, f.rgb.height, f.rgb.data},
-                            {f.depth_width, f.depth_height, depth_}, k, kUnitsPerMetre);
+    Frame frame{{f.rgb.width, f.rgb.height, f.rgb.data},
+                {f.depth_width, f.depth_height, depth_},
+                k,
+                kUnitsPerMetre};
+    if (gt_masks_) frame.labels = {f.rgb.width, f.rgb.height, f.labels};
+    const FrameResult r = estimator_.estimate(frame);
     std::vector<PosePrediction> out;
     for (const ObjectPose& o : r.objects) {
       PosePrediction p;
@@ -60,6 +65,7 @@ class ModelPredictor final : public PosePredictor {
     e.min_confidence = o.min_confidence;
     e.min_instance_votes = o.min_instance_votes;
     e.max_instances_per_class = o.max_instances_per_class;
+    e.labels_from_frame = o.gt_masks;
     e.icp = !o.icp_model_points.empty();
     e.icp_model_points = o.icp_model_points;
     return e;
@@ -67,6 +73,7 @@ class ModelPredictor final : public PosePredictor {
 
   PoseEstimator estimator_;
   std::string name_;
+  bool gt_masks_;
   std::vector<uint16_t> depth_;
 };
 

@@ -28,6 +28,9 @@ struct FrameInput {
   Image8 rgb;  // H x W x 3, RGB order; empty unless needs_images()
   int depth_width = 0, depth_height = 0;
   std::vector<float> depth_m;  // H x W metres, 0 = no measurement; empty unless needs_images()
+  // H x W class ids from the ground-truth masks (host/eval/gt_labels.h); empty unless
+  // needs_gt_labels().
+  std::vector<uint16_t> labels;
 };
 
 // The frame's depth in raw units of 1 / units_per_metre metres, as a PoseEstimator takes it (0
@@ -53,6 +56,8 @@ class PosePredictor {
   // Whether predict() reads rgb and depth; the evaluator skips loading them otherwise.
   virtual bool needs_images() const = 0;
   virtual std::vector<PosePrediction> predict(const FrameInput& frame) = 0;
+  // Whether predict() reads FrameInput::labels (the ground-truth masks, --gt-masks).
+  virtual bool needs_gt_labels() const { return false; }
   // The time the predictor took for a frame when it knows it better than the wall clock around
   // predict() (a results file's time column; negative: unknown). nullopt: measure.
   virtual std::optional<double> frame_seconds(int /*scene_id*/, int /*im_id*/) const {
@@ -84,6 +89,9 @@ struct PredictorOptions {
   double min_confidence = 0;
   int min_instance_votes = 0;  // EstimatorOptions's: 0 scales with the points sampled
   int max_instances_per_class = 4;
+  // For "model": vote within the ground-truth masks instead of the predicted segmentation
+  // (EstimatorOptions::labels_from_frame).
+  bool gt_masks = false;
   std::string device;  // for "model": the Vulkan device selector
   // For "model": run on this device instead of opening one (tests share theirs); `device` is
   // then ignored.

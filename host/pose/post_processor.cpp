@@ -55,7 +55,7 @@ void PostProcessor::build(Graph& g, const HeadTensors& h, const std::string& pre
   MeanShiftOptions class_ms_options = ms;
   if (options_.multi_instance) class_ms_options.seeds = MeanShiftSeeds::kAll;
 
-  const TensorId labels = add_argmax(g, name("labels"), h.seg_logits);
+  const TensorId labels = h.labels ? *h.labels : add_argmax(g, name("labels"), h.seg_logits);
   const Groups by_class = add_group_by_label(g, name("by_class"), labels, classes_, 1);
   const TensorId class_votes =
       add_gather_votes(g, name("class_votes"), h.xyz, h.ctr_offsets, by_class.order);

@@ -2,7 +2,8 @@
 // host-side fit. From the heads (segmentation logits [classes, N], keypoint offsets [3K, N] with
 // channel k*3 + c, centre offsets [3, N]) and the sampled points xyz [3, N]:
 //
-//   device: argmax labels -> group the points by class -> mean-shift of each class's centre votes
+//   device: argmax labels (or HeadTensors::labels, given with the frame) -> group the points by
+//           class -> mean-shift of each class's centre votes
 //           -> instances (PVN3D: the one densest mode per class; multi-instance: every mode with
 //           at least min_votes converged seeds) -> [YCB] mask refinement at 0.8 x radius and
 //           assignment of points to instances -> mean-shift of each instance's centre votes
@@ -25,6 +26,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,9 @@ struct HeadTensors {
   TensorId kp_offsets;   // [3K, N], channel k*3 + c; voted keypoint = point - offset
   TensorId ctr_offsets;  // [3, N]
   TensorId xyz;          // [3, N], the points the offsets refer to
+  // [N] i32 class per point to vote with instead of the argmax of seg_logits (labels given with
+  // the frame: ground-truth masks); the logits are then not read.
+  std::optional<TensorId> labels = std::nullopt;
 };
 
 struct InstancePose {

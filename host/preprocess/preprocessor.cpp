@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "kernels/fill_depth.h"
+#include "kernels/gather_labels.h"
 #include "kernels/knn_normals.h"
 #include "kernels/sample_points.h"
 
@@ -55,6 +56,14 @@ PreprocessTensors Preprocessor::build(Graph& g, const std::string& prefix) {
   t.choose = s.choose;
   t.info = s.info;
   t.normal_stats = normals.stats;
+  if (options_.frame_labels) {
+    if (options_.max_frame_bytes <= 0)
+      throw std::invalid_argument("frame labels need frames of any size (max_frame_bytes > 0)");
+    const TensorId labels = g.input(label_frame_input(), i32({(options_.max_frame_bytes + 3) / 4}));
+    const TensorId geometry = g.input(name("label_geometry"), i32({kFrameWords}));
+    t.labels =
+        add_gather_labels(g, name("labels"), labels, geometry, s.choose, h_, w_, options_.classes);
+  }
   g.output(name("info"), s.info);
   g.output(name("normal_stats"), normals.stats);
   return t;
@@ -101,7 +110,22 @@ void Preprocessor::set_frame(Plan& plan, std::span<const uint8_t> rgb_hwc,
 
 std::vector<std::string> Preprocessor::streamed_inputs() const {
   if (options_.max_frame_bytes <= 0) return {};
+  if (options_.frame_labels) return {color_frame_input(), depth_frame_input(), label_frame_input()};
   return {color_frame_input(), depth_frame_input()};
+}
+
+void Preprocessor::set_label_layout(Plan& plan, const FrameLayout& labels) const {
+  if (!options_.frame_labels)
+    throw std::invalid_argument("this preprocessor was built without frame labels");
+  if (labels.pixels != FramePixels::kDepthU16)
+    throw std::invalid_argument("the label image must hold u16 class ids");
+  if (labels.bytes() > options_.max_frame_bytes)
+    throw std::invalid_argument(
+        "the label image spans " + std::to_string(labels.bytes()) + " bytes, more than the " +
+        std::to_string(options_.max_frame_bytes) + " this estimator was built for");
+  plan.set_input(
+      name("label_geometry"),
+      frame_geometry_tensor(labels, frame_mapping(labels.width, labels.height, w_, h_), false));
 }
 
 kernels::Intrinsics Preprocessor::set_frame_layout(Plan& plan, const FrameLayout& color, const FrameLayout& depth,

@@ -27,6 +27,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -51,6 +52,12 @@ struct PreprocessOptions {
   // Keeps the frame's depth at the model's size, in metres (before hole filling), as a plan
   // output for read_depth_metres(): what the pose confidence compares posed models with.
   bool output_depth_metres = false;
+  // Frames come with a label image (u16 class ids, the frame's size; max_frame_bytes > 0): the
+  // sampled points' labels are gathered from it (kernels/gather_labels.h) into
+  // PreprocessTensors::labels, for voting within given masks instead of the predicted
+  // segmentation. `classes` counts the background.
+  bool frame_labels = false;
+  int64_t classes = 0;
 };
 
 struct PreprocessTensors {
@@ -60,6 +67,8 @@ struct PreprocessTensors {
   TensorId choose;        // [N] i32, flat pixel indices
   TensorId info;          // [4] i32, see read_info
   TensorId normal_stats;  // [4] i32, knn_normals' statistics
+  // [N] i32, the sampled points' labels, with PreprocessOptions::frame_labels.
+  std::optional<TensorId> labels;
 };
 
 struct FrameInfo {
@@ -96,6 +105,11 @@ class Preprocessor {
   std::vector<std::string> streamed_inputs() const;
   std::string color_frame_input() const { return name("color_frame"); }
   std::string depth_frame_input() const { return name("depth_frame"); }
+  // With PreprocessOptions::frame_labels: the streamed input of the label image's bytes, and per
+  // frame (after set_frame_layout) its layout, which must have the colour frame's size and
+  // FramePixels::kDepthU16 values. Throws std::invalid_argument otherwise.
+  std::string label_frame_input() const { return name("label_frame"); }
+  void set_label_layout(Plan& plan, const kernels::FrameLayout& labels) const;
   // Per frame: the frames' layouts and the intrinsics at the frame's size; returns the
   // intrinsics at the model's size (those of the resampled images). Throws
   // std::invalid_argument for a layout the geometry cannot express, a frame larger than

@@ -90,14 +90,25 @@ struct DepthImage {
   DepthType type() const { return values.empty() ? DepthType::kU16 : DepthType::kF32; }
 };
 
+// A class id per pixel of the frame (0: background, 1..: the model's classes), u16, `height` rows
+// of `width` values, row r at byte r * row_stride (0: packed). Given masks to vote within
+// (EstimatorOptions::labels_from_frame) in place of the network's segmentation.
+struct LabelImage {
+  int width = 0, height = 0;
+  std::span<const uint16_t> pixels;
+  size_t row_stride = 0;
+};
+
 // One RGB-D frame: colour and depth of the same size and viewpoint, the camera's intrinsics at that
 // size, and depth_scale, the depth units per metre (YCB-Video 10000, LineMOD 1000, a BOP dataset
-// 1000 / its depth_scale, float metres 1).
+// 1000 / its depth_scale, float metres 1). `labels` only with EstimatorOptions::labels_from_frame,
+// and then of the colour image's size.
 struct Frame {
   ColorImage color;
   DepthImage depth;
   CameraIntrinsics camera;
   float depth_scale = 0;
+  LabelImage labels{};
 };
 
 enum class MeanShiftMode {
@@ -132,6 +143,12 @@ struct EstimatorOptions {
   std::vector<std::vector<std::array<float, 3>>> icp_model_points;
   // Poses whose confidence (ObjectPose::confidence) is below this are not reported; 0 keeps all.
   double min_confidence = kDefaultMinConfidence;
+  // Vote within the classes of Frame::labels (every frame must carry them) instead of the
+  // network's predicted segmentation: PVN3D's evaluation "with ground truth segmentation" (the
+  // paper's Table 2), which separates segmentation errors from voting errors. Each sampled point
+  // takes the label of the frame pixel its depth came from. A label of the model's number of
+  // classes or more is refused (std::invalid_argument naming the pixel). Host frames only.
+  bool labels_from_frame = false;
   // Seeds the uniform random choice of sampled pixels.
   uint32_t sample_seed = 0;
   // Frames submitted and not yet waited for, 1 to 4. Each costs a copy of the staging memory
