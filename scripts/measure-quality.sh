@@ -33,7 +33,14 @@ run() {
   sed -n '/^confusions/,/^confidence/p' "$out/$name.log" | grep -E 'clamp.*clamp' || true
   sed -n '/^confidence/,/^eval: wrote/p' "$out/$name.log" | grep -E '^  ALL' || true
 }
-run heldout heldout
+run heldout heldout --plot "$out/plots"
+# The same frames voting within the ground-truth masks (the paper's "with ground truth
+# segmentation"), and both runs' accuracy by occlusion.
+run heldout-gt-masks heldout --gt-masks --plot "$out/plots-gt-masks"
+for name in heldout heldout-gt-masks; do
+  echo "== $name: by occlusion"
+  sed -n '/^by occlusion/,/^eval: wrote/p' "$out/$name.log" | grep -E '^  [0-9]' || true
+done
 for s in walls table clutter; do run "$s" "$s"; done
 run heldout-multi heldout --multi-instance
 run copies copies
