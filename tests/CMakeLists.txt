@@ -207,6 +207,9 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_plot_writes_pngs EXIT 0 REQUIRES mini_dataset
                      EXPECT "by occlusion .*\n  0-10 % .*and the plots in .*cli_plots.*png ok: 4 files of 800x560"
                      COMMAND sh -c "rm -rf ${out}/cli_plots && ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/plot_results.json --plot ${out}/cli_plots && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_png.py 800 560 ${out}/cli_plots/adds_accuracy.png ${out}/cli_plots/add_s_accuracy.png ${out}/cli_plots/confidence.png ${out}/cli_plots/occlusion.png")
+  pvn3d_process_test(cli.eval_merge_plot_writes_pngs EXIT 0 REQUIRES mini_dataset
+                     EXPECT "by occlusion .*and the plots in .*cli_merge_plots.*png ok: 4 files of 800x560"
+                     COMMAND sh -c "rm -rf ${out}/cli_merge_plots && for i in 0 1; do ${cli} eval --dataset ${mini} --predictor gt --shard $i/2 --out ${out}/merge_plot_part$i.json > /dev/null || exit 1; done && ${cli} eval-merge ${out}/merge_plot_part0.json ${out}/merge_plot_part1.json --out ${out}/merge_plot.json --plot ${out}/cli_merge_plots && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_png.py 800 560 ${out}/cli_merge_plots/adds_accuracy.png ${out}/cli_merge_plots/add_s_accuracy.png ${out}/cli_merge_plots/confidence.png ${out}/cli_merge_plots/occlusion.png")
   pvn3d_process_test(cli.eval_plot_dir_is_a_file EXIT 1 REQUIRES mini_dataset
                      EXPECT "rgb.png: is not a folder \\(--plot"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_file.json --plot ${data}/frame_tiny/rgb.png)
