@@ -45,6 +45,15 @@ add_custom_command(OUTPUT "${copy_words_spv}"
                            -o "${copy_words_spv}" "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp"
                    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaders/copy_words.comp" VERBATIM)
 target_sources(pvn3d_unit_tests PRIVATE "${copy_words_spv}")
+# The charts of pvn3d eval --plot, drawn with OpenCV: the CLI's dependency, so not in the unit
+# binary (which runs on machines without OpenCV).
+if(PVN3D_BUILD_CLI)
+  pvn3d_test_binary(pvn3d_plot_tests unit plots/plots_test.cpp ${PROJECT_SOURCE_DIR}/host/cli/plots.cpp
+                    ${PROJECT_SOURCE_DIR}/host/cli/eval_plots.cpp
+                    ${PROJECT_SOURCE_DIR}/host/cli/output_paths.cpp)
+  target_link_libraries(pvn3d_plot_tests PRIVATE pvn3d_cli_options ${OpenCV_LIBS})
+  target_include_directories(pvn3d_plot_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
 file(GLOB conformance_sources CONFIGURE_DEPENDS conformance/*.cpp)
 pvn3d_test_binary(pvn3d_conformance_tests conformance ${conformance_sources})
 file(GLOB slow_sources CONFIGURE_DEPENDS slow/*.cpp)
@@ -196,6 +205,33 @@ if(PVN3D_BUILD_CLI)
   pvn3d_process_test(cli.eval_gt EXIT 0 REQUIRES mini_dataset
                      EXPECT "\nALL +[1-9][0-9]* +100.00 +100.00 +100.00 +100.00 +100.00 +100.00 +100.00\n"
                      COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/results.json)
+  # --plot: four PNGs (the accuracy curves, the confidence histograms, the occlusion bins), and
+  # the occlusion table; a --plot that is a file or whose parent is missing fails before any frame.
+  pvn3d_process_test(cli.eval_plot_writes_pngs EXIT 0 REQUIRES mini_dataset
+                     EXPECT "by occlusion .*\n  0-10 % .*and the plots in .*cli_plots.*png ok: 4 files of 800x560"
+                     COMMAND sh -c "rm -rf ${out}/cli_plots && ${cli} eval --dataset ${mini} --predictor gt --out ${mini}/plot_results.json --plot ${out}/cli_plots && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_png.py 800 560 ${out}/cli_plots/adds_accuracy.png ${out}/cli_plots/add_s_accuracy.png ${out}/cli_plots/confidence.png ${out}/cli_plots/occlusion.png")
+  pvn3d_process_test(cli.eval_merge_plot_writes_pngs EXIT 0 REQUIRES mini_dataset
+                     EXPECT "by occlusion .*and the plots in .*cli_merge_plots.*png ok: 4 files of 800x560"
+                     COMMAND sh -c "rm -rf ${out}/cli_merge_plots && for i in 0 1; do ${cli} eval --dataset ${mini} --predictor gt --shard $i/2 --out ${out}/merge_plot_part$i.json > /dev/null || exit 1; done && ${cli} eval-merge ${out}/merge_plot_part0.json ${out}/merge_plot_part1.json --out ${out}/merge_plot.json --plot ${out}/cli_merge_plots && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_png.py 800 560 ${out}/cli_merge_plots/adds_accuracy.png ${out}/cli_merge_plots/add_s_accuracy.png ${out}/cli_merge_plots/confidence.png ${out}/cli_merge_plots/occlusion.png")
+  pvn3d_process_test(cli.eval_plot_dir_is_a_file EXIT 1 REQUIRES mini_dataset
+                     EXPECT "rgb.png: is not a folder \\(--plot"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_file.json --plot ${data}/frame_tiny/rgb.png)
+  set_property(TEST cli.eval_plot_dir_is_a_file APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
+  pvn3d_process_test(cli.eval_plot_dir_in_a_missing_folder EXIT 1 REQUIRES mini_dataset
+                     EXPECT "nodir/figs: cannot make the folder \\(--plot\\): No such file"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --out ${out}/plot_nodir.json --plot ${out}/nodir/figs)
+  set_property(TEST cli.eval_plot_dir_in_a_missing_folder APPEND PROPERTY FAIL_REGULAR_EXPRESSION "eval: .* frames")
+  # --gt-masks: a random-weight model's segmentation collapses onto few classes; voting within the
+  # dataset's masks gives every instance a pose. Without masks, or without a model: the reason.
+  pvn3d_process_test(cli.eval_gt_masks_give_every_instance_its_points EXIT 0 REQUIRES mini_dataset
+                     EXPECT "predictor pvn3d:.* \\(ground-truth masks\\).*gt masks: every instance has a pose, [1-9][0-9]* of them only with the masks"
+                     COMMAND sh -c "${cli} make-random-model --classes 6 --size 128x96 --out ${out}/gt_masks_random.pvn3d > /dev/null && ${cli} eval --dataset ${mini} --model ${out}/gt_masks_random.pvn3d --no-bop19 --out ${out}/gt_masks_predicted.json > /dev/null && ${cli} eval --dataset ${mini} --model ${out}/gt_masks_random.pvn3d --no-bop19 --gt-masks --out ${out}/gt_masks.json && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/compare_gt_masks.py ${out}/gt_masks_predicted.json ${out}/gt_masks.json")
+  pvn3d_process_test(cli.eval_gt_masks_without_mask_folder EXIT 1 REQUIRES mini_dataset
+                     EXPECT "no_masks/test/000000/mask_visib: missing: --gt-masks votes within the instance masks there"
+                     COMMAND sh -c "rm -rf ${out}/no_masks && cp -r ${mini} ${out}/no_masks && rm -rf ${out}/no_masks/test/*/mask_visib && ${cli} make-random-model --classes 6 --size 128x96 --out ${out}/no_masks/random.pvn3d > /dev/null && ${cli} eval --dataset ${out}/no_masks --model ${out}/no_masks/random.pvn3d --no-bop19 --gt-masks --out ${out}/no_masks/results.json")
+  pvn3d_process_test(cli.eval_gt_masks_needs_model EXIT 2 REQUIRES mini_dataset
+                     EXPECT "pvn3d eval: --gt-masks: needs --model"
+                     COMMAND ${cli} eval --dataset ${mini} --predictor gt --gt-masks)
   pvn3d_process_test(cli.eval_model_missing EXIT nonzero REQUIRES mini_dataset
                      EXPECT "missing.pvn3d: cannot open"
                      COMMAND ${cli} eval --dataset ${mini} --model missing.pvn3d)
