@@ -218,6 +218,11 @@ void NetworkConfig::validate() const {
   require_at_most(num_keypoints, L::kMaxKeypoints, "num_keypoints");
   require(num_points >= 1, "num_points must be at least 1");
   require_at_most(num_points, L::kMaxPoints, "num_points");
+  // The point cloud's rows (xyz, then colour and normals) are bound as texel buffers at offsets of
+  // whole rows, which must be 16-byte aligned on every device.
+  require(num_points % 4 == 0, "num_points = " + std::to_string(num_points) +
+                                   " must be a multiple of 4 (the point cloud's rows are bound "
+                                   "at 16-byte aligned offsets)");
   require(resnet.stem > 0, "resnet.stem must be positive");
   require_at_most(resnet.stem, L::kMaxWidth, "resnet.stem");
   for (int i = 0; i < 4; ++i) {

@@ -8,7 +8,8 @@
 // max_frame_pixels) with no valid depth, a frame the estimator takes from any app (the result says
 // "not usable"), so nothing runs that a real frame could not run. Its results are never read, and
 // nothing carries over: each frame sets the inputs it reads (set_frame_layout, the streamed
-// frames); tests/runtime/estimator_warm_up_test.cpp compares with unwarmed estimators.
+// frames, the label image with labels_from_frame); tests/runtime/estimator_warm_up_test.cpp and
+// tests/runtime/frame_labels_test.cpp compare with unwarmed estimators.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -42,8 +43,16 @@ void PoseEstimator::Impl::warm_up() {
     std::memset(to.data(), 0, to.size());
     return StreamSource{input, VK_NULL_HANDLE, 0, static_cast<VkDeviceSize>(bytes)};
   };
-  const StreamSource streams[] = {zeros(pre->color_frame_input(), color.bytes()),
-                                  zeros(pre->depth_frame_input(), depth.bytes())};
+  std::vector<StreamSource> streams = {zeros(pre->color_frame_input(), color.bytes()),
+                                       zeros(pre->depth_frame_input(), depth.bytes())};
+  if (options.labels_from_frame) {
+    // An all-background label image of the same size (EstimatorOptions::labels_from_frame).
+    const std::vector<uint16_t> background(static_cast<size_t>(w) * static_cast<size_t>(h), 0);
+    const kernels::FrameLayout labels =
+        label_layout(LabelImage{w, h, background, 0}, static_cast<int>(config.num_classes));
+    pre->set_label_layout(*plan, labels);
+    streams.push_back(zeros(pre->label_frame_input(), labels.bytes()));
+  }
   plan->select_slot(s);
   plan->submit(streams);
   // Compiling every shader is no frame: device_timeout_ms (which may be tight, even 0) bounds

@@ -32,7 +32,7 @@ void expect_same_results(const FrameResult& got, const FrameResult& want) {
   }
 }
 
-EstimatorOptions without_warm_up(EstimatorOptions o = {}) {
+EstimatorOptions without_warm_up(EstimatorOptions o = keep_all_poses()) {
   o.warm_up = false;
   return o;
 }
@@ -99,7 +99,7 @@ TEST_F(EstimatorWarmUp, LeavesEveryResultAsWithoutIt) {
 
 TEST_F(EstimatorWarmUp, LeavesIcpRefinedPosesAsWithoutIt) {
   const TinyFrame f = TinyFrame::load();
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.icp = true;
   // Model points for ICP: each object's keypoints and box corners (few, but a real refinement).
   const PoseEstimator probe = make_tiny_estimator(without_warm_up());
@@ -121,7 +121,7 @@ TEST_F(EstimatorWarmUp, LeavesIcpRefinedPosesAsWithoutIt) {
 
 // device_timeout_ms bounds frames; the warm-up, which compiles, waits at least the default.
 TEST_F(EstimatorWarmUp, IsNotBoundByTheFrameTimeout) {
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.device_timeout_ms = 0;  // no frame could finish in time
   EXPECT_EQ(make_tiny_estimator(o).startup().warm_up_frames, 1);
 }
@@ -129,7 +129,7 @@ TEST_F(EstimatorWarmUp, IsNotBoundByTheFrameTimeout) {
 // A frame limit below the model's size: the warm-up frame shrinks to fit it.
 TEST_F(EstimatorWarmUp, FitsAFrameLimitBelowTheModelsSize) {
   const TinyFrame f = TinyFrame::load();
-  EstimatorOptions o;
+  EstimatorOptions o = keep_all_poses();
   o.max_frame_pixels = 100;
   PoseEstimator warm = make_tiny_estimator(o);
   PoseEstimator cold = make_tiny_estimator(without_warm_up(o));

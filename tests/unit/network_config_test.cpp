@@ -135,6 +135,7 @@ TEST(NetworkConfig, SizesBeyondTheLimitsAreRefusedByName) {
        "image 65536 x 65536 (width x height) must be 1 to 4096 pixels per side"},
       {[](auto& j) { j["width"] = 4104; }, "image 4104 x 48"},
       {[](auto& j) { j["num_points"] = 49153; }, "num_points = 49153 is more than the 49152"},
+      {[](auto& j) { j["num_points"] = 2831; }, "num_points = 2831 must be a multiple of 4"},
       {[](auto& j) { j["num_classes"] = 513; }, "num_classes = 513 is more than the 512"},
       {[](auto& j) { j["num_keypoints"] = 65; }, "num_keypoints = 65 is more than the 64"},
       {[](auto& j) { j["resnet"]["widths"][2] = 16385; }, "resnet.widths[2] = 16385"},
