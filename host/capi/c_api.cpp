@@ -213,20 +213,13 @@ pvn3d_status pvn3d_result_object(const pvn3d_result* r, size_t index, pvn3d_obje
   return guarded([&] {
     require(r, "pvn3d_result_object", "result");
     require(out, "pvn3d_result_object", "out");
-    if (index >= r->result.objects.size())
-      throw std::invalid_argument("pvn3d_result_object: index " + std::to_string(index) +
-                                  " is not below the result's " +
-                                  std::to_string(r->result.objects.size()) + " objects");
+    pvn3d::capi::require_index(index, r->result.objects.size(), "pvn3d_result_object");
     const pvn3d::ObjectPose& o = r->result.objects[index];
     pvn3d_object_pose p{};
     p.class_id = o.class_id;
     p.class_name = o.class_name.c_str();
     p.instance = o.instance;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        p.rotation[3 * i + j] = o.rotation[i][j];
-    for (int i = 0; i < 3; ++i)
-      p.translation[i] = o.translation[i];
+    pvn3d::capi::copy_pose(o.rotation, o.translation, p.rotation, p.translation);
     p.score = o.score;
     p.inliers = o.inliers;
     p.points = o.points;

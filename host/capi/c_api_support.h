@@ -2,6 +2,8 @@
 // mapping of C++ exceptions to statuses and this thread's last-error message.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -58,6 +60,24 @@ pvn3d_status guarded(F&& f) {
 inline void require(const void* p, const char* function, const char* argument) {
   if (p == nullptr)
     throw std::invalid_argument(std::string(function) + ": " + argument + " is NULL");
+}
+
+// Throws std::invalid_argument unless `index` is below the result's `count` objects.
+inline void require_index(size_t index, size_t count, const char* function) {
+  if (index >= count)
+    throw std::invalid_argument(std::string(function) + ": index " + std::to_string(index) +
+                                " is not below the result's " + std::to_string(count) + " objects");
+}
+
+// A pose of the C++ API into the C structs' row-major rotation[9] and translation[3].
+inline void copy_pose(const std::array<std::array<double, 3>, 3>& rotation,
+                      const std::array<double, 3>& translation, double* rotation9,
+                      double* translation3) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      rotation9[3 * i + j] = rotation[i][j];
+    translation3[i] = translation[i];
+  }
 }
 
 }  // namespace pvn3d::capi

@@ -39,14 +39,7 @@ class ModelPredictor final : public PosePredictor {
     const FrameResult r = estimator_.estimate(frame);
     std::vector<PosePrediction> out;
     for (const ObjectPose& o : r.objects) {
-      PosePrediction p;
-      p.obj_id = o.class_id;
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j)
-          p.R(i, j) = o.rotation[i][j];
-        p.t(i) = o.translation[i];
-      }
-      p.score = o.confidence;
+      PosePrediction p = prediction_of(o.class_id, o.rotation, o.translation, o.confidence);
       for (const auto& [name, value] : o.evidence.features)
         p.evidence[name] = value;
       p.evidence["expected_points"] = o.evidence.expected_points;

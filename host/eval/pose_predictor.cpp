@@ -17,4 +17,17 @@ CameraIntrinsics intrinsics_of(const FrameInput& f) {
           static_cast<float>(f.K(0, 2)), static_cast<float>(f.K(1, 2))};
 }
 
+PosePrediction prediction_of(int obj_id, const std::array<std::array<double, 3>, 3>& rotation,
+                             const std::array<double, 3>& translation, double score) {
+  PosePrediction p;
+  p.obj_id = obj_id;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      p.R(i, j) = rotation[i][j];
+    p.t(i) = translation[i];
+  }
+  p.score = score;
+  return p;
+}
+
 }  // namespace pvn3d

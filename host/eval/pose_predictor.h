@@ -49,6 +49,11 @@ struct PosePrediction {
   std::map<std::string, double> evidence{};
 };
 
+// A pose the public API reports (ObjectPose, TrackedObject: row-major rotation, metres) as the
+// evaluator's prediction of `obj_id`, scored by `score`.
+PosePrediction prediction_of(int obj_id, const std::array<std::array<double, 3>, 3>& rotation,
+                             const std::array<double, 3>& translation, double score);
+
 class PosePredictor {
  public:
   virtual ~PosePredictor() = default;

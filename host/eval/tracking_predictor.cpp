@@ -64,15 +64,7 @@ std::vector<PosePrediction> TrackingPredictor::predict(const FrameInput& f) {
     // A lost object's pose is its last tracked one: stale, so not predicted; unless it is this
     // frame's detection, which the depth did not confirm (scored by that low confidence).
     if (o.lost && !(detect && o.frames_tracked == 0)) continue;
-    PosePrediction p;
-    p.obj_id = o.class_id;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j)
-        p.R(i, j) = o.rotation[i][j];
-      p.t(i) = o.translation[i];
-    }
-    p.score = o.confidence;
-    out.push_back(p);
+    out.push_back(prediction_of(o.class_id, o.rotation, o.translation, o.confidence));
   }
   return out;
 }
