@@ -30,6 +30,7 @@
 #include "bench/synthetic_frame.h"
 #include "bench/throughput.h"
 #include "host/cli/cli_options.h"
+#include "host/cli/precision_option.h"
 #include "host/model_file.h"
 #include "host/network.h"
 #include "host/safetensors.h"
@@ -77,6 +78,7 @@ struct RunStats {
   MemorySummary memory;
   ModelSummary model;
   std::string device_name;
+  Precision precision = Precision::kFp32;
   int objects = 0;
 };
 
@@ -106,6 +108,7 @@ RunStats run_frames(const std::string& model_path, EstimatorOptions options, int
   s.memory = est.memory();
   s.model = est.model();
   s.device_name = est.device_name();
+  s.precision = est.precision();
   return s;
 }
 
@@ -114,6 +117,7 @@ json stats_json(const RunStats& s) {
     return json{{"median_ms", bench::median(v)}, {"p90_ms", percentile(v, 0.9)}};
   };
   return {{"fps_median", 1000.0 / bench::median(s.total)},
+          {"precision", s.precision == Precision::kFp16 ? "fp16" : "fp32"},
           {"total", stage(s.total)},
           {"upload", stage(s.upload)},
           {"device", stage(s.device)},
@@ -175,7 +179,8 @@ void print_stats(const RunStats& s, int top) {
 }
 
 struct BenchArgs {
-  std::string model, config, device, size, json, sweep, mean_shift = "auto", inputs;
+  std::string model, config, device, size, json, sweep, mean_shift = "auto", inputs,
+                                                        precision = "auto";
   int classes = 0, frames = 10, warmup = 2, points = 0, top = 15;
   bool network_only = false, throughput = false, first_pose = false, first_pose_child = false,
        no_warm_up = false;
@@ -203,8 +208,11 @@ int network_only(const BenchArgs& a, bool frames_given, bool warmup_given) {
   const TensorId rgb = g.input("rgb", f32({3, c.height, c.width}));
   const TensorId cloud = g.input("cloud", f32({3 + c.pointnet.input_features, c.num_points}));
   const TensorId choose = g.input("choose", i32({c.num_points}));
-  const NetworkTensors net =
-      build_network(g, c, model.weights, rgb, cloud, choose, network_options_for(ctx));
+  const NetworkOptions net_options =
+      network_options_for(ctx, a.precision == "fp16"   ? kernels::Precision::kFp16
+                               : a.precision == "fp32" ? kernels::Precision::kFp32
+                                                       : kernels::Precision::kAuto);
+  const NetworkTensors net = build_network(g, c, model.weights, rgb, cloud, choose, net_options);
   g.output("seg", net.heads.seg);
   Plan plan(ctx, std::move(g), {.profile = true});
   plan.set_input("rgb", tensor("rgb").to_f32());
@@ -226,6 +234,7 @@ int network_only(const BenchArgs& a, bool frames_given, bool warmup_given) {
   }
   const json out = {{"device", ctx.info().name},
                     {"driver", ctx.info().driver_info},
+                    {"precision", net_options.features == DType::kF16 ? "fp16" : "fp32"},
                     {"config", c.name},
                     {"frames", frames},
                     {"network_gpu_median_ms", bench::median(gpu)},
@@ -273,6 +282,7 @@ int main(int argc, char** argv) {
   app.add_option("--mean-shift", a.mean_shift, "auto, official or densest (auto)")
       ->check(cli::one_of({"auto", "official", "densest"}));
   app.add_flag("--network-only", a.network_only, "time the network alone on --inputs");
+  cli::add_precision_option(app, a.precision);
   app.add_flag("--throughput", a.throughput,
                "frames per second with 1 and 2 frames in flight, 1 and 2 estimators on one device "
                "(bench/throughput.h)");
@@ -299,6 +309,7 @@ int main(int argc, char** argv) {
     options.device = a.device;
     options.num_points = a.points;
     options.warm_up = !a.no_warm_up;
+    options.precision = cli::parse_precision_option(a.precision);
     if (a.first_pose_child) {
       if (!*model) throw cli::UsageError("--first-pose-child", "needs --model");
       return bench::first_pose_child(a.model, options, first_pose_frames);
@@ -373,8 +384,9 @@ int main(int argc, char** argv) {
       const RunStats st = run_frames(s->model_path, o, frame_count, warmup_count);
       device_name = st.device_name;
       if (i == 0) {
-        std::printf("device   %s\nmodel    %s, %s, %.1f M parameters\n", st.device_name.c_str(),
-                    s->label.c_str(), st.model.config.c_str(), st.model.parameters / 1e6);
+        std::printf("device   %s\nmodel    %s, %s, %.1f M parameters, %s features\n",
+                    st.device_name.c_str(), s->label.c_str(), st.model.config.c_str(),
+                    st.model.parameters / 1e6, st.precision == Precision::kFp16 ? "fp16" : "fp32");
       }
       if (!label.empty()) std::printf("\n== %s\n", label.c_str());
       print_stats(st, top);

@@ -167,6 +167,9 @@ nlohmann::json run_first_pose(const std::string& self, const std::string& model_
           "--frames", std::to_string(later_frames), "--points", std::to_string(options.num_points)};
       if (!options.device.empty()) args.insert(args.end(), {"--device", options.device});
       if (!warm_up) args.push_back("--no-warm-up");
+      if (options.precision != Precision::kAuto)
+        args.insert(args.end(),
+                    {"--precision", options.precision == Precision::kFp16 ? "fp16" : "fp32"});
       const std::string out = run_child(args, env, unset);
       const std::string line = out.substr(out.rfind('{'));
       nlohmann::json s = nlohmann::json::parse(line);

@@ -14,28 +14,44 @@ function(pvn3d_add_shader_library target shader_dir)
   set(entries "")
   foreach(src IN LISTS shader_sources)
     get_filename_component(name "${src}" NAME_WE)
-    set(spv "${out_dir}/${name}.spv")
-    set(cpp "${out_dir}/${name}.spv.cpp")
-    add_custom_command(
-      OUTPUT "${spv}"
-      COMMAND "${PVN3D_GLSLANG}" --target-env vulkan1.2 -I${shader_dir}/include
-              --depfile "${spv}.d" -o "${spv}" "${src}"
-      DEPENDS "${src}"
-      DEPFILE "${spv}.d"
-      COMMENT "glslang ${name}.comp"
-      VERBATIM)
-    add_custom_command(
-      OUTPUT "${cpp}"
-      COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DOUT=${cpp} -DNAME=${name}
-              -P "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
-      DEPENDS "${spv}" "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
-      COMMENT "embed ${name}.spv"
-      VERBATIM)
-    list(APPEND generated "${cpp}")
-    string(APPEND decls "extern const uint32_t pvn3d_spirv_${name}[];\nextern const size_t pvn3d_spirv_${name}_words;\n")
-    string(APPEND refs "const ShaderRef ${name}{\"${name}\", pvn3d_spirv_${name}, &pvn3d_spirv_${name}_words};\n")
-    string(APPEND ids "extern const ShaderRef ${name};\n")
-    string(APPEND entries "    &shaders::${name},\n")
+    set(variants "${name}|")
+    # Shaders that store features through shaders/include/precision.glsl also build as
+    # <name>_fp16 (fp16 storage, fp32 arithmetic).
+    file(STRINGS "${src}" fp16_marker REGEX "^// pvn3d: fp16 variant$")
+    if(fp16_marker)
+      list(APPEND variants "${name}_fp16|-DPVN3D_FP16")
+    endif()
+    foreach(variant IN LISTS variants)
+      string(REPLACE "|" ";" parts "${variant}")
+      list(GET parts 0 vname)
+      list(LENGTH parts nparts)
+      set(defines "")
+      if(nparts GREATER 1)
+        list(GET parts 1 defines)
+      endif()
+      set(spv "${out_dir}/${vname}.spv")
+      set(cpp "${out_dir}/${vname}.spv.cpp")
+      add_custom_command(
+        OUTPUT "${spv}"
+        COMMAND "${PVN3D_GLSLANG}" --target-env vulkan1.2 -I${shader_dir}/include ${defines}
+                --depfile "${spv}.d" -o "${spv}" "${src}"
+        DEPENDS "${src}"
+        DEPFILE "${spv}.d"
+        COMMENT "glslang ${vname}.comp"
+        VERBATIM)
+      add_custom_command(
+        OUTPUT "${cpp}"
+        COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DOUT=${cpp} -DNAME=${vname}
+                -P "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
+        DEPENDS "${spv}" "${PROJECT_SOURCE_DIR}/cmake/embed_spirv.cmake"
+        COMMENT "embed ${vname}.spv"
+        VERBATIM)
+      list(APPEND generated "${cpp}")
+      string(APPEND decls "extern const uint32_t pvn3d_spirv_${vname}[];\nextern const size_t pvn3d_spirv_${vname}_words;\n")
+      string(APPEND refs "const ShaderRef ${vname}{\"${vname}\", pvn3d_spirv_${vname}, &pvn3d_spirv_${vname}_words};\n")
+      string(APPEND ids "extern const ShaderRef ${vname};\n")
+      string(APPEND entries "    &shaders::${vname},\n")
+    endforeach()
   endforeach()
 
   set(registry "${out_dir}/shader_library.cpp")

@@ -13,7 +13,7 @@ namespace {
 
 TensorId rows_of(Graph& g, const std::string& name, TensorId base, int64_t row0, int64_t rows,
                  int64_t n) {
-  return g.view(name, base, row0 * n, f32({rows, n}));
+  return g.view(name, base, row0 * n, TensorDesc{Shape{rows, n}, g.desc(base).dtype});
 }
 
 // Columns [c0, c0 + cols) of a row-major [rows, width] matrix.
@@ -44,7 +44,8 @@ TensorId add_first_layer(Graph& g, const FusionOutput& fusion, const std::string
   bias.resize(static_cast<size_t>(mpad), 0.0f);
   const TensorId gbias =
       kernels::add_gemm(g, name + ".global", fusion.global, wg, bias, mpad, gl, {.relu = false});
-  const TensorId packed = g.view(name + ".global_bias", gbias, 0, f32({mpad}));
+  const TensorId packed =
+      g.view(name + ".global_bias", gbias, 0, TensorDesc{Shape{mpad}, g.desc(gbias).dtype});
   return add_conv1x1_device_bias(g, name, fusion.per_point, columns(f.weight, out, in, 0, pp), out,
                                  pp, packed, true);
 }
@@ -85,14 +86,15 @@ constexpr int64_t kAnyDeviceStorageRange = int64_t{1} << 27;
 
 }  // namespace
 
-FusionInput declare_fusion_input(Graph& g, const NetworkConfig& config, GlobalFeature mode) {
+FusionInput declare_fusion_input(Graph& g, const NetworkConfig& config, GlobalFeature mode,
+                                 DType features) {
   const int64_t n = config.num_points;
   const int64_t rgb = config.rgb_feature_channels(), pt = config.point_feature_channels();
   const int64_t per_point = rgb + pt + 2 * int64_t{config.fusion.conv2};
   const int64_t rows = mode == GlobalFeature::kBroadcast ? config.fused_channels() : per_point;
   FusionInput in;
   in.mode = mode;
-  in.fused = g.tensor("rgbd_feat.fused", f32({rows, n}));
+  in.fused = g.tensor("rgbd_feat.fused", TensorDesc{Shape{rows, n}, features});
   in.rgb_emb = rows_of(g, "rgbd_feat.rgb_emb", in.fused, 0, rgb, n);
   in.point_emb = rows_of(g, "rgbd_feat.cld_emb", in.fused, rgb, pt, n);
   return in;
@@ -145,7 +147,7 @@ Heads add_heads(Graph& g, const NetworkConfig& config, const WeightStore& weight
                              {"KpOF_layer", config.heads.kp, int64_t{3} * config.num_keypoints},
                              {"CtrOf_layer", config.heads.ctr, 3}};
   const int64_t in = config.fused_channels(), n = config.num_points;
-  const int64_t row_bytes = n * int64_t{sizeof(float)};
+  const int64_t row_bytes = n * static_cast<int64_t>(dtype_size(g.desc(fusion.per_point).dtype));
   TensorId first[3];
   for (size_t begin = 0; begin < 3;) {
     // The stack [begin, end): grown while it fits.

@@ -41,7 +41,10 @@ struct FusionInput {
 };
 
 // Declares the fused tensor "rgbd_feat.fused" and the two embedding slots.
-FusionInput declare_fusion_input(Graph& g, const NetworkConfig& config, GlobalFeature mode);
+// `features`: the dtype of the fused tensor (f32, or f16 in fp16 plans); the branches must write
+// their embeddings in it.
+FusionInput declare_fusion_input(Graph& g, const NetworkConfig& config, GlobalFeature mode,
+                                 DType features = DType::kF32);
 
 struct FusionOutput {
   GlobalFeature mode = GlobalFeature::kFoldIntoHeads;

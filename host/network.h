@@ -16,6 +16,7 @@
 #include "host/point_branch.h"
 #include "host/rgb_branch.h"
 #include "host/weights.h"
+#include "kernels/precision.h"
 #include "runtime/context.h"
 #include "runtime/graph.h"
 
@@ -25,11 +26,16 @@ struct NetworkOptions {
   RgbBranchOptions rgb;
   PointBranchOptions points;
   GlobalFeature global = GlobalFeature::kFoldIntoHeads;
+  // The features' dtype between the inputs and the heads: f32, or f16 (fp16 storage, fp32
+  // arithmetic; kernels/precision.h) after converting the image and the point features. The heads'
+  // outputs are f32 either way.
+  DType features = DType::kF32;
 };
 
 // The default options with `ctx`'s variant overrides applied (its "conv" entry becomes the
-// preferred convolution algorithm).
-NetworkOptions network_options_for(const Context& ctx);
+// preferred convolution algorithm) and `precision` resolved for its device.
+NetworkOptions network_options_for(const Context& ctx,
+                                   kernels::Precision precision = kernels::Precision::kFp32);
 
 struct NetworkTensors {
   TensorId rgb_emb;  // [embedding, N]: the RGB branch at `choose`

@@ -6,6 +6,7 @@
 
 #include "kernels/ball_query.h"
 #include "kernels/broadcast_points.h"
+#include "kernels/convert_features.h"
 #include "kernels/group_points.h"
 #include "kernels/reduce_max_groups.h"
 #include "kernels/three_interpolate.h"
@@ -19,7 +20,7 @@ namespace {
 // Rows [row0, row0 + rows) of a [*, n] tensor.
 TensorId rows_of(Graph& g, const std::string& name, TensorId base, int64_t row0, int64_t rows,
                  int64_t n) {
-  return g.view(name, base, row0 * n, f32({rows, n}));
+  return g.view(name, base, row0 * n, TensorDesc{Shape{rows, n}, g.desc(base).dtype});
 }
 
 }  // namespace
@@ -35,6 +36,9 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
                      std::to_string(in_features) + " features per point), got " +
                      g.desc(cloud).str());
   const std::string root = "pointnet2";
+  const DType ft = options.features;
+  if (!is_float(ft))
+    throw GraphError(std::string("point branch: features are f32 or f16, not ") + dtype_name(ft));
   const size_t levels = pn.sa.size();
 
   // The FP inputs [interpolated, skip], declared first: SA level i writes FP[i+1]'s skip rows.
@@ -44,7 +48,7 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
   std::vector<TensorId> fp_input(levels);
   for (size_t i = 0; i < levels; ++i)
     fp_input[i] = g.tensor(root + ".FP_modules." + std::to_string(i) + ".input",
-                           f32({pn.fp_in_channels(i), level_points[i]}));
+                           TensorDesc{Shape{pn.fp_in_channels(i), level_points[i]}, ft});
   auto interpolated_rows = [&](size_t i) {
     return static_cast<int64_t>(i + 1 < levels ? pn.fp[i + 1].back() : pn.sa.back().out_channels());
   };
@@ -53,7 +57,10 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
   const TensorId cloud_xyz = g.view(root + ".xyz", cloud, 0, f32({3, n}));
   TensorId xyz = cloud_xyz;
   const TensorId cloud_features = g.view(root + ".features", cloud, 3 * n, f32({in_features, n}));
-  TensorId features = cloud_features;
+  // The cloud's features in the branch's precision (the f32 view itself in fp32 plans).
+  TensorId features =
+      kernels::add_convert_features(g, root + ".features_" + dtype_name(ft), cloud_features, ft);
+  const TensorId input_features = features;
   int64_t channels = in_features;
   for (size_t i = 0; i < levels; ++i) {
     const SaConfig& sa = pn.sa[i];
@@ -69,10 +76,10 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
 
     // The level's output: FP[i+1]'s skip rows, or (last level) a tensor of its own.
     const int64_t out_channels = sa.out_channels();
-    const TensorId level_out = i + 1 < levels
-                                   ? rows_of(g, p + ".out", fp_input[i + 1],
-                                             interpolated_rows(i + 1), out_channels, sa.npoint)
-                                   : g.tensor(p + ".out", f32({out_channels, sa.npoint}));
+    const TensorId level_out =
+        i + 1 < levels ? rows_of(g, p + ".out", fp_input[i + 1], interpolated_rows(i + 1),
+                                 out_channels, sa.npoint)
+                       : g.tensor(p + ".out", TensorDesc{Shape{out_channels, sa.npoint}, ft});
     int64_t row = 0;
     for (size_t s = 0; s < sa.scales.size(); ++s) {
       const SaScaleConfig& sc = sa.scales[s];
@@ -94,8 +101,9 @@ PointBranch add_point_branch(Graph& g, const NetworkConfig& config, const Weight
     channels = out_channels;
   }
 
-  // FP[0]'s skip is the raw input features: a graph input cannot be written into, so copy it.
-  kernels::add_broadcast_points(g, root + ".FP_modules.0.skip", cloud_features, n,
+  // FP[0]'s skip is the raw input features: a graph input cannot be written into, so copy it
+  // (in fp16 plans, copy their converted form).
+  kernels::add_broadcast_points(g, root + ".FP_modules.0.skip", input_features, n,
                                 rows_of(g, root + ".FP_modules.0.skip_rows", fp_input[0],
                                         interpolated_rows(0), in_features, n));
 

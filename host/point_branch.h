@@ -31,6 +31,8 @@ namespace pvn3d {
 struct PointBranchOptions {
   kernels::FpsOptions fps;  // variant and workgroup shape of every SA level's FPS
   kernels::BallQueryVariant ball_query = kernels::BallQueryVariant::kAuto;
+  // The dtype the point features are kept in (f16 in fp16 plans); coordinates stay f32.
+  DType features = DType::kF32;
 };
 
 struct PointBranch {

@@ -59,10 +59,12 @@ class Builder {
 
   TensorId features(TensorId image) {
     const TensorDesc& d = g_.desc(image);
-    if (d != f32(Shape{3, c_.height, c_.width}))
-      throw GraphError("the RGB branch of configuration '" + c_.name + "' takes an image f32 [3, " +
-                       std::to_string(c_.height) + ", " + std::to_string(c_.width) + "], got " +
-                       d.str());
+    if (!is_float(d.dtype) || d.shape != Shape{3, c_.height, c_.width})
+      throw GraphError("the RGB branch of configuration '" + c_.name +
+                       "' takes an image f32 or f16 [3, " + std::to_string(c_.height) + ", " +
+                       std::to_string(c_.width) + "], got " + d.str());
+    // Every feature of the branch keeps the image's dtype (kernels/precision.h).
+    const DType ft = d.dtype;
     const auto& r = c_.resnet;
     Conv2dParams stem = Conv2dParams::square(3, r.stem, 7, 2, 3);
     stem.activation = Activation::kRelu;
@@ -75,9 +77,10 @@ class Builder {
     const int64_t fh = c_.height / 8, fw = c_.width / 8, feats = r.widths[3];
     const int64_t stages = static_cast<int64_t>(c_.psp.pool_sizes.size());
     const int64_t slice = feats * fh * fw;
-    TensorId cat = g_.tensor(kNodes + "psp.cat", f32(Shape{feats * (stages + 1), fh, fw}));
-    TensorId feats_view =
-        g_.view(kNodes + "psp.cat.feats", cat, stages * slice, f32(Shape{feats, fh, fw}));
+    TensorId cat =
+        g_.tensor(kNodes + "psp.cat", TensorDesc{Shape{feats * (stages + 1), fh, fw}, ft});
+    TensorId feats_view = g_.view(kNodes + "psp.cat.feats", cat, stages * slice,
+                                  TensorDesc{Shape{feats, fh, fw}, ft});
 
     const int strides[4] = {1, 2, 1, 1};
     int64_t in = r.stem;
@@ -104,7 +107,7 @@ class Builder {
                         Conv2dParams::square(feats, feats, 1), false, "");
       kernels::add_upsample_bilinear(
           g_, node + ".up", z, kernels::UpsampleParams::to_size(fh, fw, false),
-          g_.view(node + ".slice", cat, s * slice, f32(Shape{feats, fh, fw})));
+          g_.view(node + ".slice", cat, s * slice, TensorDesc{Shape{feats, fh, fw}, ft}));
     }
     Conv2dParams bottleneck = Conv2dParams::square(feats * (stages + 1), c_.psp.bottleneck, 1);
     bottleneck.activation = Activation::kRelu;
@@ -131,7 +134,8 @@ class Builder {
   TensorId final_layer(TensorId features, TensorId into = {}) {
     const int64_t in = c_.psp.up[2], out = c_.psp.embedding;
     const FoldedConv f = fold_conv(w_, kKeys + "final.0", {out, in, 1, 1}, true, "");
-    const TensorDesc& d = g_.desc(features);
+    // A copy: the graph's tensors may move as the GEMM adds its own.
+    const TensorDesc d = g_.desc(features);
     if (d.shape.rank() < 2 || d.shape[0] != in)
       throw GraphError("`final` takes features [" + std::to_string(in) + ", ...], got " + d.str());
     TensorId y = kernels::add_gemm(g_, kNodes + "final", features, f.weight, f.bias, out, in,

@@ -43,9 +43,9 @@ struct RgbBranchOptions {
   std::vector<RgbConvLayer>* layers = nullptr;
 };
 
-// Everything up to and including up_3: [psp.up[2], H, W]. `image` must be f32 [3, H, W] with
-// the configuration's H and W. Throws GraphError (or std::invalid_argument for missing or
-// misshapen weights, naming the key).
+// Everything up to and including up_3: [psp.up[2], H, W]. `image` must be f32 or f16 [3, H, W]
+// with the configuration's H and W; the features keep its dtype. Throws GraphError (or
+// std::invalid_argument for missing or misshapen weights, naming the key).
 TensorId build_rgb_features(Graph& g, const NetworkConfig& config, const WeightStore& weights,
                             TensorId image, const RgbBranchOptions& options = {});
 

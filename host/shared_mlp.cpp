@@ -16,9 +16,11 @@ TensorId add_conv1x1(Graph& g, const std::string& name, TensorId x, std::span<co
                      " values, expected " + std::to_string(out));
   std::vector<float> bias(static_cast<size_t>(kernels::gemm_padded_rows(out)), 0.0f);
   std::copy(b.begin(), b.end(), bias.begin());
-  TensorId bt = g.constant(name + ".bias", Shape{static_cast<int64_t>(bias.size())}, bias);
+  const DType features = g.desc(x).dtype;  // weights are stored like the features
+  TensorId bt =
+      g.constant(name + ".bias", Shape{static_cast<int64_t>(bias.size())}, bias, features);
   TensorId wt = g.constant(name + ".weight", Shape{in, kernels::gemm_padded_rows(out)},
-                           kernels::pack_gemm_weights(w, out, in));
+                           kernels::pack_gemm_weights(w, out, in), features);
   return g.add1(name,
                 std::make_shared<kernels::GemmOp>(out, in, kernels::GemmOptions{.relu = relu}),
                 {x, wt, bt}, {into});
@@ -31,7 +33,7 @@ TensorId add_conv1x1_device_bias(Graph& g, const std::string& name, TensorId x,
     throw GraphError("conv '" + name + "': the weight has " + std::to_string(w.size()) +
                      " values, expected " + std::to_string(out) + " x " + std::to_string(in));
   TensorId wt = g.constant(name + ".weight", Shape{in, kernels::gemm_padded_rows(out)},
-                           kernels::pack_gemm_weights(w, out, in));
+                           kernels::pack_gemm_weights(w, out, in), g.desc(x).dtype);
   return g.add1(name,
                 std::make_shared<kernels::GemmOp>(out, in, kernels::GemmOptions{.relu = relu}),
                 {x, wt, bias});

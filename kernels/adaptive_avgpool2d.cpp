@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -34,11 +35,12 @@ AdaptiveAvgPool2dOp::AdaptiveAvgPool2dOp(int64_t out_h, int64_t out_w)
 std::vector<TensorDesc> AdaptiveAvgPool2dOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
-    throw std::invalid_argument("input x must be f32 [C, H, W] with H, W >= 1, got " + x.str());
+  if (!is_float(x.dtype) || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
+    throw std::invalid_argument("input x must be f32 or f16 [C, H, W] with H, W >= 1, got " +
+                                x.str());
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(x.shape[0] * out_h_ * out_w_, "output elements");
-  return {f32(Shape{x.shape[0], out_h_, out_w_})};
+  return {TensorDesc{Shape{x.shape[0], out_h_, out_w_}, x.dtype}};
 }
 
 void AdaptiveAvgPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -53,7 +55,10 @@ void AdaptiveAvgPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>
   const int64_t bin_h = xs[1] / out_h_ + 2, bin_w = xs[2] / out_w_ + 2;
   expect_within_loop_budget(rec, static_cast<uint64_t>((bin_h + 1) * (bin_w + 1)),
                             "adaptive_avgpool2d of " + in[0].desc.str());
-  const Pipeline& pipe = rec.pipeline(shaders::adaptive_avgpool2d, SpecConstants().set(0, kLocal));
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::adaptive_avgpool2d,
+                                  shaders::adaptive_avgpool2d_fp16, "adaptive_avgpool2d"),
+                   SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push,
                grid_1d(static_cast<uint64_t>(push.count), kLocal, rec.device().limits));

@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -21,13 +22,13 @@ BroadcastPointsOp::BroadcastPointsOp(int64_t n) : n_(n) {
 
 std::vector<TensorDesc> BroadcastPointsOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
-  expect_dtype(in[0], DType::kF32, "input");
+  expect_feature(in[0], "input");
   const Shape& s = in[0].shape;
   if (s.rank() != 2 || (s[1] != 1 && s[1] != n_))
     throw std::invalid_argument("input must be [C, 1] or [C, " + std::to_string(n_) + "], got " +
                                 s.str());
   checked_u32(s[0] * n_, "C x N");
-  return {f32({s[0], n_})};
+  return {TensorDesc{Shape{s[0], n_}, in[0].dtype}};
 }
 
 void BroadcastPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -37,8 +38,10 @@ void BroadcastPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
     uint32_t count, n;
     PVN3D_PUSH_FIELDS(Push, count, n)
   } push{static_cast<uint32_t>(out[0].desc.shape.numel()), static_cast<uint32_t>(n_)};
-  const Pipeline& pipe = rec.pipeline(shaders::broadcast_points,
-                                      SpecConstants().set(0, kLocal).set_bool(1, broadcast));
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::broadcast_points,
+                                  shaders::broadcast_points_fp16, "broadcast_points"),
+                   SpecConstants().set(0, kLocal).set_bool(1, broadcast));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));
 }

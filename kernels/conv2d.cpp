@@ -8,6 +8,7 @@
 
 #include "kernels/conv2d_winograd.h"
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -157,8 +158,8 @@ std::vector<TensorDesc> Conv2dOp::infer(const std::vector<TensorDesc>& in) const
                             (p_.residual ? ", residual" : "") + (prelu ? ", slope" : "");
   expect_input_count(in, 3 + (p_.residual ? 1 : 0) + (prelu ? 1 : 0), names.c_str());
   const TensorDesc& x = in[0];
-  const std::string x_shape = "input x (f32 [" + std::to_string(p_.in_channels) + ", H, W])";
-  expect_dtype(x, DType::kF32, x_shape);
+  const std::string x_shape = "input x (f32 or f16 [" + std::to_string(p_.in_channels) + ", H, W])";
+  expect_feature(x, x_shape);
   expect_rank(x, 3, x_shape);
   if (x.shape[0] != p_.in_channels)
     throw std::invalid_argument(x_shape + " has " + std::to_string(x.shape[0]) + " channels");
@@ -167,12 +168,13 @@ std::vector<TensorDesc> Conv2dOp::infer(const std::vector<TensorDesc>& in) const
     throw std::invalid_argument("input x " + x.shape.str() + " is smaller than the " + p_.str() +
                                 " kernel's extent");
   const int64_t coutpad = gemm_padded_rows(p_.out_channels);
-  expect_desc(in[1], f32(Shape{p_.gemm_k(), coutpad}), "packed weight");
-  expect_desc(in[2], f32(Shape{coutpad}), "packed bias");
-  const TensorDesc out = f32(Shape{p_.out_channels, ho, wo});
+  // Weights, bias, residual and slope are stored like x (kernels/precision.h).
+  expect_desc(in[1], TensorDesc{Shape{p_.gemm_k(), coutpad}, x.dtype}, "packed weight");
+  expect_desc(in[2], TensorDesc{Shape{coutpad}, x.dtype}, "packed bias");
+  const TensorDesc out{Shape{p_.out_channels, ho, wo}, x.dtype};
   size_t next = 3;
   if (p_.residual) expect_desc(in[next++], out, "residual");
-  if (prelu) expect_desc(in[next], f32(Shape{1}), "PReLU slope");
+  if (prelu) expect_desc(in[next], TensorDesc{Shape{1}, x.dtype}, "PReLU slope");
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(out.shape.numel(), "output elements");
   checked_i32(p_.gemm_k() * coutpad, "weight elements");
@@ -186,11 +188,11 @@ Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) cons
     if (!forced.empty()) v = parse_conv2d_variant(forced);
   }
   const int64_t coutpad = gemm_padded_rows(p_.out_channels);
-  const bool texel_ok =
-      texel_window(p_) <= kTexelMaxWindow &&
-      rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(x.shape.numel())) &&
-      rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT,
-                            static_cast<uint64_t>(p_.gemm_k() * coutpad / 4));
+  const bool texel_ok = texel_window(p_) <= kTexelMaxWindow &&
+                        rec.texel_buffer_fits(feature_texel_format(x.dtype, 1),
+                                              static_cast<uint64_t>(x.shape.numel())) &&
+                        rec.texel_buffer_fits(feature_texel_format(x.dtype, 4),
+                                              static_cast<uint64_t>(p_.gemm_k() * coutpad / 4));
   if (v == Conv2dVariant::kAuto)
     v = rec.device().is_cpu() && texel_ok ? Conv2dVariant::kTexel : Conv2dVariant::kTiled;
   if (v == Conv2dVariant::kTexel && !texel_ok)
@@ -284,10 +286,12 @@ void Conv2dOp::record_texel(OpRecorder& rec, const BoundTensor& x, const BoundTe
       .set_int(11, static_cast<int32_t>(kTexelPixels))
       .set_bool(12, x_vec4)
       .set_int(13, static_cast<int32_t>((4 - p_.pad_w % 4) % 4));
-  const Pipeline& pipe = rec.pipeline(shaders::conv2d, spec);
+  const DType features = x.desc.dtype;
+  const Pipeline& pipe = rec.pipeline(
+      feature_shader(rec, features, shaders::conv2d, shaders::conv2d_fp16, "conv2d"), spec);
   const Binding bindings[] = {
-      Binding::texel_read(x, x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
-      Binding::texel_read(weight, VK_FORMAT_R32G32B32A32_SFLOAT),
+      Binding::texel_read(x, feature_texel_format(features, x_vec4 ? 4 : 1)),
+      Binding::texel_read(weight, feature_texel_format(features, 4)),
       Binding::read(bias),
       Binding::read(residual),
       Binding::read(slope),
@@ -315,7 +319,9 @@ void Conv2dOp::record_tiled(OpRecorder& rec, const BoundTensor& x, const BoundTe
       .set_int(5, static_cast<int32_t>(p_.dilation_w))
       .set_int(6, activation_code(p_.activation))
       .set_bool(7, p_.residual);
-  const Pipeline& pipe = rec.pipeline(shaders::conv2d_tiled, spec);
+  const Pipeline& pipe = rec.pipeline(feature_shader(rec, x.desc.dtype, shaders::conv2d_tiled,
+                                                     shaders::conv2d_tiled_fp16, "conv2d"),
+                                      spec);
   const Binding bindings[] = {Binding::read(x),        Binding::read(weight), Binding::read(bias),
                               Binding::read(residual), Binding::read(slope),  Binding::write(y)};
   const std::array<uint32_t, 3> groups{group_count(push.n, kTiledBlock),
@@ -366,10 +372,11 @@ TensorId add_conv2d(Graph& g, const std::string& name, TensorId x, const Conv2dP
                                 .band_bytes = options.winograd_band_bytes});
 
   const int64_t coutpad = gemm_padded_rows(p.out_channels);
+  const DType features = g.desc(x).dtype;
   TensorId wt = g.constant(name + ".weight", Shape{k, coutpad},
-                           pack_gemm_weights(w.weight, p.out_channels, k));
-  TensorId bt =
-      g.constant(name + ".bias", Shape{coutpad}, pack_conv2d_bias(w.bias, p.out_channels));
+                           pack_gemm_weights(w.weight, p.out_channels, k), features);
+  TensorId bt = g.constant(name + ".bias", Shape{coutpad}, pack_conv2d_bias(w.bias, p.out_channels),
+                           features);
   std::vector<TensorId> into_list;
   if (into.valid()) into_list.push_back(into);
   if (algorithm == ConvAlgorithm::kGemm) {
@@ -379,7 +386,7 @@ TensorId add_conv2d(Graph& g, const std::string& name, TensorId x, const Conv2dP
   std::vector<TensorId> inputs = {x, wt, bt};
   if (p.residual) inputs.push_back(residual);
   if (p.activation == Activation::kPrelu)
-    inputs.push_back(g.constant(name + ".slope", Shape{1}, w.slope));
+    inputs.push_back(g.constant(name + ".slope", Shape{1}, w.slope, features));
   return g.add1(name, std::make_shared<Conv2dOp>(p, options.variant), inputs, into_list);
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -81,8 +82,8 @@ WinogradInputOp::WinogradInputOp(int tile, int64_t pad_h, int64_t pad_w,
 std::vector<TensorDesc> WinogradInputOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32 || x.shape.rank() != 3)
-    throw std::invalid_argument("input x must be f32 [C, H, W], got " + x.str());
+  if (!is_float(x.dtype) || x.shape.rank() != 3)
+    throw std::invalid_argument("input x must be f32 or f16 [C, H, W], got " + x.str());
   const int64_t stride = winograd_component_stride(x.shape[0], tiling_.padded_tiles(row0_));
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(components(tile_) * stride, "transformed elements");
@@ -101,12 +102,14 @@ void WinogradInputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in
          checked_i32(pad_w_, "pad_w"),      checked_i32(tiling_.tiles_x, "tiles_x"),
          checked_i32(row0_, "row0"),        checked_i32(tiling_.tiles_in_band(row0_), "tiles"),
          checked_i32(tpad, "padded tiles"), checked_i32(out[0].desc.shape[1], "component stride")};
-  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+  // f16 features are read through an r16f texel buffer (widened by texelFetch); the transformed
+  // tiles stay f32 either way (see add_conv2d_winograd).
+  const VkFormat x_format = feature_texel_format(in[0].desc.dtype, 1);
+  if (!rec.texel_buffer_fits(x_format, static_cast<uint64_t>(xs.numel())))
     throw GraphError("the Winograd input " + xs.str() + " is too large for a texel buffer here");
   const Pipeline& pipe = rec.pipeline(shaders::conv2d_winograd_input,
                                       SpecConstants().set(0, kLocalX).set_int(1, tile_));
-  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::write(out[0])};
+  const Binding bindings[] = {Binding::texel_read(in[0], x_format), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push,
                {group_count(tpad / 4, kLocalX), static_cast<uint32_t>(xs[0]), 1});
 }
@@ -134,15 +137,15 @@ std::vector<TensorDesc> WinogradOutputOp::infer(const std::vector<TensorDesc>& i
   if (in[0] != f32(Shape{components(tile_), stride}))
     throw std::invalid_argument("products must be " + f32(Shape{components(tile_), stride}).str() +
                                 ", got " + in[0].str());
-  if (in[1] != f32(Shape{gemm_padded_rows(cout_)}))
-    throw std::invalid_argument("packed bias must be " + f32(Shape{gemm_padded_rows(cout_)}).str() +
-                                ", got " + in[1].str());
-  const TensorDesc out = f32(Shape{cout_, out_h_, out_w_});
+  // The bias decides the output's precision; residual and slope must match it.
+  expect_feature(in[1], "packed bias");
+  const DType features = in[1].dtype;
+  expect_desc(in[1], TensorDesc{Shape{gemm_padded_rows(cout_)}, features}, "packed bias");
+  const TensorDesc out{Shape{cout_, out_h_, out_w_}, features};
   size_t next = 2;
-  if (residual_ && in[next++] != out)
-    throw std::invalid_argument("residual must be " + out.str() + ", got " + in[next - 1].str());
-  if (act_ == Activation::kPrelu && in[next] != f32(Shape{1}))
-    throw std::invalid_argument("PReLU slope must be [1] f32, got " + in[next].str());
+  if (residual_) expect_desc(in[next++], out, "residual");
+  if (act_ == Activation::kPrelu)
+    expect_desc(in[next], TensorDesc{Shape{1}, features}, "PReLU slope");
   checked_i32(out.shape.numel(), "output elements");
   return {out};
 }
@@ -167,7 +170,10 @@ void WinogradOutputOp::record(OpRecorder& rec, const std::vector<BoundTensor>& i
          checked_i32(in[0].desc.shape[1], "component stride")};
   SpecConstants spec;
   spec.set(0, kLocalX).set_int(1, tile_).set_int(2, activation_code(act_)).set_bool(3, residual_);
-  const Pipeline& pipe = rec.pipeline(shaders::conv2d_winograd_output, spec);
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, out[0].desc.dtype, shaders::conv2d_winograd_output,
+                                  shaders::conv2d_winograd_output_fp16, "conv2d (Winograd)"),
+                   spec);
   if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(in[0].desc.shape.numel())))
     throw GraphError("the Winograd products are too large for a texel buffer here");
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
@@ -218,7 +224,9 @@ TensorId add_conv2d_winograd(Graph& g, const std::string& name, TensorId x, cons
   const int64_t ho = p.out_h(xd.shape[1]), wo = p.out_w(xd.shape[2]);
   if (ho <= 0 || wo <= 0)
     throw GraphError(where + "input " + xd.shape.str() + " is smaller than the kernel");
-  const TensorDesc out_desc = f32(Shape{p.out_channels, ho, wo});
+  // A copy: xd refers into the graph, which the tensors added below may move.
+  const DType features = xd.dtype;
+  const TensorDesc out_desc{Shape{p.out_channels, ho, wo}, features};
   TensorId y = into.valid() ? into : g.tensor(name, out_desc);
 
   const int a = options.tile + 2;
@@ -227,7 +235,10 @@ TensorId add_conv2d_winograd(Graph& g, const std::string& name, TensorId x, cons
   const WinogradTiling tiling = plan_winograd(options.tile, cin, cout, ho, wo, options.band_bytes);
 
   // Constants shared by every band: the transformed weights, a zero GEMM bias (the bias is added
-  // after the output transform), the real bias, the slope.
+  // after the output transform), the real bias, the slope. With f16 features the transformed
+  // tiles V, the products M and so the transformed weights stay f32: F(4x4, 3x3)'s output
+  // transform sums 36 products with coefficients up to 8 that largely cancel, so a half rounding
+  // of M would come out amplified; bias, slope and output follow the features.
   const std::vector<float> u = winograd_weights(w.weight, cout, cin, options.tile);
   std::vector<TensorId> ut(e_count);
   for (int e = 0; e < e_count; ++e)
@@ -236,9 +247,11 @@ TensorId add_conv2d_winograd(Graph& g, const std::string& name, TensorId x, cons
                    pack_gemm_weights(std::span(u).subspan(e * cout * cin, cout * cin), cout, cin));
   const std::vector<float> zeros(static_cast<size_t>(coutpad), 0.0f);
   TensorId zero_bias = g.constant(name + ".gemm_bias", Shape{coutpad}, zeros);
-  TensorId bias = g.constant(name + ".bias", Shape{coutpad}, pack_conv2d_bias(w.bias, cout));
+  TensorId bias =
+      g.constant(name + ".bias", Shape{coutpad}, pack_conv2d_bias(w.bias, cout), features);
   TensorId slope;
-  if (p.activation == Activation::kPrelu) slope = g.constant(name + ".slope", Shape{1}, w.slope);
+  if (p.activation == Activation::kPrelu)
+    slope = g.constant(name + ".slope", Shape{1}, w.slope, features);
 
   const auto gemm = std::make_shared<GemmOp>(cout, cin, GemmOptions{.variant = options.gemm});
   const auto output = [&](int64_t row0) {

@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -19,13 +20,13 @@ std::vector<TensorDesc> GatherPointsOp::infer(const std::vector<TensorDesc>& in)
   expect_input_count(in, 2, "x, idx");
   const TensorDesc& x = in[0];
   const TensorDesc& idx = in[1];
-  if (x.dtype != DType::kF32 || x.shape.rank() < 2)
-    throw std::invalid_argument("input x must be f32 [C, P] or [C, H, W], got " + x.str());
+  if (!is_float(x.dtype) || x.shape.rank() < 2)
+    throw std::invalid_argument("input x must be f32 or f16 [C, P] or [C, H, W], got " + x.str());
   if (idx.dtype != DType::kI32 || idx.shape.rank() != 1)
     throw std::invalid_argument("input idx must be i32 [N], got " + idx.str());
   if (x.shape.numel() > INT32_MAX || x.shape[0] * idx.shape[0] > INT32_MAX)
     throw std::invalid_argument("more than 2^31 elements");
-  return {f32(Shape{x.shape[0], idx.shape[0]})};
+  return {TensorDesc{Shape{x.shape[0], idx.shape[0]}, x.dtype}};
 }
 
 void GatherPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -35,7 +36,9 @@ void GatherPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     PVN3D_PUSH_FIELDS(Push, p, n)
   } push{static_cast<int32_t>(in[0].desc.shape.numel_from(1)),
          static_cast<int32_t>(in[1].desc.shape[0])};
-  const Pipeline& pipe = rec.pipeline(shaders::gather_points, SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::gather_points,
+                                                     shaders::gather_points_fp16, "gather_points"),
+                                      SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::write(out[0])};
   const int64_t channels = in[0].desc.shape[0];
   if (channels > rec.device().limits.max_compute_workgroup_count[1])

@@ -8,6 +8,7 @@
 
 #include "kernels/gemm_tuning.h"
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
@@ -72,34 +73,34 @@ GemmOp::GemmOp(int64_t m, int64_t k, GemmOptions options)
 std::vector<TensorDesc> GemmOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 3, "x, packed weight, packed bias");
   const TensorDesc& x = in[0];
-  expect_dtype(x, DType::kF32, "input x");
+  expect_feature(x, "input x");
   if (x.shape.rank() < 2)
     throw std::invalid_argument("input x must be [K, N] or [K, A, B], got " + x.shape.str());
   if (x.shape[0] != k_)
     throw std::invalid_argument("input x has " + std::to_string(x.shape[0]) +
                                 " channels but the weight expects K = " + std::to_string(k_) +
                                 " (x is " + x.shape.str() + ")");
-  expect_desc(in[1], f32(Shape{k_, mpad_}), "packed weight");
-  expect_desc(in[2], f32(Shape{mpad_}), "packed bias");
+  expect_desc(in[1], TensorDesc{Shape{k_, mpad_}, x.dtype}, "packed weight");
+  expect_desc(in[2], TensorDesc{Shape{mpad_}, x.dtype}, "packed bias");
   const int64_t n = x.shape.numel_from(1);
   checked_u32(n * std::max(k_, m_), "N x max(K, M)");
   std::vector<int64_t> dims = x.shape.dims();
   dims[0] = m_;
-  return {f32(Shape(dims))};
+  return {TensorDesc{Shape(dims), x.dtype}};
 }
 
-GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
+GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n, DType features) const {
   GemmVariant v = options_.variant;
   if (v == GemmVariant::kAuto) {
     const std::string forced = rec.variant_override("gemm");
     if (!forced.empty()) v = parse_gemm_variant(forced);
   }
   const bool x_vec4 = n % 4 == 0;
-  const bool texel_ok =
-      rec.texel_buffer_fits(x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT,
-                            static_cast<uint64_t>(k_ * n / (x_vec4 ? 4 : 1))) &&
-      rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, static_cast<uint64_t>(k_ * mpad_ / 4));
-  if (v == GemmVariant::kAuto && rec.tuner() && texel_ok) v = tuned(rec, n);
+  const bool texel_ok = rec.texel_buffer_fits(feature_texel_format(features, x_vec4 ? 4 : 1),
+                                              static_cast<uint64_t>(k_ * n / (x_vec4 ? 4 : 1))) &&
+                        rec.texel_buffer_fits(feature_texel_format(features, 4),
+                                              static_cast<uint64_t>(k_ * mpad_ / 4));
+  if (v == GemmVariant::kAuto && rec.tuner() && texel_ok) v = tuned(rec, n, features);
   if (v == GemmVariant::kAuto)
     v = rec.device().is_cpu() && texel_ok ? GemmVariant::kTexel : GemmVariant::kTiled;
   if (is_texel_variant(v) && !texel_ok)
@@ -110,17 +111,20 @@ GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
 
 // Candidates: every texel block, and on GPUs the shared-memory tiled GEMM as well (on lavapipe
 // it runs about 10x slower than the texel GEMM, bench/RESULTS.md, so it is not timed there).
-GemmVariant GemmOp::tuned(const OpRecorder& rec, int64_t n) const {
+GemmVariant GemmOp::tuned(const OpRecorder& rec, int64_t n, DType features) const {
   std::vector<std::string> candidates;
   for (GemmVariant v : kGemmTexelVariants)
     candidates.emplace_back(gemm_variant_name(v));
   if (!rec.device().is_cpu()) candidates.emplace_back(gemm_variant_name(GemmVariant::kTiled));
-  const std::string shape =
-      "M=" + std::to_string(m_) + " K=" + std::to_string(k_) + " N=" + std::to_string(n);
+  // fp32 shapes keep the key they had before fp16 plans existed, so earlier files stay valid.
+  const std::string shape = "M=" + std::to_string(m_) + " K=" + std::to_string(k_) +
+                            " N=" + std::to_string(n) +
+                            (features == DType::kF16 ? std::string(" f16") : std::string());
   const int64_t columns = tuning_columns(n);
   return parse_gemm_variant(
       rec.tuner()->choose("gemm", shape, candidates, [&](const std::string& name) {
-        return time_gemm_variant(rec.context(), m_, k_, columns, parse_gemm_variant(name));
+        return time_gemm_variant(rec.context(), m_, k_, columns, parse_gemm_variant(name),
+                                 features);
       }));
 }
 
@@ -138,7 +142,8 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   expect_within_loop_budget(
       rec, static_cast<uint64_t>(std::max<int64_t>(k_ + 40, 21 * int64_t{ceil_div(k_, 16)} + 50)),
       "gemm with K = " + std::to_string(k_));
-  const GemmVariant variant = resolve(rec, n);
+  const DType features = in[0].desc.dtype;
+  const GemmVariant variant = resolve(rec, n, features);
   if (is_texel_variant(variant)) {
     const bool x_vec4 = n % 4 == 0;
     const TexelBlock block = texel_block(variant);
@@ -149,17 +154,19 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
         .set_bool(3, x_vec4)
         .set_bool(4, block.rows == 8)
         .set_bool(5, block.cols == 8);
-    const Pipeline& pipe = rec.pipeline(shaders::gemm_texel, spec);
+    const Pipeline& pipe = rec.pipeline(
+        feature_shader(rec, features, shaders::gemm_texel, shaders::gemm_texel_fp16, "gemm"), spec);
     const Binding bindings[] = {
-        Binding::texel_read(in[0], x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
-        Binding::texel_read(in[1], VK_FORMAT_R32G32B32A32_SFLOAT), Binding::read(in[2]),
+        Binding::texel_read(in[0], feature_texel_format(features, x_vec4 ? 4 : 1)),
+        Binding::texel_read(in[1], feature_texel_format(features, 4)), Binding::read(in[2]),
         Binding::write(out[0])};
     const std::array<uint32_t, 3> groups{group_count(ceil_div(n, block.cols), kTexelLocalX),
                                          group_count(ceil_div(m_, block.rows), kTexelLocalY), 1};
     rec.dispatch(pipe, bindings, push, groups);
   } else {
-    const Pipeline& pipe =
-        rec.pipeline(shaders::gemm_tiled, SpecConstants().set_bool(0, options_.relu));
+    const Pipeline& pipe = rec.pipeline(
+        feature_shader(rec, features, shaders::gemm_tiled, shaders::gemm_tiled_fp16, "gemm"),
+        SpecConstants().set_bool(0, options_.relu));
     const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
                                 Binding::write(out[0])};
     const std::array<uint32_t, 3> groups{group_count(n, kTiledBlock), group_count(m_, kTiledBlock),
@@ -194,8 +201,10 @@ TensorId add_gemm(Graph& g, const std::string& name, TensorId x, std::span<const
   const int64_t mpad = gemm_padded_rows(m);
   std::vector<float> b(static_cast<size_t>(mpad), 0.0f);
   std::copy(bias.begin(), bias.end(), b.begin());
-  TensorId wt = g.constant(name + ".weight", Shape{k, mpad}, pack_gemm_weights(w, m, k));
-  TensorId bt = g.constant(name + ".bias", Shape{mpad}, b);
+  // Weights and bias are stored like the features they multiply.
+  const DType features = g.desc(x).dtype;
+  TensorId wt = g.constant(name + ".weight", Shape{k, mpad}, pack_gemm_weights(w, m, k), features);
+  TensorId bt = g.constant(name + ".bias", Shape{mpad}, b, features);
   std::vector<TensorId> outputs;
   if (into.valid()) outputs.push_back(into);
   return g.add1(name, std::make_shared<GemmOp>(m, k, options), {x, wt, bt}, outputs);

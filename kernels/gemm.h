@@ -44,18 +44,19 @@ class GemmOp : public Op {
  public:
   GemmOp(int64_t m, int64_t k, GemmOptions options);
   std::string type() const override { return options_.relu ? "gemm_relu" : "gemm"; }
-  // Inputs: x [K, ...], packed weights [K, Mpad], packed bias [Mpad].
+  // Inputs: x [K, ...] f32 or f16, packed weights [K, Mpad] and packed bias [Mpad] of x's dtype;
+  // the output has x's dtype.
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(OpRecorder& rec, const std::vector<BoundTensor>& in,
               const std::vector<BoundTensor>& out) const override;
   double flops(const std::vector<TensorDesc>& in,
                const std::vector<TensorDesc>& out) const override;
-  // The variant record() uses on `device`, given N.
-  GemmVariant resolve(const OpRecorder& rec, int64_t n) const;
+  // The variant record() uses on `device`, given N and the features' dtype.
+  GemmVariant resolve(const OpRecorder& rec, int64_t n, DType features) const;
 
  private:
   // The tuner's choice for this shape (the context autotunes).
-  GemmVariant tuned(const OpRecorder& rec, int64_t n) const;
+  GemmVariant tuned(const OpRecorder& rec, int64_t n, DType features) const;
 
   int64_t m_, k_, mpad_;
   GemmOptions options_;
@@ -65,7 +66,8 @@ int64_t gemm_padded_rows(int64_t m);
 // W (M x K, row-major) to the K x Mpad layout the shaders read.
 std::vector<float> pack_gemm_weights(std::span<const float> w, int64_t m, int64_t k);
 
-// Adds the packed weight and bias as constants "<name>.weight" and "<name>.bias" and the node.
+// Adds the packed weight and bias as constants "<name>.weight" and "<name>.bias" (stored in x's
+// dtype) and the node.
 // `bias` may be empty (no bias). The output is a new tensor, or `into` (a declared tensor or view
 // of the output's shape, e.g. a slice of a concatenation) when it is valid. Throws GraphError
 // when sizes do not match M and K.

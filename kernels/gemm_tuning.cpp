@@ -15,14 +15,14 @@ int64_t tuning_columns(int64_t n) {
 }
 
 double time_gemm_variant(Context& ctx, int64_t m, int64_t k, int64_t n, GemmVariant variant,
-                         int reps) {
+                         DType features, int reps) {
   if (variant == GemmVariant::kAuto)
     throw std::invalid_argument("time_gemm_variant: name a variant, not auto");
   // Values do not change the time (no denormals, no data-dependent control flow).
   const std::vector<float> w(static_cast<size_t>(m * k), 0.01f);
   const std::vector<float> bias(static_cast<size_t>(m), 0.5f);
   Graph g;
-  const TensorId x = g.input("x", f32({k, n}));
+  const TensorId x = g.input("x", TensorDesc{Shape{k, n}, features});
   g.output("y", add_gemm(g, "gemm", x, w, bias, m, k, {.relu = true, .variant = variant}));
   PlanOptions options;
   options.profile = true;

@@ -16,8 +16,8 @@ namespace pvn3d::kernels {
 int64_t tuning_columns(int64_t n);
 
 // The fastest of `reps` runs after one warm-up, milliseconds, of an M x K x N GEMM forced to
-// `variant` (never kAuto, so the timing plan does not tune again).
+// `variant` (never kAuto, so the timing plan does not tune again), with `features` storage.
 double time_gemm_variant(Context& ctx, int64_t m, int64_t k, int64_t n, GemmVariant variant,
-                         int reps = 2);
+                         DType features = DType::kF32, int reps = 2);
 
 }  // namespace pvn3d::kernels

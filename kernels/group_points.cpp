@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -25,7 +26,7 @@ GroupPointsOp::GroupPointsOp(int64_t offset, int64_t nsample) : offset_(offset),
 std::vector<TensorDesc> GroupPointsOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 4, "xyz, features, centres, idx");
   expect_xyz(in[0], "input xyz");
-  expect_dtype(in[1], DType::kF32, "input features");
+  expect_feature(in[1], "input features");
   expect_xyz(in[2], "input centres");
   expect_dtype(in[3], DType::kI32, "input idx");
   const int64_t n = in[0].shape[1], npoint = in[2].shape[1];
@@ -41,14 +42,17 @@ std::vector<TensorDesc> GroupPointsOp::infer(const std::vector<TensorDesc>& in) 
   const int64_t channels = in[1].shape[0];
   checked_u32((3 + channels) * npoint * nsample_, "output size");
   checked_u32(channels * n, "C x N");
-  return {f32({3 + channels, npoint, nsample_})};
+  // The relative coordinates are stored with the features, in their precision.
+  return {TensorDesc{Shape{3 + channels, npoint, nsample_}, in[1].dtype}};
 }
 
 void GroupPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                            const std::vector<BoundTensor>& out) const {
+  const DType features = in[1].desc.dtype;
+  const VkFormat formats[3] = {VK_FORMAT_R32_SFLOAT, feature_texel_format(features, 1),
+                               VK_FORMAT_R32_SFLOAT};
   for (int i : {0, 1, 2})
-    if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT,
-                               static_cast<uint64_t>(in[i].desc.shape.numel())))
+    if (!rec.texel_buffer_fits(formats[i], static_cast<uint64_t>(in[i].desc.shape.numel())))
       throw std::invalid_argument("input " + std::to_string(i) + " " + in[i].desc.str() +
                                   " is larger than this device's texel buffers");
   struct Push {
@@ -59,9 +63,11 @@ void GroupPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
          static_cast<uint32_t>(in[3].desc.shape[1]), static_cast<uint32_t>(offset_)};
   expect_within_loop_budget(rec, push.channels + 5,
                             "group_points of " + std::to_string(push.channels) + " channels");
-  const Pipeline& pipe = rec.pipeline(shaders::group_points, SpecConstants().set(0, kLocal));
+  const Pipeline& pipe = rec.pipeline(feature_shader(rec, features, shaders::group_points,
+                                                     shaders::group_points_fp16, "group_points"),
+                                      SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::texel_read(in[1], VK_FORMAT_R32_SFLOAT),
+                              Binding::texel_read(in[1], formats[1]),
                               Binding::texel_read(in[2], VK_FORMAT_R32_SFLOAT),
                               Binding::read(in[3]), Binding::write(out[0])};
   rec.dispatch(

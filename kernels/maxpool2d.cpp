@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "kernels/image_grid.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -53,15 +54,15 @@ MaxPool2dOp::MaxPool2dOp(Pool2dParams params) : p_(params) {
 std::vector<TensorDesc> MaxPool2dOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32 || x.shape.rank() != 3)
-    throw std::invalid_argument("input x must be f32 [C, H, W], got " + x.str());
+  if (!is_float(x.dtype) || x.shape.rank() != 3)
+    throw std::invalid_argument("input x must be f32 or f16 [C, H, W], got " + x.str());
   const int64_t ho = p_.out_h(x.shape[1]), wo = p_.out_w(x.shape[2]);
   if (ho <= 0 || wo <= 0)
     throw std::invalid_argument("input x " + x.shape.str() + " is smaller than the " + p_.str() +
                                 " window");
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(x.shape[0] * ho * wo, "output elements");
-  return {f32(Shape{x.shape[0], ho, wo})};
+  return {TensorDesc{Shape{x.shape[0], ho, wo}, x.dtype}};
 }
 
 void MaxPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -85,11 +86,13 @@ void MaxPool2dOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   spec.set(0, kLocal)
       .set_int(1, checked_i32(p_.kernel_h, "kernel_h"))
       .set_int(2, checked_i32(p_.kernel_w, "kernel_w"));
-  const Pipeline& pipe = rec.pipeline(shaders::maxpool2d, spec);
-  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+  const Pipeline& pipe = rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::maxpool2d,
+                                                     shaders::maxpool2d_fp16, "maxpool2d"),
+                                      spec);
+  const VkFormat x_format = feature_texel_format(in[0].desc.dtype, 1);
+  if (!rec.texel_buffer_fits(x_format, static_cast<uint64_t>(xs.numel())))
     throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");
-  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::write(out[0])};
+  const Binding bindings[] = {Binding::texel_read(in[0], x_format), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, image_grid(ys, kLocal, rec.device().limits));
 }
 

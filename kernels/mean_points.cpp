@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -19,11 +20,11 @@ constexpr uint32_t kLocal = 64;
 
 std::vector<TensorDesc> MeanPointsOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
-  expect_dtype(in[0], DType::kF32, "input");
+  expect_feature(in[0], "input");
   if (in[0].shape.rank() != 2)
     throw std::invalid_argument("input must be [C, N], got " + in[0].shape.str());
   checked_u32(in[0].shape.numel(), "C x N");
-  return {f32({in[0].shape[0], 1})};
+  return {TensorDesc{Shape{in[0].shape[0], 1}, in[0].dtype}};
 }
 
 void MeanPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -34,8 +35,9 @@ void MeanPointsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   } push{static_cast<uint32_t>(in[0].desc.shape[0]), static_cast<uint32_t>(in[0].desc.shape[1])};
   expect_within_loop_budget(rec, push.n / kLocal + 10,
                             "mean_points over " + std::to_string(push.n) + " points");
-  const Pipeline& pipe =
-      rec.pipeline(shaders::mean_points, SpecConstants().set(0, kLocal).set(1, kLocal));
+  const Pipeline& pipe = rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::mean_points,
+                                                     shaders::mean_points_fp16, "mean_points"),
+                                      SpecConstants().set(0, kLocal).set(1, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   // grid_1d with one "item" per workgroup: channels workgroups, spilling into y if needed.
   rec.dispatch(pipe, bindings, push, grid_1d(push.channels, 1, rec.device().limits));

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -19,12 +20,12 @@ constexpr uint32_t kLocal = 128;
 
 std::vector<TensorDesc> ReduceMaxGroupsOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
-  expect_dtype(in[0], DType::kF32, "input");
+  expect_feature(in[0], "input");
   const Shape& s = in[0].shape;
   if (s.rank() != 3)
     throw std::invalid_argument("input must be [C, npoint, nsample], got " + s.str());
   checked_u32(s.numel(), "input size");
-  return {f32({s[0], s[1]})};
+  return {TensorDesc{Shape{s[0], s[1]}, in[0].dtype}};
 }
 
 void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -36,7 +37,10 @@ void ReduceMaxGroupsOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
   } push{static_cast<uint32_t>(s[0] * s[1]), static_cast<uint32_t>(s[2])};
   expect_within_loop_budget(rec, push.nsample + 1,
                             "reduce_max_groups over " + std::to_string(push.nsample) + " samples");
-  const Pipeline& pipe = rec.pipeline(shaders::reduce_max_groups, SpecConstants().set(0, kLocal));
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::reduce_max_groups,
+                                  shaders::reduce_max_groups_fp16, "reduce_max_groups"),
+                   SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.groups, kLocal, rec.device().limits));
 }

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "kernels/loop_budget.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -18,7 +19,7 @@ constexpr uint32_t kLocal = 128;
 
 std::vector<TensorDesc> ThreeInterpolateOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 3, "features, idx, weight");
-  expect_dtype(in[0], DType::kF32, "input features");
+  expect_feature(in[0], "input features");
   expect_dtype(in[1], DType::kI32, "input idx");
   expect_dtype(in[2], DType::kF32, "input weight");
   if (in[0].shape.rank() != 2)
@@ -32,12 +33,13 @@ std::vector<TensorDesc> ThreeInterpolateOp::infer(const std::vector<TensorDesc>&
   const int64_t channels = in[0].shape[0], n = is[0];
   checked_u32(channels * n, "C x n");
   checked_u32(in[0].shape.numel(), "C x m");
-  return {f32({channels, n})};
+  return {TensorDesc{Shape{channels, n}, in[0].dtype}};
 }
 
 void ThreeInterpolateOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
                                 const std::vector<BoundTensor>& out) const {
-  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(in[0].desc.shape.numel())))
+  const VkFormat features_format = feature_texel_format(in[0].desc.dtype, 1);
+  if (!rec.texel_buffer_fits(features_format, static_cast<uint64_t>(in[0].desc.shape.numel())))
     throw std::invalid_argument("input features " + in[0].desc.str() +
                                 " is larger than this device's texel buffers");
   struct Push {
@@ -47,9 +49,12 @@ void ThreeInterpolateOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
          static_cast<uint32_t>(in[1].desc.shape[0])};
   expect_within_loop_budget(rec, push.channels + 1,
                             "three_interpolate of " + std::to_string(push.channels) + " channels");
-  const Pipeline& pipe = rec.pipeline(shaders::three_interpolate, SpecConstants().set(0, kLocal));
-  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::read(in[1]), Binding::read(in[2]), Binding::write(out[0])};
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::three_interpolate,
+                                  shaders::three_interpolate_fp16, "three_interpolate"),
+                   SpecConstants().set(0, kLocal));
+  const Binding bindings[] = {Binding::texel_read(in[0], features_format), Binding::read(in[1]),
+                              Binding::read(in[2]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.n, kLocal, rec.device().limits));
 }
 

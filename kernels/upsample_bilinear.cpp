@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "kernels/image_grid.h"
+#include "kernels/precision.h"
 #include "kernels/shaders.h"
 #include "kernels/tensor_checks.h"
 
@@ -80,15 +81,16 @@ UpsampleBilinearOp::UpsampleBilinearOp(UpsampleParams params) : p_(params) {
 std::vector<TensorDesc> UpsampleBilinearOp::infer(const std::vector<TensorDesc>& in) const {
   expect_input_count(in, 1, "x");
   const TensorDesc& x = in[0];
-  if (x.dtype != DType::kF32 || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
-    throw std::invalid_argument("input x must be f32 [C, H, W] with H, W >= 1, got " + x.str());
+  if (!is_float(x.dtype) || x.shape.rank() != 3 || x.shape[1] <= 0 || x.shape[2] <= 0)
+    throw std::invalid_argument("input x must be f32 or f16 [C, H, W] with H, W >= 1, got " +
+                                x.str());
   const int64_t ho = p_.output_h(x.shape[1]), wo = p_.output_w(x.shape[2]);
   if (ho <= 0 || wo <= 0)
     throw std::invalid_argument("upsampling " + x.shape.str() + " " + p_.str() +
                                 " gives an empty output");
   checked_i32(x.shape.numel(), "input elements");
   checked_i32(x.shape[0] * ho * wo, "output elements");
-  return {f32(Shape{x.shape[0], ho, wo})};
+  return {TensorDesc{Shape{x.shape[0], ho, wo}, x.dtype}};
 }
 
 void UpsampleBilinearOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
@@ -105,12 +107,14 @@ void UpsampleBilinearOp::record(OpRecorder& rec, const std::vector<BoundTensor>&
          checked_i32(ys[2], "Wo"),
          upsample_coordinate_scale(xs[1], ys[1], p_.align_corners, p_.scale_h),
          upsample_coordinate_scale(xs[2], ys[2], p_.align_corners, p_.scale_w)};
-  const Pipeline& pipe = rec.pipeline(shaders::upsample_bilinear,
-                                      SpecConstants().set(0, kLocal).set_bool(1, p_.align_corners));
-  if (!rec.texel_buffer_fits(VK_FORMAT_R32_SFLOAT, static_cast<uint64_t>(xs.numel())))
+  const Pipeline& pipe =
+      rec.pipeline(feature_shader(rec, in[0].desc.dtype, shaders::upsample_bilinear,
+                                  shaders::upsample_bilinear_fp16, "upsample_bilinear"),
+                   SpecConstants().set(0, kLocal).set_bool(1, p_.align_corners));
+  const VkFormat x_format = feature_texel_format(in[0].desc.dtype, 1);
+  if (!rec.texel_buffer_fits(x_format, static_cast<uint64_t>(xs.numel())))
     throw std::invalid_argument("input " + xs.str() + " is too large for a texel buffer here");
-  const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
-                              Binding::write(out[0])};
+  const Binding bindings[] = {Binding::texel_read(in[0], x_format), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, image_grid(ys, kLocal, rec.device().limits));
 }
 

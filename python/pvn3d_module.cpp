@@ -1,7 +1,8 @@
 // The Python module `pvn3d` (pybind11): PoseEstimator as pvn3d.Estimator, numpy arrays in and
 // out, pvn3d's errors as Python exceptions with the same messages (python/README.md).
 //
-//   est = pvn3d.Estimator("model.pvn3d", device="", multi_instance=False, min_confidence=0.2)
+//   est = pvn3d.Estimator("model.pvn3d", device="", multi_instance=False, min_confidence=0.2,
+//                         precision="auto")   # or "fp32", "fp16"; est.precision says which
 //   r = est.estimate(rgb, depth, K, depth_scale)   # uint8 HxWx3 (or x4: RGBA), uint16 / float32
 //   for o in r.objects: o.class_name, o.rotation (3x3), o.translation (3,)
 //
@@ -87,8 +88,17 @@ PYBIND11_MODULE(pvn3d, m) {
   py::class_<pvn3d::PoseEstimator>(m, "Estimator")
       .def(py::init([](const std::string& path, const std::string& device, bool multi_instance,
                        int num_points, int frames_in_flight, uint64_t device_timeout_ms,
-                       bool validation, double min_confidence, int min_instance_votes) {
+                       bool validation, double min_confidence, int min_instance_votes,
+                       const std::string& precision) {
              pvn3d::EstimatorOptions o;
+             if (precision == "fp32") {
+               o.precision = pvn3d::Precision::kFp32;
+             } else if (precision == "fp16") {
+               o.precision = pvn3d::Precision::kFp16;
+             } else if (precision != "auto") {
+               throw py::value_error("precision must be 'auto', 'fp32' or 'fp16', got '" +
+                                     precision + "'");
+             }
              o.device = device;
              o.multi_instance = multi_instance;
              o.num_points = num_points;
@@ -104,7 +114,7 @@ PYBIND11_MODULE(pvn3d, m) {
            py::arg("num_points") = 0, py::arg("frames_in_flight") = 2,
            py::arg("device_timeout_ms") = pvn3d::EstimatorOptions{}.device_timeout_ms,
            py::arg("validation") = false, py::arg("min_confidence") = pvn3d::kDefaultMinConfidence,
-           py::arg("min_instance_votes") = 0)
+           py::arg("min_instance_votes") = 0, py::arg("precision") = "auto")
       .def(
           "estimate",
           [](pvn3d::PoseEstimator& est, py::array rgb, py::array depth, py::object k,
@@ -137,6 +147,10 @@ PYBIND11_MODULE(pvn3d, m) {
           },
           py::arg("ticket"))
       .def_property_readonly("device_name", &pvn3d::PoseEstimator::device_name)
+      .def_property_readonly("precision",
+                             [](const pvn3d::PoseEstimator& est) {
+                               return est.precision() == pvn3d::Precision::kFp16 ? "fp16" : "fp32";
+                             })
       .def_property_readonly("classes",
                              [](const pvn3d::PoseEstimator& e) { return e.model().classes; })
       .def_property_readonly("width", [](const pvn3d::PoseEstimator& e) { return e.model().width; })

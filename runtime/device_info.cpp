@@ -167,6 +167,19 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
     info.driver_id = static_cast<uint32_t>(driver.driverID);
   }
   info.mesa_version = parse_mesa_version(info.driver_info);
+  if (basic.apiVersion >= VK_API_VERSION_1_2) {
+    VkPhysicalDeviceVulkan12Features f12{};
+    f12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
+    VkPhysicalDeviceVulkan11Features f11{};
+    f11.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES;
+    f11.pNext = &f12;
+    VkPhysicalDeviceFeatures2 features{};
+    features.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+    features.pNext = &f11;
+    vkGetPhysicalDeviceFeatures2(device, &features);
+    info.storage_buffer_16bit = f11.storageBuffer16BitAccess == VK_TRUE;
+    info.shader_float16 = f12.shaderFloat16 == VK_TRUE;
+  }
   info.loop_budget = driver_loop_budget(info.driver_id, info.driver_name, info.mesa_version);
 
   DeviceLimits& lim = info.limits;
@@ -294,6 +307,8 @@ std::string describe_device(const DeviceInfo& d) {
       << "   subgroup size   " << l.subgroup_size << "\n"
       << "   push constants  " << l.max_push_constants_size << " B\n"
       << "   push descriptor " << (d.has_push_descriptor ? "yes" : "no") << "\n"
+      << "   fp16            16-bit storage " << (d.storage_buffer_16bit ? "yes" : "no")
+      << ", shaderFloat16 " << (d.shader_float16 ? "yes" : "no") << "\n"
       << "   timestamps      " << d.timestamp_valid_bits << " valid bits, " << l.timestamp_period_ns
       << " ns per tick\n";
   std::string why = d.unusable_reason();

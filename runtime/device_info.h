@@ -57,12 +57,19 @@ struct DeviceInfo {
   uint64_t device_local_bytes = 0;
   DeviceLimits limits;
   bool has_push_descriptor = false;
+  // 16-bit storage buffers (storageBuffer16BitAccess) are all an fp16 plan needs: its shaders
+  // load and store float16_t and compute in fp32 (shaders/include/precision.glsl), which takes
+  // only the StorageBuffer16BitAccess capability. fp16 arithmetic (shaderFloat16) is recorded for
+  // the variants that multiply in fp16 (cooperative matrices).
+  bool storage_buffer_16bit = false;
+  bool shader_float16 = false;
   int compute_queue_family = -1;  // -1: no queue family can run compute
   uint32_t timestamp_valid_bits = 0;
 
   // Why this device cannot be used, or empty when it can.
   std::string unusable_reason() const;
   bool is_cpu() const { return type == VK_PHYSICAL_DEVICE_TYPE_CPU; }
+  bool supports_fp16_storage() const { return storage_buffer_16bit; }
 };
 
 const char* device_type_name(VkPhysicalDeviceType type);

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "runtime/error.h"
+#include "runtime/half.h"
 
 namespace pvn3d {
 
@@ -87,6 +88,17 @@ TensorId Graph::constant(const std::string& name, TensorDesc desc, std::vector<s
 
 TensorId Graph::constant(const std::string& name, Shape shape, std::span<const float> values) {
   return constant(name, TensorDesc{std::move(shape), DType::kF32}, copy_bytes(values));
+}
+
+TensorId Graph::constant(const std::string& name, Shape shape, std::span<const float> values,
+                         DType storage) {
+  if (storage == DType::kF32) return constant(name, std::move(shape), values);
+  if (storage != DType::kF16)
+    throw GraphError("constant '" + name + "': float values cannot be stored as " +
+                     dtype_name(storage));
+  const std::vector<uint16_t> halves = floats_to_halves(values);
+  return constant(name, TensorDesc{std::move(shape), DType::kF16},
+                  copy_bytes(std::span<const uint16_t>(halves)));
 }
 
 TensorId Graph::constant(const std::string& name, Shape shape, std::span<const int32_t> values) {

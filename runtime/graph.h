@@ -45,6 +45,9 @@ class Graph {
   TensorId input(const std::string& name, TensorDesc desc);
   TensorId constant(const std::string& name, TensorDesc desc, std::vector<std::byte> data);
   TensorId constant(const std::string& name, Shape shape, std::span<const float> values);
+  // `values` stored as `storage`: kF32 as they are, kF16 rounded to half (runtime/half.h).
+  TensorId constant(const std::string& name, Shape shape, std::span<const float> values,
+                    DType storage);
   TensorId constant(const std::string& name, Shape shape, std::span<const int32_t> values);
   // A tensor that nodes write through `into` (or through views of it).
   TensorId tensor(const std::string& name, TensorDesc desc);

@@ -8,6 +8,7 @@
 #include "runtime/descriptor_arena.h"
 #include "runtime/dispatch_checks.h"
 #include "runtime/error.h"
+#include "runtime/half.h"
 #include "runtime/int_math.h"
 #include "runtime/memory_plan.h"
 #include "runtime/pipeline.h"
@@ -22,6 +23,10 @@ constexpr size_t kStagingAlignment = 16;
 
 size_t texel_bytes(VkFormat format) {
   switch (format) {
+    case VK_FORMAT_R16_SFLOAT:
+      return 2;
+    case VK_FORMAT_R16G16B16A16_SFLOAT:
+      return 8;
     case VK_FORMAT_R32_SFLOAT:
     case VK_FORMAT_R32_SINT:
     case VK_FORMAT_R32_UINT:
@@ -586,6 +591,11 @@ void Plan::write_input(const std::string& name, const void* data, size_t bytes, 
 }
 
 void Plan::set_input(const std::string& name, std::span<const float> values) {
+  if (find_io(inputs_, name, "input").desc.dtype == DType::kF16) {
+    const std::vector<uint16_t> halves = floats_to_halves(values);
+    write_input(name, halves.data(), halves.size() * sizeof(uint16_t), DType::kF16);
+    return;
+  }
   write_input(name, values.data(), values.size_bytes(), DType::kF32);
 }
 
@@ -720,6 +730,13 @@ void Plan::copy_output(const std::string& name, void* out, size_t bytes, DType d
 }
 
 void Plan::read_output(const std::string& name, std::span<float> out) const {
+  if (find_io(outputs_, name, "output").desc.dtype == DType::kF16) {
+    std::vector<uint16_t> halves(out.size());
+    copy_output(name, halves.data(), halves.size() * sizeof(uint16_t), DType::kF16);
+    const std::vector<float> values = halves_to_floats(halves);
+    std::copy(values.begin(), values.end(), out.begin());
+    return;
+  }
   copy_output(name, out.data(), out.size_bytes(), DType::kF32);
 }
 

@@ -106,6 +106,7 @@ class Plan {
 
   // Inputs stay set (per slot) until overwritten; every input that is not streamed must be set
   // once before the slot's first submission. Refused while the slot's frame is in flight.
+  // Float values for an f16 input are rounded to half here (runtime/half.h).
   void set_input(const std::string& name, std::span<const float> values);
   void set_input(const std::string& name, std::span<const int32_t> values);
   // Host memory for the first `bytes` bytes of streamed input `name` in the selected slot, valid
@@ -127,6 +128,7 @@ class Plan {
   // submit() + wait(), for plans without streamed inputs.
   void run();
 
+  // An f16 output is widened to float.
   void read_output(const std::string& name, std::span<float> out) const;
   void read_output(const std::string& name, std::span<int32_t> out) const;
   std::vector<float> output(const std::string& name) const;

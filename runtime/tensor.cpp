@@ -10,6 +10,8 @@ const char* dtype_name(DType t) {
       return "i32";
     case DType::kU32:
       return "u32";
+    case DType::kF16:
+      return "f16";
   }
   return "?";
 }

@@ -10,11 +10,17 @@
 
 namespace pvn3d {
 
-enum class DType : uint8_t { kF32, kI32, kU32 };
+// kF16: IEEE half, the storage type of activations and weights in fp16 plans (arithmetic stays
+// fp32 in the shaders, see shaders/include/precision.glsl).
+enum class DType : uint8_t { kF32, kI32, kU32, kF16 };
 
 const char* dtype_name(DType t);
-constexpr size_t dtype_size(DType) {
-  return 4;
+constexpr size_t dtype_size(DType t) {
+  return t == DType::kF16 ? 2 : 4;
+}
+// f32 or f16: the element types a feature tensor may have.
+constexpr bool is_float(DType t) {
+  return t == DType::kF32 || t == DType::kF16;
 }
 
 class Shape {
@@ -50,6 +56,9 @@ struct TensorDesc {
 
 inline TensorDesc f32(Shape s) {
   return {std::move(s), DType::kF32};
+}
+inline TensorDesc f16(Shape s) {
+  return {std::move(s), DType::kF16};
 }
 inline TensorDesc i32(Shape s) {
   return {std::move(s), DType::kI32};

@@ -11,14 +11,14 @@
 # `run` unpacks into the bundle (never into /) and uses only where the machine has none. `run`
 # prints the device and driver, runs the conformance label with validation on (the per-op table of
 # tools/conformance_report.py where a python3 is found), then pvn3d-bench for the full
-# configuration and the shipped compact model, and writes OUT_DIR/summary.json and summary.txt.
+# configuration in fp32 and fp16 and the shipped compact model, and writes OUT_DIR/summary.json and summary.txt.
 # Every step has a time limit; the whole run stays under 8 minutes on a GPU. A failing step is
 # recorded and the next one still runs; the exit status is 1 when any step failed.
 #
 # Environment: PVN3D_DEVICE picks the device (default: discrete > integrated > CPU);
 # GPU_CHECK_FILTER narrows the conformance cases (a gtest filter, e.g. for a quick look on
 # lavapipe); GPU_CHECK_FRAMES sets the timed frames per bench run (10); GPU_CHECK_BENCH the bench
-# runs ("full compact"); GPU_CHECK_BUNDLE the bundle folder (build/gpu-check); GPU_CHECK_BUILD
+# runs ("full full_fp16 compact"); GPU_CHECK_BUNDLE the bundle folder (build/gpu-check); GPU_CHECK_BUILD
 # the build tree `pack` takes the binaries from (build); GPU_CHECK_DOWNLOAD=0 packs no loader
 # packages (for a machine known to have them, and for the test of this script).
 set -uo pipefail
@@ -106,20 +106,23 @@ run() {
   local python
   python=$(command -v python3 || true)
   if [[ -n "$python" ]]; then
-    step conformance 300 "$python" "$root/tools/conformance_report.py" --binary "$conformance" \
+    step conformance 240 "$python" "$root/tools/conformance_report.py" --binary "$conformance" \
       --json "$out/conformance.json" -- --gtest_filter="$filter"
   else
-    step conformance 300 "$conformance" --gtest_filter="$filter" \
+    step conformance 240 "$conformance" --gtest_filter="$filter" \
       --gtest_output="json:$out/conformance.json"
   fi
   local bench="$bundle/bin/pvn3d-bench"
-  for name in ${GPU_CHECK_BENCH:-full compact}; do
+  for name in ${GPU_CHECK_BENCH:-full full_fp16 compact}; do
     case $name in
-      full) step bench_full 150 "$bench" --config full --frames "$frames" --warmup 2 \
-        --json "$out/bench_full.json" ;;
-      compact) step bench_compact 90 "$bench" --model "$root/models/compact.pvn3d" \
+      full) step bench_full 90 "$bench" --config full --precision fp32 --frames "$frames" \
+        --warmup 2 --json "$out/bench_full.json" ;;
+      full_fp16) step bench_full_fp16 90 "$bench" --config full --precision fp16 \
+        --frames "$frames" --warmup 2 --json "$out/bench_full_fp16.json" ;;
+      compact) step bench_compact 60 "$bench" --model "$root/models/compact.pvn3d" \
         --frames "$frames" --warmup 2 --json "$out/bench_compact.json" ;;
-      *) echo "gpu-check: GPU_CHECK_BENCH: unknown run '$name' (full, compact)" >&2 && exit 2 ;;
+      *) echo "gpu-check: GPU_CHECK_BENCH: unknown run '$name' (full, full_fp16, compact)" >&2 &&
+        exit 2 ;;
     esac
   done
   summarize
@@ -136,7 +139,7 @@ summarize() {
     echo "  \"steps\": [$(IFS=,; echo "${steps[*]}")],"
     echo "  \"bench\": {"
     local first=1
-    for name in full compact; do
+    for name in full full_fp16 compact; do
       local f="$out/bench_$name.json"
       [[ -s "$f" ]] || continue
       [[ $first -eq 1 ]] || echo ","
@@ -152,7 +155,7 @@ summarize() {
     printf '%s\n' "${steps[@]}"
     echo
     sed -n '/| op /,$p' "$out/conformance.log"
-    for name in full compact; do
+    for name in full full_fp16 compact; do
       echo
       echo "== pvn3d-bench ($name)"
       [[ -e "$out/bench_$name.log" ]] &&

@@ -4,12 +4,14 @@
 // invocation loops over its bin.
 #version 450
 #extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 #include "common.glsl"
 
-layout(binding = 0) readonly buffer X { float x[]; };   // C x H x W
-layout(binding = 1) writeonly buffer Y { float y[]; };  // C x oh x ow
+layout(binding = 0) readonly buffer X { feature_t x[]; };   // C x H x W
+layout(binding = 1) writeonly buffer Y { feature_t y[]; };  // C x oh x ow
 
 layout(push_constant) uniform Push {
   int count;  // C * oh * ow
@@ -34,8 +36,8 @@ void main() {
   for (int yy = y0; yy < y1; ++yy) {
     // One partial sum per row keeps the rounding error of long bins down.
     float row = 0.0;
-    for (int xx = x0; xx < x1; ++xx) row += x[plane + yy * p.W + xx];
+    for (int xx = x0; xx < x1; ++xx) row += float(x[plane + yy * p.W + xx]);
     sum += row;
   }
-  y[i] = sum / float((y1 - y0) * (x1 - x0));
+  y[i] = STORE(sum / float((y1 - y0) * (x1 - x0)));
 }

@@ -3,13 +3,15 @@
 // write itself, e.g. a graph input). One invocation per output.
 #version 450
 #extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool BROADCAST = true;  // x is C x 1
 #include "common.glsl"
 
-layout(binding = 0) readonly buffer X { float x[]; };
-layout(binding = 1) writeonly buffer Out { float o[]; };  // C x N
+layout(binding = 0) readonly buffer X { feature_t x[]; };
+layout(binding = 1) writeonly buffer Out { feature_t o[]; };  // C x N
 
 layout(push_constant) uniform Push {
   uint count;  // C x N
@@ -19,5 +21,5 @@ layout(push_constant) uniform Push {
 void main() {
   const uint e = flat_index();
   if (e >= p.count) return;
-  o[e] = BROADCAST ? x[e / p.n] : x[e];
+  o[e] = BROADCAST ? x[e / p.n] : x[e];  // a copy: no conversion
 }

@@ -15,6 +15,9 @@
 #version 450
 #extension GL_EXT_samplerless_texture_functions : require
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const int KH = 3;
@@ -37,12 +40,13 @@ const int MAX_WIN = 48;
 const int WIN = (PX - 1) * SW + (KW - 1) * DW + 1;
 const int NT = (OFF + WIN + 3) / 4;
 
+// Texel formats: rgba32f / r32f, or rgba16f / r16f in the fp16 variant.
 layout(binding = 0) uniform textureBuffer X;   // Cin x H x W, rgba32f (X_VEC4) or r32f
 layout(binding = 1) uniform textureBuffer Wt;  // (Cin*KH*KW) x Coutpad, rgba32f
-layout(binding = 2) readonly buffer Bias { float bias[]; };     // Coutpad
-layout(binding = 3) readonly buffer Res { float res[]; };       // Cout x Ho x Wo (if RESIDUAL)
-layout(binding = 4) readonly buffer Slope { float slope[]; };   // [1] (if ACT == 2)
-layout(binding = 5) writeonly buffer Y { float y[]; };          // Cout x Ho x Wo
+layout(binding = 2) readonly buffer Bias { feature_t bias[]; };     // Coutpad
+layout(binding = 3) readonly buffer Res { feature_t res[]; };       // Cout x Ho x Wo (if RESIDUAL)
+layout(binding = 4) readonly buffer Slope { feature_t slope[]; };   // [1] (if ACT == 2)
+layout(binding = 5) writeonly buffer Y { feature_t y[]; };          // Cout x Ho x Wo
 
 layout(push_constant) uniform Push {
   int Cin;
@@ -80,7 +84,7 @@ void main() {
 
   vec4 acc[CO][PX / 4];
   [[unroll]] for (int i = 0; i < CO; ++i) {
-    const float b = bias[co0 + i];
+    const float b = float(bias[co0 + i]);
     [[unroll]] for (int h = 0; h < PX / 4; ++h) acc[i][h] = vec4(b);
   }
 
@@ -125,7 +129,7 @@ void main() {
     }
   }
 
-  const float s = ACT == 2 ? slope[0] : 0.0;
+  const float s = ACT == 2 ? float(slope[0]) : 0.0;
   const int out_plane = p.Ho * p.Wo;
   [[unroll]] for (int i = 0; i < CO; ++i) {
     const int co = co0 + i;
@@ -136,10 +140,10 @@ void main() {
         const int ox = ox0 + 4 * h + j;
         if (ox >= p.Wo) break;
         float v = acc[i][h][j];
-        if (RESIDUAL) v += res[base + 4 * h + j];
+        if (RESIDUAL) v += float(res[base + 4 * h + j]);
         if (ACT == 1) v = max(v, 0.0);
         if (ACT == 2) v = v > 0.0 ? v : s * v;
-        y[base + 4 * h + j] = v;
+        y[base + 4 * h + j] = STORE(v);
       }
     }
   }

@@ -5,6 +5,9 @@
 // slices of the weights and of the implicit im2col matrix (gathered from X with the padding
 // applied, never stored) in 8 KiB of shared memory; each invocation accumulates 8 x 4 outputs.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x = 16, local_size_y = 8) in;
 layout(constant_id = 0) const int KH = 3;
@@ -16,12 +19,12 @@ layout(constant_id = 5) const int DW = 1;
 layout(constant_id = 6) const int ACT = 0;  // 0 none, 1 ReLU, 2 PReLU (one shared slope)
 layout(constant_id = 7) const bool RESIDUAL = false;
 
-layout(binding = 0) readonly buffer X { float x[]; };
-layout(binding = 1) readonly buffer Wt { float wt[]; };
-layout(binding = 2) readonly buffer Bias { float bias[]; };
-layout(binding = 3) readonly buffer Res { float res[]; };
-layout(binding = 4) readonly buffer Slope { float slope[]; };
-layout(binding = 5) writeonly buffer Y { float y[]; };
+layout(binding = 0) readonly buffer X { feature_t x[]; };
+layout(binding = 1) readonly buffer Wt { feature_t wt[]; };
+layout(binding = 2) readonly buffer Bias { feature_t bias[]; };
+layout(binding = 3) readonly buffer Res { feature_t res[]; };
+layout(binding = 4) readonly buffer Slope { feature_t slope[]; };
+layout(binding = 5) writeonly buffer Y { feature_t y[]; };
 
 layout(push_constant) uniform Push {
   int Cin;
@@ -57,7 +60,7 @@ float im2col(int k, int n) {
   const int iy = oy * SH - p.pad_h + ky * DH;
   const int ix = ox * SW - p.pad_w + kx * DW;
   if (iy < 0 || iy >= p.H || ix < 0 || ix >= p.W) return 0.0;
-  return x[(ci * p.H + iy) * p.W + ix];
+  return float(x[(ci * p.H + iy) * p.W + ix]);
 }
 
 void main() {
@@ -70,7 +73,7 @@ void main() {
   vec4 acc[8];
   for (int i = 0; i < 8; ++i) {
     const int m = m_base + ty * 8 + i;
-    acc[i] = vec4(m < p.coutpad ? bias[m] : 0.0);
+    acc[i] = vec4(m < p.coutpad ? float(bias[m]) : 0.0);
   }
 
   for (int k0 = 0; k0 < p.K; k0 += BK) {
@@ -83,7 +86,7 @@ void main() {
       const int m = m_base + c4;
       if (k < p.K && m < p.coutpad) {  // coutpad is a multiple of 8: m..m+3 are in range
         const int wbase = k * p.coutpad + m;
-        wv = vec4(wt[wbase], wt[wbase + 1], wt[wbase + 2], wt[wbase + 3]);
+        wv = vec4(float(wt[wbase]), float(wt[wbase + 1]), float(wt[wbase + 2]), float(wt[wbase + 3]));
       }
       const int n = n_base + c4;
       w_tile[kk][c4 / 4] = wv;
@@ -106,7 +109,7 @@ void main() {
     barrier();
   }
 
-  const float s = ACT == 2 ? slope[0] : 0.0;
+  const float s = ACT == 2 ? float(slope[0]) : 0.0;
   const int n0 = n_base + tx * 4;
   for (int i = 0; i < 8; ++i) {
     const int m = m_base + ty * 8 + i;
@@ -116,10 +119,10 @@ void main() {
       if (n >= p.N) break;
       const int o = m * p.N + n;
       float v = acc[i][j];
-      if (RESIDUAL) v += res[o];
+      if (RESIDUAL) v += float(res[o]);
       if (ACT == 1) v = max(v, 0.0);
       if (ACT == 2) v = v > 0.0 ? v : s * v;
-      y[o] = v;
+      y[o] = STORE(v);
     }
   }
 }

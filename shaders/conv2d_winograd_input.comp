@@ -15,7 +15,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TILE = 4;  // 2: F(2x2, 3x3), 4: F(4x4, 3x3)
 
-layout(binding = 0) uniform textureBuffer X;  // Cin x H x W, r32f
+layout(binding = 0) uniform textureBuffer X;  // Cin x H x W, r32f (r16f for f16 features)
 layout(binding = 1) writeonly buffer V { vec4 v[]; };  // A*A components x estride (vec4s)
 
 layout(push_constant) uniform Push {

@@ -5,6 +5,9 @@
 #version 450
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TILE = 4;
@@ -12,10 +15,10 @@ layout(constant_id = 2) const int ACT = 0;  // 0 none, 1 ReLU, 2 PReLU (one shar
 layout(constant_id = 3) const bool RESIDUAL = false;
 
 layout(binding = 0) uniform textureBuffer M;                 // A*A components x mstride, r32f
-layout(binding = 1) readonly buffer Bias { float bias[]; };  // Cout (or more)
-layout(binding = 2) readonly buffer Res { float res[]; };    // Cout x Ho x Wo (if RESIDUAL)
-layout(binding = 3) readonly buffer Slope { float slope[]; };  // [1] (if ACT == 2)
-layout(binding = 4) writeonly buffer Y { float y[]; };       // Cout x Ho x Wo
+layout(binding = 1) readonly buffer Bias { feature_t bias[]; };  // Cout (or more)
+layout(binding = 2) readonly buffer Res { feature_t res[]; };    // Cout x Ho x Wo (if RESIDUAL)
+layout(binding = 3) readonly buffer Slope { feature_t slope[]; };  // [1] (if ACT == 2)
+layout(binding = 4) writeonly buffer Y { feature_t y[]; };       // Cout x Ho x Wo
 
 layout(push_constant) uniform Push {
   int Cout;
@@ -64,8 +67,8 @@ void main() {
     transform(c);
     [[unroll]] for (int i = 0; i < TILE; ++i) d[i][j] = c[i];
   }
-  const float b = bias[co];
-  const float s = ACT == 2 ? slope[0] : 0.0;
+  const float b = float(bias[co]);
+  const float s = ACT == 2 ? float(slope[0]) : 0.0;
   [[unroll]] for (int i = 0; i < TILE; ++i) {
     const int oy = ty * TILE + i;
     if (oy >= p.Ho) break;
@@ -77,10 +80,10 @@ void main() {
       if (ox >= p.Wo) break;
       const int o = (co * p.Ho + oy) * p.Wo + ox;
       float v = r[j] + b;
-      if (RESIDUAL) v += res[o];
+      if (RESIDUAL) v += float(res[o]);
       if (ACT == 1) v = max(v, 0.0);
       if (ACT == 2) v = v > 0.0 ? v : s * v;
-      y[o] = v;
+      y[o] = STORE(v);
     }
   }
 }

@@ -12,6 +12,9 @@
 // the machine, and is measured (kernels/gemm.h).
 #version 450
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const bool RELU = false;
@@ -23,9 +26,9 @@ const uint BLOCK_M = ROWS8 ? 8u : 4u;
 const uint BLOCK_N = COLS8 ? 8u : 4u;
 
 layout(binding = 0) uniform textureBuffer X;   // K x N
-layout(binding = 1) uniform textureBuffer Wt;  // K x Mpad, rgba32f
-layout(binding = 2) readonly buffer Bias { float bias[]; };  // Mpad
-layout(binding = 3) writeonly buffer Y { float y[]; };       // M x N
+layout(binding = 1) uniform textureBuffer Wt;  // K x Mpad, rgba32f (rgba16f in the fp16 variant)
+layout(binding = 2) readonly buffer Bias { feature_t bias[]; };  // Mpad
+layout(binding = 3) writeonly buffer Y { feature_t y[]; };       // M x N
 
 layout(push_constant) uniform Push {
   uint M;
@@ -56,7 +59,7 @@ void main() {
 
   vec4 acc[8][2];
   for (uint i = 0; i < 8; ++i) {
-    const float b = i < BLOCK_M ? bias[m0 + i] : 0.0;
+    const float b = i < BLOCK_M ? float(bias[m0 + i]) : 0.0;
     acc[i][0] = vec4(b);
     acc[i][1] = vec4(b);
   }
@@ -104,10 +107,10 @@ void main() {
       if (RELU) v = max(v, vec4(0.0));
       const uint n = n0 + 4 * h;
       const uint row = m * p.N;
-      if (n + 0 < p.N) y[row + n + 0] = v.x;
-      if (n + 1 < p.N) y[row + n + 1] = v.y;
-      if (n + 2 < p.N) y[row + n + 2] = v.z;
-      if (n + 3 < p.N) y[row + n + 3] = v.w;
+      if (n + 0 < p.N) y[row + n + 0] = STORE(v.x);
+      if (n + 1 < p.N) y[row + n + 1] = STORE(v.y);
+      if (n + 2 < p.N) y[row + n + 2] = STORE(v.z);
+      if (n + 3 < p.N) y[row + n + 3] = STORE(v.w);
     }
   }
 }

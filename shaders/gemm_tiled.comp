@@ -3,14 +3,17 @@
 // staging 16-deep slices of both operands in shared memory; each invocation accumulates 8 x 4
 // outputs in registers. 128 invocations and 8 KiB of shared memory fit every Vulkan device.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x = 16, local_size_y = 8) in;
 layout(constant_id = 0) const bool RELU = false;
 
-layout(binding = 0) readonly buffer X { float x[]; };
-layout(binding = 1) readonly buffer Wt { float wt[]; };
-layout(binding = 2) readonly buffer Bias { float bias[]; };
-layout(binding = 3) writeonly buffer Y { float y[]; };
+layout(binding = 0) readonly buffer X { feature_t x[]; };
+layout(binding = 1) readonly buffer Wt { feature_t wt[]; };
+layout(binding = 2) readonly buffer Bias { feature_t bias[]; };
+layout(binding = 3) writeonly buffer Y { feature_t y[]; };
 
 layout(push_constant) uniform Push {
   uint M;
@@ -37,7 +40,7 @@ void main() {
   vec4 acc[8];
   for (uint i = 0; i < 8; ++i) {
     const uint m = m_base + ty * 8 + i;
-    acc[i] = vec4(m < p.Mpad ? bias[m] : 0.0);
+    acc[i] = vec4(m < p.Mpad ? float(bias[m]) : 0.0);
   }
 
   for (uint k0 = 0; k0 < p.K; k0 += BK) {
@@ -53,16 +56,16 @@ void main() {
         const uint m = m_base + c4;
         if (m < p.Mpad) {  // Mpad is a multiple of 8, so m..m+3 are all in range
           const uint wbase = k * p.Mpad + m;
-          wv = vec4(wt[wbase], wt[wbase + 1], wt[wbase + 2], wt[wbase + 3]);
+          wv = vec4(float(wt[wbase]), float(wt[wbase + 1]), float(wt[wbase + 2]), float(wt[wbase + 3]));
         }
         const uint n = n_base + c4;
         const uint xbase = k * p.N + n;
         if (n + 3 < p.N) {
-          xv = vec4(x[xbase], x[xbase + 1], x[xbase + 2], x[xbase + 3]);
+          xv = vec4(float(x[xbase]), float(x[xbase + 1]), float(x[xbase + 2]), float(x[xbase + 3]));
         } else {
-          if (n + 0 < p.N) xv.x = x[xbase];
-          if (n + 1 < p.N) xv.y = x[xbase + 1];
-          if (n + 2 < p.N) xv.z = x[xbase + 2];
+          if (n + 0 < p.N) xv.x = float(x[xbase]);
+          if (n + 1 < p.N) xv.y = float(x[xbase + 1]);
+          if (n + 2 < p.N) xv.z = float(x[xbase + 2]);
         }
       }
       w_tile[kk][c4 / 4] = wv;
@@ -92,9 +95,9 @@ void main() {
     vec4 v = acc[i];
     if (RELU) v = max(v, vec4(0.0));
     const uint row = m * p.N;
-    if (n + 0 < p.N) y[row + n + 0] = v.x;
-    if (n + 1 < p.N) y[row + n + 1] = v.y;
-    if (n + 2 < p.N) y[row + n + 2] = v.z;
-    if (n + 3 < p.N) y[row + n + 3] = v.w;
+    if (n + 0 < p.N) y[row + n + 0] = STORE(v.x);
+    if (n + 1 < p.N) y[row + n + 1] = STORE(v.y);
+    if (n + 2 < p.N) y[row + n + 2] = STORE(v.z);
+    if (n + 3 < p.N) y[row + n + 3] = STORE(v.w);
   }
 }

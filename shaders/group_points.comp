@@ -10,15 +10,17 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 #include "common.glsl"
 
 layout(binding = 0) uniform textureBuffer Xyz;       // 3 x N, r32f
-layout(binding = 1) uniform textureBuffer Features;  // C x N, r32f
+layout(binding = 1) uniform textureBuffer Features;  // C x N, r32f (r16f in the fp16 variant)
 layout(binding = 2) uniform textureBuffer Centres;   // 3 x npoint, r32f
 layout(binding = 3) readonly buffer Idx { int idx[]; };  // npoint x total
-layout(binding = 4) writeonly buffer Out { float o[]; };  // (3 + C) x npoint x nsample
+layout(binding = 4) writeonly buffer Out { feature_t o[]; };  // (3 + C) x npoint x nsample
 
 layout(push_constant) uniform Push {
   uint n;
@@ -37,7 +39,7 @@ void main() {
   const uint s = e - j * p.nsample;
   const int k = idx[j * p.total + p.offset + s];
   for (uint c = 0; c < 3; ++c)
-    o[c * slots + e] = texelFetch(Xyz, int(c * p.n) + k).r - texelFetch(Centres, int(c * p.npoint + j)).r;
+    o[c * slots + e] = STORE(texelFetch(Xyz, int(c * p.n) + k).r - texelFetch(Centres, int(c * p.npoint + j)).r);
   for (uint c = 0; c < p.channels; ++c)
-    o[(3 + c) * slots + e] = texelFetch(Features, int(c * p.n) + k).r;
+    o[(3 + c) * slots + e] = STORE(texelFetch(Features, int(c * p.n) + k).r);
 }

@@ -5,13 +5,16 @@
 #version 450
 #extension GL_EXT_samplerless_texture_functions : require
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int KH = 3;
 layout(constant_id = 2) const int KW = 3;
 
-layout(binding = 0) uniform textureBuffer X;            // C x H x W, r32f
-layout(binding = 1) writeonly buffer Y { float y[]; };  // C x Ho x Wo
+layout(binding = 0) uniform textureBuffer X;            // C x H x W, r32f (r16f in the fp16 variant)
+layout(binding = 1) writeonly buffer Y { feature_t y[]; };  // C x Ho x Wo
 
 layout(push_constant) uniform Push {
   int H;
@@ -39,5 +42,5 @@ void main() {
       if (v > m || isnan(v)) m = v;
     }
   }
-  y[i] = m;
+  y[i] = STORE(m);
 }

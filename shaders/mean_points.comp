@@ -3,12 +3,15 @@
 // then a tree in shared memory adds the LOCAL partial sums in a fixed order, so the result does
 // not depend on timing.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint LOCAL = 1;  // == local_size_x, a power of two
 
-layout(binding = 0) readonly buffer X { float x[]; };     // C x N
-layout(binding = 1) writeonly buffer Out { float o[]; };  // C
+layout(binding = 0) readonly buffer X { feature_t x[]; };     // C x N
+layout(binding = 1) writeonly buffer Out { feature_t o[]; };  // C
 
 layout(push_constant) uniform Push {
   uint channels;
@@ -24,12 +27,12 @@ void main() {
   if (c >= p.channels) return;
   const uint base = c * p.n;
   float sum = 0.0;
-  for (uint i = t; i < p.n; i += LOCAL) sum += x[base + i];
+  for (uint i = t; i < p.n; i += LOCAL) sum += float(x[base + i]);
   s_sum[t] = sum;
   barrier();
   for (uint s = LOCAL / 2; s > 0; s >>= 1) {
     if (t < s) s_sum[t] += s_sum[t + s];
     barrier();
   }
-  if (t == 0) o[c] = s_sum[0] / float(p.n);
+  if (t == 0) o[c] = STORE(s_sum[0] / float(p.n));
 }

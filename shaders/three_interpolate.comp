@@ -8,14 +8,16 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 #include "common.glsl"
 
-layout(binding = 0) uniform textureBuffer Features;  // C x m, r32f
+layout(binding = 0) uniform textureBuffer Features;  // C x m, r32f (r16f in the fp16 variant)
 layout(binding = 1) readonly buffer Idx { int idx[]; };
 layout(binding = 2) readonly buffer Weight { float weight[]; };
-layout(binding = 3) writeonly buffer Out { float o[]; };
+layout(binding = 3) writeonly buffer Out { feature_t o[]; };
 
 layout(push_constant) uniform Push {
   uint channels;
@@ -30,7 +32,7 @@ void main() {
   const float w0 = weight[3 * i], w1 = weight[3 * i + 1], w2 = weight[3 * i + 2];
   for (uint c = 0; c < p.channels; ++c) {
     const int row = int(c * p.m);
-    o[c * p.n + i] = w0 * texelFetch(Features, row + i0).r + w1 * texelFetch(Features, row + i1).r +
-                     w2 * texelFetch(Features, row + i2).r;
+    o[c * p.n + i] = STORE(w0 * texelFetch(Features, row + i0).r + w1 * texelFetch(Features, row + i1).r +
+                           w2 * texelFetch(Features, row + i2).r);
   }
 }

@@ -5,12 +5,15 @@
 // made the op 1.9x slower), the input read through r32f texels.
 #version 450
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_GOOGLE_include_directive : require
+// pvn3d: fp16 variant
+#include "precision.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const bool ALIGN_CORNERS = false;
 
-layout(binding = 0) uniform textureBuffer X;            // C x H x W, r32f
-layout(binding = 1) writeonly buffer Y { float y[]; };  // C x Ho x Wo
+layout(binding = 0) uniform textureBuffer X;            // C x H x W, r32f (r16f in the fp16 variant)
+layout(binding = 1) writeonly buffer Y { feature_t y[]; };  // C x Ho x Wo
 
 layout(push_constant) uniform Push {
   int H;
@@ -42,5 +45,5 @@ void main() {
   const int plane = c * p.H * p.W;
   const float top = (1.0 - lx) * texelFetch(X, plane + y0 * p.W + x0).r + lx * texelFetch(X, plane + y0 * p.W + x1).r;
   const float bottom = (1.0 - lx) * texelFetch(X, plane + y1 * p.W + x0).r + lx * texelFetch(X, plane + y1 * p.W + x1).r;
-  y[i] = (1.0 - ly) * top + ly * bottom;
+  y[i] = STORE((1.0 - ly) * top + ly * bottom);
 }

@@ -276,6 +276,20 @@ if(PVN3D_BUILD_CLI)
                              --rgb ${sample_scene}/test/000000/rgb/000000.png
                              --depth ${sample_scene}/test/000000/depth/000000.png
                              --camera ${sample_scene}/camera.json --keep-all)
+  # fp16 features (--precision): every object of the scene again; a precision that is not one is
+  # refused by name.
+  pvn3d_process_test(cli.estimate_fp16 EXIT 0
+                     EXPECT "box .*can .*mug .*clamp .*clamp_xl"
+                     COMMAND ${cli} estimate --model ${shipped_model} --precision fp16
+                             --rgb ${sample_scene}/test/000000/rgb/000000.png
+                             --depth ${sample_scene}/test/000000/depth/000000.png
+                             --camera ${sample_scene}/camera.json --keep-all)
+  pvn3d_process_test(cli.estimate_bad_precision EXIT 2
+                     EXPECT "--precision: expected auto, fp32 or fp16, got 'bf16'"
+                     COMMAND ${cli} estimate --model ${shipped_model} --precision bf16
+                             --rgb ${sample_scene}/test/000000/rgb/000000.png
+                             --depth ${sample_scene}/test/000000/depth/000000.png
+                             --camera ${sample_scene}/camera.json)
   pvn3d_process_test(cli.eval_confidence_table EXIT 0
                      EXPECT "confidence at threshold 0\\.20 .*\n  ALL +5 +3 +0 +100\\.0 +60\\.0 +100\\.0"
                      COMMAND ${cli} eval --dataset ${sample_scene} --model ${shipped_model}

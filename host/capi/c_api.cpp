@@ -86,6 +86,7 @@ void pvn3d_options_init(pvn3d_options* o) {
   o->min_confidence = d.min_confidence;
   o->min_instance_votes = d.min_instance_votes;
   o->max_instances_per_class = d.max_instances_per_class;
+  o->precision = PVN3D_PRECISION_AUTO;
 }
 
 pvn3d_status pvn3d_estimator_create(const char* model_path, const pvn3d_options* options,
@@ -105,6 +106,21 @@ pvn3d_status pvn3d_estimator_create(const char* model_path, const pvn3d_options*
       o.min_confidence = options->min_confidence;
       o.min_instance_votes = options->min_instance_votes;
       o.max_instances_per_class = options->max_instances_per_class;
+      switch (options->precision) {
+        case PVN3D_PRECISION_AUTO:
+          o.precision = pvn3d::Precision::kAuto;
+          break;
+        case PVN3D_PRECISION_FP32:
+          o.precision = pvn3d::Precision::kFp32;
+          break;
+        case PVN3D_PRECISION_FP16:
+          o.precision = pvn3d::Precision::kFp16;
+          break;
+        default:
+          throw std::invalid_argument(
+              "pvn3d_estimator_create: options->precision = " + std::to_string(options->precision) +
+              " is not a pvn3d_precision (0 auto, 1 fp32, 2 fp16)");
+      }
     }
     *out = new pvn3d_estimator{pvn3d::PoseEstimator(model_path, o)};
   });

@@ -12,6 +12,7 @@
 #include "host/cli/icp_models.h"
 #include "host/cli/output_paths.h"
 #include "host/cli/overlay.h"
+#include "host/cli/precision_option.h"
 #include "host/io/camera_json.h"
 #include "host/io/file_error.h"
 #include "host/io/files.h"
@@ -65,7 +66,7 @@ struct EstimateArgs {
   double depth_scale = 0, min_confidence = kDefaultMinConfidence;
   bool multi_instance = false, keep_all = false;
   long long min_votes = 0, points = 0, seed = 0;
-  std::string mean_shift = "auto";
+  std::string mean_shift = "auto", precision = "auto";
 };
 
 int estimate_command(int argc, char** argv) {
@@ -129,6 +130,7 @@ int estimate_command(int argc, char** argv) {
   app.add_option("--mean-shift", e.mean_shift, "auto (densest on CPU devices), official or densest")
       ->type_name("MODE")
       ->check(one_of({"auto", "official", "densest"}));
+  add_precision_option(app, e.precision);
   if (const auto status = parse_command_line(app, argc, argv)) return *status;
   const std::string model_path = e.model;
 
@@ -197,6 +199,7 @@ int estimate_command(int argc, char** argv) {
   options.num_points = static_cast<int>(e.points);
   options.sample_seed = static_cast<uint32_t>(e.seed);
   options.mean_shift = parse_mean_shift(e.mean_shift);
+  options.precision = parse_precision_option(e.precision);
   if (*icp_models) {
     options.icp = true;
     options.icp_model_points = load_icp_models(e.icp_models, "--icp-models");

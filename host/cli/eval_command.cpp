@@ -13,6 +13,7 @@
 #include "host/cli/eval_plots.h"
 #include "host/cli/icp_models.h"
 #include "host/cli/output_paths.h"
+#include "host/cli/precision_option.h"
 #include "host/cli/progress.h"
 #include "host/eval/bop_names.h"
 #include "host/eval/confidence_report.h"
@@ -64,7 +65,7 @@ namespace {
 struct EvalArgs {
   std::string dataset, model, predictor, predictions, split = "test", models, out = "results.json",
                                                       csv, symmetric = "models_info", device, shard,
-                                                      plot;
+                                                      plot, precision = "auto";
   double min_visib = 0, min_confidence = 0;
   long long max_frames = 0, min_votes = 0, max_instances = 4;
   bool multi_instance = false, icp = false, no_bop19 = false, gt_masks = false;
@@ -101,6 +102,7 @@ PredictorOptions predictor_options(const EvalArgs& e, bool model, bool predictor
   p.min_instance_votes = static_cast<int>(e.min_votes);
   p.max_instances_per_class = static_cast<int>(e.max_instances);
   p.device = e.device;
+  p.precision = parse_precision_option(e.precision);
   return p;
 }
 
@@ -174,6 +176,7 @@ int eval_command(int argc, char** argv) {
                      "and the confidence table is stated at estimate's default, 0.2)")
           ->type_name("F")
           ->check(number_in(0, 1));
+  add_precision_option(app, e.precision);
   app.add_option("--device", e.device, "device index or name substring (default: PVN3D_DEVICE)")
       ->type_name("D");
   CLI::Option* plot_option =

@@ -80,6 +80,7 @@ struct PoseEstimator::Impl {
   std::vector<NodeTime> last_nodes;
   std::vector<float> depth_metres;  // the waited-for frame's depth at the model's size
   StartupSummary startup;
+  Precision precision = Precision::kFp32;  // resolved
 };
 
 template <typename F>

@@ -28,6 +28,18 @@ constexpr const char* kStageVoting = "voting";
 // Bytes per pixel the frame tensors keep room for: RGBA8 colour, f32 depth.
 constexpr int64_t kFrameBytesPerPixel = 4;
 
+kernels::Precision kernel_precision(Precision p) {
+  switch (p) {
+    case Precision::kFp32:
+      return kernels::Precision::kFp32;
+    case Precision::kFp16:
+      return kernels::Precision::kFp16;
+    case Precision::kAuto:
+      break;
+  }
+  return kernels::Precision::kAuto;
+}
+
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
@@ -152,8 +164,10 @@ PoseEstimator::Impl::Impl(const std::string& path, const EstimatorOptions& o,
   g.set_stage(kStagePreprocess);
   const preprocess::PreprocessTensors in = pre->build(g, "input");
   g.set_stage(kStageNetwork);
-  const NetworkTensors net = build_network(g, config, model.weights, in.rgb, in.cloud, in.choose,
-                                           network_options_for(*ctx));
+  const NetworkOptions net_options = network_options_for(*ctx, kernel_precision(o.precision));
+  precision = net_options.features == DType::kF16 ? Precision::kFp16 : Precision::kFp32;
+  const NetworkTensors net =
+      build_network(g, config, model.weights, in.rgb, in.cloud, in.choose, net_options);
   g.set_stage(kStageVoting);
   post->build(g, {net.heads.seg, net.heads.kp, net.heads.ctr, in.xyz, in.labels}, "pose");
   // The weights are on the device once the plan exists; the host copy is not needed again.
@@ -468,6 +482,10 @@ Device PoseEstimator::device() const {
 
 std::string PoseEstimator::device_name() const {
   return impl().ctx->info().name;
+}
+
+Precision PoseEstimator::precision() const {
+  return impl().precision;
 }
 
 MemorySummary PoseEstimator::memory() const {

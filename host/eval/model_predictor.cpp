@@ -55,6 +55,7 @@ class ModelPredictor final : public PosePredictor {
     EstimatorOptions e;
     e.multi_instance = o.multi_instance;
     e.device = o.device;
+    e.precision = o.precision;
     e.min_confidence = o.min_confidence;
     e.min_instance_votes = o.min_instance_votes;
     e.max_instances_per_class = o.max_instances_per_class;

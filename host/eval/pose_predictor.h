@@ -97,7 +97,8 @@ struct PredictorOptions {
   // For "model": vote within the ground-truth masks instead of the predicted segmentation
   // (EstimatorOptions::labels_from_frame).
   bool gt_masks = false;
-  std::string device;  // for "model": the Vulkan device selector
+  std::string device;                      // for "model": the Vulkan device selector
+  Precision precision = Precision::kAuto;  // for "model": EstimatorOptions::precision
   // For "model": run on this device instead of opening one (tests share theirs); `device` is
   // then ignored.
   std::shared_ptr<Context> context;

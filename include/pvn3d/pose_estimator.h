@@ -117,6 +117,13 @@ enum class MeanShiftMode {
   kDensest,   // only the seed that becomes the mode moves: modes within micrometres, far cheaper
 };
 
+// How the network stores its features (activations and weights); arithmetic is fp32 in both.
+enum class Precision {
+  kAuto,  // fp32 on CPU Vulkan devices (lavapipe), fp16 on GPUs with 16-bit storage buffers
+  kFp32,
+  kFp16,  // half the bytes moved; needs storageBuffer16BitAccess (std::runtime_error without it)
+};
+
 // The confidence below which a pose is not reported by default (EstimatorOptions::min_confidence),
 // chosen on synthetic frames (bench/RESULTS.md, "Poses an app can trust").
 inline constexpr double kDefaultMinConfidence = 0.2;
@@ -136,6 +143,9 @@ struct EstimatorOptions {
   int min_instance_votes = 0;
   int max_instances_per_class = 4;
   MeanShiftMode mean_shift = MeanShiftMode::kAuto;
+  // fp16 rounds every stored feature to half precision: on the shipped model's held-out frames
+  // its poses' ADD-S AUC stays within 0.5 of fp32's (bench/RESULTS.md, "fp16 features").
+  Precision precision = Precision::kAuto;
   // Point-to-point ICP of each pose against the object's model points (object frame, metres),
   // icp_model_points[class_id]; classes left empty are not refined.
   bool icp = false;
@@ -340,6 +350,8 @@ class PVN3D_API PoseEstimator {
   const ModelSummary& model() const;
   Device device() const;
   std::string device_name() const;
+  // The precision the network runs in: EstimatorOptions::precision with kAuto resolved.
+  Precision precision() const;
   MemorySummary memory() const;
   StartupSummary startup() const;
   // Per-node GPU times of the last frame waited for (profile = true), in graph order.

@@ -61,6 +61,13 @@ PVN3D_API const char* pvn3d_version(void);
 typedef struct pvn3d_estimator pvn3d_estimator;
 typedef struct pvn3d_result pvn3d_result;
 
+/* How the network stores features (EstimatorOptions::precision); arithmetic is fp32 in both. */
+typedef enum pvn3d_precision {
+  PVN3D_PRECISION_AUTO = 0, /* fp32 on CPU devices, fp16 on GPUs with 16-bit storage buffers */
+  PVN3D_PRECISION_FP32 = 1,
+  PVN3D_PRECISION_FP16 = 2 /* needs storageBuffer16BitAccess */
+} pvn3d_precision;
+
 /* A subset of EstimatorOptions; pvn3d_options_init() gives the C++ defaults. */
 typedef struct pvn3d_options {
   const char* device;          /* index or name substring; NULL or "": automatic */
@@ -73,6 +80,7 @@ typedef struct pvn3d_options {
   double min_confidence;       /* poses below this confidence are not reported; 0 keeps all */
   int min_instance_votes;      /* multi-instance: votes a cluster needs; 0 scales with the points */
   int max_instances_per_class; /* multi-instance: at most this many per class (4) */
+  int precision;               /* a pvn3d_precision (PVN3D_PRECISION_AUTO) */
 } pvn3d_options;
 
 PVN3D_API void pvn3d_options_init(pvn3d_options* options);

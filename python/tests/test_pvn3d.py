@@ -69,6 +69,19 @@ def test_every_object_of_the_scene_is_found(estimator, frame):
     assert r.low_confidence >= 0
 
 
+def test_fp16_features_find_every_object_too(estimator, frame):
+    assert estimator.precision == "fp32"  # auto on a CPU device
+    half = pvn3d.Estimator(MODEL, precision="fp16")
+    assert half.precision == "fp16"
+    rgb, depth, K, scale = frame
+    r = half.estimate(rgb, depth, K, scale)
+    for obj_id, t in ground_truth():
+        errors = [np.linalg.norm(o.translation - t) for o in r.objects if o.class_id == obj_id]
+        assert errors and min(errors) < MAX_ERROR_M, (obj_id, errors)
+    with pytest.raises(ValueError, match="precision must be 'auto', 'fp32' or 'fp16', got 'bf16'"):
+        pvn3d.Estimator(MODEL, precision="bf16")
+
+
 def test_strided_views_rgba_and_k_as_four_numbers_give_the_same_poses(estimator, frame):
     rgb, depth, K, scale = frame
     want = poses(estimator.estimate(rgb, depth, K, scale))

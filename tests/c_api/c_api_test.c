@@ -323,6 +323,26 @@ int main(int argc, char** argv) {
 
   check_bad_calls(est, &f);
   pvn3d_estimator_destroy(est);
+
+  /* fp16 features: the same objects within the same bounds; a precision that is not one is
+     refused by name. */
+  CHECK(options.precision == PVN3D_PRECISION_AUTO, "default precision %d", options.precision);
+  options.precision = 7;
+  est = NULL;
+  CHECK(pvn3d_estimator_create(argv[1], &options, &est) == PVN3D_ERROR_INVALID_ARGUMENT &&
+            est == NULL && strstr(pvn3d_last_error(), "options->precision = 7") != NULL,
+        "precision 7: %s", pvn3d_last_error());
+  options.precision = PVN3D_PRECISION_FP16;
+  if (pvn3d_estimator_create(argv[1], &options, &est) == PVN3D_OK) {
+    pvn3d_result* r16 = NULL;
+    CHECK(pvn3d_estimate(est, &f, &r16) == PVN3D_OK, "fp16: %s", pvn3d_last_error());
+    if (r16) check_poses(r16, gt, n_gt, "estimate, fp16");
+    pvn3d_result_destroy(r16);
+    pvn3d_estimator_destroy(est);
+  } else {
+    CHECK(strstr(pvn3d_last_error(), "storageBuffer16BitAccess") != NULL, "fp16: %s",
+          pvn3d_last_error());
+  }
   free(camera);
   free(gt_text);
   stbi_image_free(rgb);

@@ -3,7 +3,8 @@
 // ground-truth object must be found, and its ADD-S must stay under kMaxAddsMetres = 4 cm, the
 // 95th percentile of ADD-S over the 794 instances of the 200 held-out frames (3.9 cm; median
 // 1.2 cm, 90th percentile 2.65 cm; scripts/eval-compact.sh, bench/RESULTS.md). Measured here:
-// 1.6, 0.6, 0.4, 2.3 and 2.4 cm.
+// 1.6, 0.6, 0.4, 2.3 and 2.4 cm. The same bound holds with fp16 features (EstimatorOptions::
+// precision; the held-out accuracy of both is in bench/RESULTS.md, "fp16 features").
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -23,15 +24,18 @@ std::filesystem::path models_dir() {
   return std::filesystem::path(PVN3D_SOURCE_DIR) / "models";
 }
 
-class ShippedModel : public DeviceTest {};
+class ShippedModel : public DeviceTest, public ::testing::WithParamInterface<Precision> {};
 
-TEST_F(ShippedModel, PosesEveryObjectOfTheSampleScene) {
+TEST_P(ShippedModel, PosesEveryObjectOfTheSampleScene) {
+  if (GetParam() == Precision::kFp16 && !context().info().supports_fp16_storage())
+    GTEST_SKIP() << "the device has no 16-bit storage buffers";
   const auto dataset = bop::Dataset::open((models_dir() / "sample_scene").string(), "test");
   ASSERT_GT(dataset.frame_count(), 0u);
   PredictorOptions po;
   po.kind = "model";
   po.model_path = (models_dir() / "compact.pvn3d").string();
   po.context = shared_context();
+  po.precision = GetParam();
   const auto predictor = make_model_predictor(po);
   EvalOptions eo;
   for (const auto& [id, info] : dataset.objects())
@@ -48,6 +52,12 @@ TEST_F(ShippedModel, PosesEveryObjectOfTheSampleScene) {
   // The scene shows every class of the model, the look-alike pair (clamp 1.0x / 1.3x) included.
   EXPECT_EQ(classes.size(), dataset.objects().size());
 }
+
+INSTANTIATE_TEST_SUITE_P(precision, ShippedModel,
+                         ::testing::Values(Precision::kFp32, Precision::kFp16),
+                         [](const auto& info) {
+                           return info.param == Precision::kFp16 ? "fp16" : "fp32";
+                         });
 
 }  // namespace
 }  // namespace pvn3d::test
