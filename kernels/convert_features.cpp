@@ -40,10 +40,9 @@ void ConvertFeaturesOp::record(OpRecorder& rec, const std::vector<BoundTensor>& 
     uint32_t count;
     PVN3D_PUSH_FIELDS(Push, count)
   } push{static_cast<uint32_t>(in[0].desc.shape.numel())};
-  // Both directions touch f16 storage: the device check is feature_shader's.
-  const ShaderRef& shader = feature_shader(
-      rec, DType::kF16, shaders::features_to_f16,
-      to_ == DType::kF16 ? shaders::features_to_f16 : shaders::features_to_f32, type());
+  require_fp16_storage(rec, type());  // both directions touch f16 storage
+  const ShaderRef& shader =
+      to_ == DType::kF16 ? shaders::features_to_f16 : shaders::features_to_f32;
   const Pipeline& pipe = rec.pipeline(shader, SpecConstants().set(0, kLocal));
   const Binding bindings[] = {Binding::read(in[0]), Binding::write(out[0])};
   rec.dispatch(pipe, bindings, push, grid_1d(push.count, kLocal, rec.device().limits));

@@ -42,14 +42,18 @@ void expect_same_precision(const TensorDesc& d, DType features, const std::strin
                                 " like the features it goes with, got " + d.str());
 }
 
-const ShaderRef& feature_shader(const OpRecorder& rec, DType features, const ShaderRef& fp32,
-                                const ShaderRef& fp16, const std::string& op) {
-  if (features != DType::kF16) return fp32;
+void require_fp16_storage(const OpRecorder& rec, const std::string& op) {
   if (!rec.device().supports_fp16_storage())
     throw Error(op +
                 ": f16 features need 16-bit storage buffers (storageBuffer16BitAccess), "
                 "which device '" +
                 rec.device().name + "' does not have; use fp32");
+}
+
+const ShaderRef& feature_shader(const OpRecorder& rec, DType features, const ShaderRef& fp32,
+                                const ShaderRef& fp16, const std::string& op) {
+  if (features != DType::kF16) return fp32;
+  require_fp16_storage(rec, op);
   return fp16;
 }
 

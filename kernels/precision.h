@@ -34,6 +34,9 @@ void expect_feature(const TensorDesc& d, const std::string& what);
 // it concatenates with); throws std::invalid_argument naming `what`.
 void expect_same_precision(const TensorDesc& d, DType features, const std::string& what);
 
+// Throws pvn3d::Error naming `op` unless the device has 16-bit storage buffers.
+void require_fp16_storage(const OpRecorder& rec, const std::string& op);
+
 // The variant of a shader for `features`: `fp32` for kF32, `fp16` for kF16. For kF16 the device
 // must have 16-bit storage buffers; throws pvn3d::Error naming `op` otherwise.
 const ShaderRef& feature_shader(const OpRecorder& rec, DType features, const ShaderRef& fp32,

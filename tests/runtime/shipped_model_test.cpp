@@ -15,6 +15,19 @@
 #include "host/eval/pose_predictor.h"
 #include "tests/support/device_test.h"
 
+namespace pvn3d {
+
+std::string precision_label(Precision p) {
+  return p == Precision::kFp16 ? "fp16" : "fp32";
+}
+
+// gtest prints parameters through PrintTo found next to their type.
+void PrintTo(Precision p, std::ostream* os) {
+  *os << precision_label(p);
+}
+
+}  // namespace pvn3d
+
 namespace pvn3d::test {
 namespace {
 
@@ -55,9 +68,7 @@ TEST_P(ShippedModel, PosesEveryObjectOfTheSampleScene) {
 
 INSTANTIATE_TEST_SUITE_P(precision, ShippedModel,
                          ::testing::Values(Precision::kFp32, Precision::kFp16),
-                         [](const auto& info) {
-                           return info.param == Precision::kFp16 ? "fp16" : "fp32";
-                         });
+                         [](const auto& info) { return precision_label(info.param); });
 
 }  // namespace
 }  // namespace pvn3d::test
