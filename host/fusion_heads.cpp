@@ -147,8 +147,7 @@ Heads add_heads(Graph& g, const NetworkConfig& config, const WeightStore& weight
                              {"KpOF_layer", config.heads.kp, int64_t{3} * config.num_keypoints},
                              {"CtrOf_layer", config.heads.ctr, 3}};
   const int64_t in = config.fused_channels(), n = config.num_points;
-  const TensorId input =
-      fusion.mode == GlobalFeature::kBroadcast ? fusion.fused : fusion.per_point;
+  const TensorId input = fusion.mode == GlobalFeature::kBroadcast ? fusion.fused : fusion.per_point;
   const int64_t row_bytes = n * static_cast<int64_t>(dtype_size(g.desc(input).dtype));
   TensorId first[3];
   for (size_t begin = 0; begin < 3;) {
