@@ -34,6 +34,8 @@ run() {
   sed -n '/^confidence/,/^eval: wrote/p' "$out/$name.log" | grep -E '^  ALL' || true
 }
 run heldout heldout --plot "$out/plots"
+# The same frames with fp16 features (EstimatorOptions::precision): ADD-S AUC within 0.5 of fp32.
+run heldout-fp16 heldout --precision fp16
 # The same frames voting within the ground-truth masks (the paper's "with ground truth
 # segmentation"), and both runs' accuracy by occlusion.
 run heldout-gt-masks heldout --gt-masks --plot "$out/plots-gt-masks"
