@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kernels/conv2d_tuning.h"
 #include "kernels/conv2d_winograd.h"
 #include "kernels/loop_budget.h"
 #include "kernels/precision.h"
@@ -13,6 +14,7 @@
 #include "kernels/tensor_checks.h"
 #include "runtime/error.h"
 #include "runtime/int_math.h"
+#include "runtime/variant_tuner.h"
 
 namespace pvn3d::kernels {
 
@@ -193,6 +195,7 @@ Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) cons
                                               static_cast<uint64_t>(x.shape.numel())) &&
                         rec.texel_buffer_fits(feature_texel_format(x.dtype, 4),
                                               static_cast<uint64_t>(p_.gemm_k() * coutpad / 4));
+  if (v == Conv2dVariant::kAuto && rec.tuner() && texel_ok) v = tuned(rec, x);
   if (v == Conv2dVariant::kAuto)
     v = rec.device().is_cpu() && texel_ok ? Conv2dVariant::kTexel : Conv2dVariant::kTiled;
   if (v == Conv2dVariant::kTexel && !texel_ok)
@@ -200,6 +203,23 @@ Conv2dVariant Conv2dOp::resolve(const OpRecorder& rec, const TensorDesc& x) cons
                      " (window wider than " + std::to_string(kTexelMaxWindow) +
                      " or input too large for a texel buffer); use the tiled one");
   return v;
+}
+
+// Candidates: both shaders on every device (on lavapipe the tiled one loses, bench/RESULTS.md,
+// but timing it on a band of at most 4096 output pixels costs little, and the choice is then
+// measured rather than assumed).
+Conv2dVariant Conv2dOp::tuned(const OpRecorder& rec, const TensorDesc& x) const {
+  const std::vector<std::string> candidates = {conv2d_variant_name(Conv2dVariant::kTexel),
+                                               conv2d_variant_name(Conv2dVariant::kTiled)};
+  const int64_t h = x.shape[1], w = x.shape[2];
+  // fp32 shapes keep a key without a dtype, like the GEMM's.
+  const std::string shape = p_.str() + " in " + std::to_string(h) + "x" + std::to_string(w) +
+                            (x.dtype == DType::kF16 ? std::string(" f16") : std::string());
+  const int64_t rows = conv2d_tuning_rows(p_, h, w);
+  return parse_conv2d_variant(
+      rec.tuner()->choose("conv2d", shape, candidates, [&](const std::string& name) {
+        return time_conv2d_variant(rec.context(), p_, rows, w, parse_conv2d_variant(name), x.dtype);
+      }));
 }
 
 namespace {

@@ -63,8 +63,9 @@ Conv2dVariant parse_conv2d_variant(const std::string& name);
 // [Cout, Ho, Wo] if params.residual, then the slope [1] if the activation is PReLU.
 class Conv2dOp : public Op {
  public:
-  // kAuto: conv2d (texel) on CPU devices, conv2d_tiled elsewhere, unless the context's "conv2d"
-  // variant override (PVN3D_CONV2D=texel|tiled) says otherwise.
+  // kAuto: the context's "conv2d" variant override (PVN3D_CONV2D=texel|tiled) when set; else,
+  // when the context autotunes, the faster shader measured for this layer and input size
+  // (kernels/conv2d_tuning.h); else conv2d (texel) on CPU devices, conv2d_tiled elsewhere.
   Conv2dOp(Conv2dParams params, Conv2dVariant variant = Conv2dVariant::kAuto);
   std::string type() const override { return "conv2d"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
@@ -75,6 +76,8 @@ class Conv2dOp : public Op {
   Conv2dVariant resolve(const OpRecorder& rec, const TensorDesc& x) const;
 
  private:
+  // The tuner's choice for this layer over x (the context autotunes).
+  Conv2dVariant tuned(const OpRecorder& rec, const TensorDesc& x) const;
   void record_texel(OpRecorder& rec, const BoundTensor& x, const BoundTensor& weight,
                     const BoundTensor& bias, const BoundTensor& residual, const BoundTensor& slope,
                     const BoundTensor& y) const;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/conv2d_tuning.h"
 #include "kernels/gemm.h"
 #include "kernels/gemm_tuning.h"
 #include "runtime/context.h"
@@ -228,6 +229,47 @@ TEST_F(DeviceTest, AnAutotuningContextChoosesGemmBlocksByTiming) {
   }
   options.autotune = false;
   EXPECT_EQ(Context(options).tuner(), nullptr);
+}
+
+// The direct convolution's two shaders are timed the same way, on a band of at most 4096 output
+// pixels, and the plan computes the reference whichever wins.
+TEST_F(DeviceTest, AnAutotuningContextChoosesTheDirectConvolutionsShaderByTiming) {
+  using kernels::Conv2dParams;
+  EXPECT_EQ(kernels::conv2d_tuning_rows(Conv2dParams::square(3, 8, 7, 2, 3), 480, 640), 26);
+  EXPECT_EQ(kernels::conv2d_tuning_rows(Conv2dParams::square(3, 8, 3, 1, 1), 5, 9), 5);
+  EXPECT_EQ(kernels::conv2d_tuning_rows(Conv2dParams::square(3, 8, 1, 1, 0), 100, 8192), 1);
+  EXPECT_THROW(kernels::time_conv2d_variant(context(), Conv2dParams::square(1, 1, 1), 1, 1,
+                                            kernels::Conv2dVariant::kAuto),
+               std::invalid_argument);
+  TempDir dir;
+  ContextOptions options = ContextOptions::from_environment();
+  options.validation = true;
+  options.pipeline_cache_dir = dir.path();
+  options.autotune = true;
+  options.variant_overrides.erase("conv2d");
+  Conv2dParams p = Conv2dParams::square(5, 11, 3, 2, 1);
+  p.activation = kernels::Activation::kRelu;
+  const int64_t h = 97, w = 61;
+  const auto x = random_uniform(p.in_channels * h * w, "tuneconvx");
+  const auto weight = random_uniform(p.out_channels * p.gemm_k(), "tuneconvw", -0.3f, 0.3f);
+  const auto bias = random_uniform(p.out_channels, "tuneconvb");
+  Context tuned(options);
+  Graph g;
+  g.output("y", kernels::add_conv2d(g, "conv", g.input("x", f32({p.in_channels, h, w})), p,
+                                    {weight, bias, {}}, {}, {},
+                                    {.algorithm = kernels::ConvAlgorithm::kDirect}));
+  const auto got = run_graph(tuned, g, {{"x", x}}, "y");
+  PVN3D_EXPECT_CONFORMS("tuned_conv2d_5to11_k3s2_97x61", got,
+                        kernels::conv2d_reference(x, h, w, p, weight, bias));
+  const std::vector<TunedChoice> choices = tuned.tuner()->choices();
+  ASSERT_EQ(choices.size(), 1u);
+  EXPECT_EQ(choices[0].op, "conv2d");
+  EXPECT_EQ(choices[0].shape, p.str() + " in 97x61");
+  ASSERT_EQ(choices[0].ms.size(), 2u);
+  for (const auto& [variant, ms] : choices[0].ms)
+    EXPECT_GT(ms, 0.0) << variant;
+  for (const std::string& msg : tuned.validation_messages())
+    ADD_FAILURE() << msg;
 }
 
 }  // namespace
