@@ -1,6 +1,6 @@
 // pvn3d-bench-points: times the point-branch ops on the device with GPU timestamps.
 //
-//   pvn3d-bench-points fps        [--n 12288] [--npoint 2048] [--variant auto|loop|step]
+//   pvn3d-bench-points fps        [--n 12288] [--npoint 2048] [--variant auto|loop|subgroup|step]
 //                                 [--local L] [--groups G]
 //   pvn3d-bench-points ball_query [--n 12288] [--npoint 2048] [--scales 0.0175:16,0.025:32]
 //                                 [--separate] [--ball-variant auto|invocation|subgroup]
@@ -93,7 +93,7 @@ void add_npoint(CLI::App& m, Args& a) {
 }
 
 void add_fps(CLI::App& m, Args& a, Text& t) {
-  m.add_option("--variant", t.fps_variant, "FPS: auto, loop or step (auto)")
+  m.add_option("--variant", t.fps_variant, "FPS: auto, loop, subgroup or step (auto)")
       ->check(cli::accepted_by(kernels::parse_fps_variant));
   m.add_option("--local", a.fps.local, "FPS workgroup size")->transform(cli::integer_in(1, 1024));
   m.add_option("--groups", a.fps.groups, "FPS workgroups")->transform(cli::integer_in(1, 1 << 16));

@@ -34,8 +34,51 @@ constexpr uint32_t kLoopPicksPerDispatch = 1900;
 constexpr uint32_t kStepLocal = 64;
 constexpr uint32_t kCpuStepGroups = 2;
 constexpr uint32_t kGpuStepGroups = 32;
+// The subgroup variant's operations (shaders/furthest_point_sample_subgroup.comp).
+constexpr uint32_t kFpsSubgroupOps =
+    VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
 
 }  // namespace
+
+bool fps_subgroup_supported(const DeviceInfo& device) {
+  return (device.limits.subgroup_compute_ops & kFpsSubgroupOps) == kFpsSubgroupOps;
+}
+
+FpsVariant resolve_fps_variant(FpsVariant requested, const std::string& forced,
+                               const DeviceInfo& device, uint32_t n, uint32_t local) {
+  FpsVariant v = requested;
+  if (v == FpsVariant::kAuto && !forced.empty()) v = parse_fps_variant(forced);
+  const uint32_t per = (n + local - 1) / local;
+  if (v == FpsVariant::kAuto) {
+    // CPU devices keep the loop variant (bench/RESULTS.md, "FPS: subgroup reduction", has both
+    // measured on lavapipe). GPUs take the subgroup variant where they have its operations: NOT
+    // YET MEASURED on a GPU; scripts/gpu-check.sh runs its conformance cases there and times it
+    // inside the full network.
+    if (per > kMaxLoopPer)
+      v = FpsVariant::kStep;
+    else if (!device.is_cpu() && fps_subgroup_supported(device))
+      v = FpsVariant::kSubgroup;
+    else
+      v = FpsVariant::kLoop;
+  }
+  if (v == FpsVariant::kSubgroup && !fps_subgroup_supported(device)) {
+    std::string missing;
+    const uint32_t ops = device.limits.subgroup_compute_ops;
+    if (!(ops & VK_SUBGROUP_FEATURE_BASIC_BIT)) missing = "basic";
+    if (!(ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT))
+      missing += std::string(missing.empty() ? "" : " and ") + "arithmetic";
+    throw std::invalid_argument(
+        "furthest_point_sample: the subgroup variant needs subgroup basic and arithmetic "
+        "operations in compute shaders; " +
+        device.name + " lacks subgroup " + missing + " there (use the loop or step variant)");
+  }
+  if ((v == FpsVariant::kLoop || v == FpsVariant::kSubgroup) && per > kMaxLoopPer)
+    throw std::invalid_argument(
+        "furthest_point_sample: N = " + std::to_string(n) + " needs " + std::to_string(per) +
+        " points per invocation at " + std::to_string(local) + " invocations, more than the " +
+        std::to_string(kMaxLoopPer) + " the " + fps_variant_name(v) + " variant holds");
+  return v;
+}
 
 const char* fps_variant_name(FpsVariant v) {
   return enum_name(kFpsVariantNames, v);
@@ -83,25 +126,37 @@ void FurthestPointSampleOp::record(OpRecorder& rec, const std::vector<BoundTenso
   if (local == 0) local = kGpuLoopLocal;
   local = std::min(local, max_local);
   const uint32_t per = (n + local - 1) / local;
-  FpsVariant variant = options_.variant;
-  if (variant == FpsVariant::kAuto)
-    variant = per <= kMaxLoopPer ? FpsVariant::kLoop : FpsVariant::kStep;
+  const FpsVariant variant =
+      resolve_fps_variant(options_.variant, rec.variant_override("fps"), rec.device(), n, local);
 
-  if (variant == FpsVariant::kLoop) {
-    if (per > kMaxLoopPer)
-      throw std::invalid_argument("furthest_point_sample: N = " + std::to_string(n) + " needs " +
-                                  std::to_string(per) + " points per invocation at " +
-                                  std::to_string(local) + " invocations, more than the " +
-                                  std::to_string(kMaxLoopPer) + " the loop variant holds");
+  if (variant == FpsVariant::kLoop || variant == FpsVariant::kSubgroup) {
+    const bool subgroup = variant == FpsVariant::kSubgroup;
     SpecConstants spec;
     spec.set(0, local).set(1, local).set(2, per);
-    const Pipeline& pipe = rec.pipeline(shaders::furthest_point_sample, spec);
+    const Pipeline& pipe = rec.pipeline(
+        subgroup ? shaders::furthest_point_sample_subgroup : shaders::furthest_point_sample, spec);
     // Each dispatch resumes from the index the previous one picked last.
     const Binding bindings[] = {Binding::texel_read(in[0], VK_FORMAT_R32_SFLOAT),
                                 Binding::read_write(out[0]), Binding::write(out[1]),
                                 Binding::read_write(out[2])};
-    const uint32_t chunk =
-        options_.picks_per_dispatch ? options_.picks_per_dispatch : kLoopPicksPerDispatch;
+    uint32_t chunk = kLoopPicksPerDispatch;
+    if (subgroup) {
+      // Per pick and SIMD group: one run of the pick loop, and the candidates' loop over
+      // gl_NumSubgroups slots, width at a time, width at least 1 in a partial subgroup, plus its
+      // failing test.
+      const uint32_t subgroups =
+          (local + std::max(lim.subgroup_size, 1u) - 1) / std::max(lim.subgroup_size, 1u);
+      const uint64_t per_pick = uint64_t{subgroups} + 2;
+      const uint32_t budget = rec.device().loop_budget;
+      if (budget > 64)
+        chunk = static_cast<uint32_t>(std::clamp<uint64_t>((budget - 64) / per_pick, 1, chunk));
+      if (options_.picks_per_dispatch) chunk = options_.picks_per_dispatch;
+      expect_within_loop_budget(
+          rec, uint64_t{chunk} * per_pick + 8,
+          "furthest_point_sample (subgroup) at " + std::to_string(chunk) + " picks per dispatch");
+    } else if (options_.picks_per_dispatch) {
+      chunk = options_.picks_per_dispatch;
+    }
     for (uint32_t first = 0; first < npoint; first += chunk) {
       struct Push {
         uint32_t n, npoint, first, last;

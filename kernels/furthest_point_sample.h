@@ -10,12 +10,25 @@
 // point at all (every |p|^2 <= 1e-3) every pick is index 0, as in the official kernel, whose
 // running best starts at index 0.
 //
-// Two implementations, identical results (bench/RESULTS.md, "point branch", has the measurements):
+// Three implementations, identical results (bench/RESULTS.md, "point branch" and "FPS: subgroup
+// reduction", has the measurements):
 //   - kLoop (shaders/furthest_point_sample.comp): one workgroup loops over the picks with the
-//     points in registers, a few barriers per pick. 4-5x faster than kStep on lavapipe at
-//     N = 12288; auto picks it whenever the cloud fits (N <= 256 points per invocation).
+//     points in registers and reduces each pick through a radix-8 tree in shared memory, one
+//     barrier per level (3 per pick at 64 invocations, 5 at 1024). 4-5x faster than kStep on
+//     lavapipe at N = 12288; auto picks it on CPU devices whenever the cloud fits (at most 256
+//     points per invocation), and on GPUs without subgroup arithmetic.
+//   - kSubgroup (shaders/furthest_point_sample_subgroup.comp): the same loop, each pick reduced
+//     with subgroupMax / subgroupMin within each subgroup, one shared slot per subgroup and ONE
+//     barrier per pick, for any subgroup size. Needs subgroup basic + arithmetic operations in
+//     compute shaders (DeviceLimits::subgroup_compute_ops); forcing it on a device without them
+//     is an error naming what is missing. Auto picks it on GPUs that have them when the cloud
+//     fits: NOT YET MEASURED on a GPU; scripts/gpu-check.sh runs its conformance cases there and
+//     times it inside the full network (pvn3d-bench's per-node profile). On lavapipe auto keeps
+//     kLoop (see bench/RESULTS.md).
 //   - kStep (shaders/furthest_point_sample_step.comp): one dispatch per pick over several
 //     workgroups, for any N; auto picks it for larger clouds.
+// PVN3D_FPS=loop|subgroup|step (ContextOptions::variant_overrides["fps"]) forces a variant where
+// FpsOptions::variant is auto.
 #pragma once
 
 #include <cstdint>
@@ -23,18 +36,31 @@
 #include <string>
 #include <vector>
 
+#include "runtime/device_info.h"
 #include "runtime/enum_names.h"
 #include "runtime/graph.h"
 
 namespace pvn3d::kernels {
 
-enum class FpsVariant { kAuto, kLoop, kStep };
-inline constexpr EnumName<FpsVariant> kFpsVariantNames[] = {
-    {FpsVariant::kAuto, "auto"}, {FpsVariant::kLoop, "loop"}, {FpsVariant::kStep, "step"}};
+enum class FpsVariant { kAuto, kLoop, kStep, kSubgroup };
+inline constexpr EnumName<FpsVariant> kFpsVariantNames[] = {{FpsVariant::kAuto, "auto"},
+                                                            {FpsVariant::kLoop, "loop"},
+                                                            {FpsVariant::kStep, "step"},
+                                                            {FpsVariant::kSubgroup, "subgroup"}};
 
 const char* fps_variant_name(FpsVariant v);
 // Throws std::invalid_argument listing the valid names.
 FpsVariant parse_fps_variant(const std::string& name);
+
+// Whether the device's compute shaders have the subgroup variant's operations (basic, arithmetic).
+bool fps_subgroup_supported(const DeviceInfo& device);
+// The variant FurthestPointSampleOp runs for N points at `local` invocations per workgroup:
+// `requested`, or where that is auto the `forced` name (PVN3D_FPS, empty for none), or the
+// device's choice (see above). Throws std::invalid_argument when the subgroup variant is asked for
+// on a device without its operations, or a single-workgroup variant for a cloud larger than it
+// holds.
+FpsVariant resolve_fps_variant(FpsVariant requested, const std::string& forced,
+                               const DeviceInfo& device, uint32_t n, uint32_t local);
 
 struct FpsOptions {
   FpsVariant variant = FpsVariant::kAuto;
@@ -42,8 +68,8 @@ struct FpsOptions {
   uint32_t local = 0;
   // kStep only: workgroups per dispatch, at most kFpsMaxGroups; 0 picks the default.
   uint32_t groups = 0;
-  // kLoop only: picks per dispatch (the loop resumes in the next dispatch); 0 picks the default.
-  // Tests set it small to exercise the resumption.
+  // kLoop and kSubgroup: picks per dispatch (the loop resumes in the next dispatch); 0 picks the
+  // default. Tests set it small to exercise the resumption.
   uint32_t picks_per_dispatch = 0;
 };
 

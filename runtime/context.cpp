@@ -94,7 +94,7 @@ ContextOptions ContextOptions::from_environment() {
   o.keep_drivers_loaded = keep.empty() ? leak_checked_build() : keep == "1";
   for (const auto& [family, variable] :
        {std::pair{"gemm", "PVN3D_GEMM"}, std::pair{"conv2d", "PVN3D_CONV2D"},
-        std::pair{"conv", "PVN3D_CONV"}}) {
+        std::pair{"conv", "PVN3D_CONV"}, std::pair{"fps", "PVN3D_FPS"}}) {
     const std::string value = env(variable);
     if (!value.empty()) o.variant_overrides[family] = value;
   }

@@ -481,6 +481,7 @@ if(PVN3D_BUILD_BENCH)
   set(points_rows
       "fps_loop\;fps --n 1000 --npoint 100 --reps 1"
       "fps_step\;fps --n 1000 --npoint 50 --variant step --reps 1"
+      "fps_subgroup\;fps --n 1000 --npoint 100 --variant subgroup --reps 1"
       "ball_query\;ball_query --n 1000 --npoint 100 --reps 1"
       "ball_query_invocation\;ball_query --n 1000 --npoint 100 --reps 1 --ball-variant invocation --separate"
       "scaling\;scaling --ns 500,1000 --npoint 64 --reps 1"

@@ -1,7 +1,7 @@
-// furthest_point_sample (shaders furthest_point_sample and furthest_point_sample_step) against
-// furthest_point_sample_reference: indices and picked coordinates compared exactly, on random,
-// degenerate and tie-heavy clouds, N not a multiple of any workgroup size, npoint above the
-// number of usable points.
+// furthest_point_sample (shaders furthest_point_sample, furthest_point_sample_subgroup and
+// furthest_point_sample_step) against furthest_point_sample_reference: indices and picked
+// coordinates compared exactly, on random, degenerate and tie-heavy clouds, N not a multiple of
+// any workgroup size, npoint above the number of usable points, resumption across dispatches.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -117,8 +117,9 @@ void PrintTo(const FpsCase& c, std::ostream* os) {
 std::vector<FpsCase> cases() {
   const FpsOptions loop{FpsVariant::kLoop, 0, 0, 0};
   const FpsOptions step{FpsVariant::kStep, 0, 0, 0};
+  const FpsOptions subgroup{FpsVariant::kSubgroup, 0, 0, 0};
   std::vector<FpsCase> all;
-  for (const FpsOptions& o : {loop, step}) {
+  for (const FpsOptions& o : {loop, step, subgroup}) {
     for (FpsCase c : std::vector<FpsCase>{
              {Cloud::kRandom, 1, 1, {}},
              {Cloud::kRandom, 3, 8, {}},  // npoint > N
@@ -144,6 +145,31 @@ std::vector<FpsCase> cases() {
   all.push_back({Cloud::kOrigin, 515, 60, {FpsVariant::kLoop, 8, 0, 0}});
   all.push_back({Cloud::kRandom, 777, 100, {FpsVariant::kLoop, 0, 0, 7}});
   all.push_back({Cloud::kWrapped, 40, 20, {FpsVariant::kLoop, 0, 0, 3}});
+  // The subgroup variant: npoint = N, shapes round and odd, workgroups that are not a multiple
+  // of the subgroup size or smaller than one (partial subgroups: lavapipe's are 8 wide, GPUs'
+  // 32 to 128), the GPU default of 1024 invocations (128 subgroups of 8 on lavapipe, so the
+  // final reduction loops over several chunks), resumption after 1, 3 and 7 picks.
+  const auto sub = [](uint32_t local, uint32_t chunk) {
+    return FpsOptions{FpsVariant::kSubgroup, local, 0, chunk};
+  };
+  all.push_back({Cloud::kRandom, 64, 64, sub(0, 0)});
+  all.push_back({Cloud::kRandom, 1024, 1024, sub(0, 0)});
+  all.push_back({Cloud::kRandom, 333, 333, sub(0, 0)});
+  all.push_back({Cloud::kLattice, 512, 512, sub(0, 0)});
+  all.push_back({Cloud::kRandom, 12288, 1, sub(0, 0)});
+  all.push_back({Cloud::kRandom, 3001, 150, sub(1024, 0)});
+  all.push_back({Cloud::kLattice, 250, 120, sub(1024, 0)});
+  all.push_back({Cloud::kRandom, 1000, 100, sub(40, 0)});
+  all.push_back({Cloud::kLattice, 301, 301, sub(12, 0)});
+  all.push_back({Cloud::kOrigin, 515, 60, sub(4, 0)});
+  all.push_back({Cloud::kOrigin, 150, 60, sub(1, 0)});
+  all.push_back({Cloud::kIdentical, 100, 100, sub(12, 0)});
+  all.push_back({Cloud::kAllSkipped, 129, 20, sub(40, 0)});
+  all.push_back({Cloud::kAllSkipped, 37, 6, sub(0, 1)});
+  all.push_back({Cloud::kRandom, 777, 100, sub(0, 7)});
+  all.push_back({Cloud::kLattice, 250, 120, sub(36, 7)});
+  all.push_back({Cloud::kWrapped, 40, 20, sub(0, 3)});
+  all.push_back({Cloud::kWrapped, 45, 45, sub(20, 1)});
   all.push_back({Cloud::kRandom, 1000, 100, {FpsVariant::kStep, 16, 3, 0}});
   all.push_back({Cloud::kLattice, 250, 120, {FpsVariant::kStep, 8, 5, 0}});
   return all;
