@@ -50,13 +50,14 @@ FpsVariant resolve_fps_variant(FpsVariant requested, const std::string& forced,
   if (v == FpsVariant::kAuto && !forced.empty()) v = parse_fps_variant(forced);
   const uint32_t per = (n + local - 1) / local;
   if (v == FpsVariant::kAuto) {
-    // CPU devices keep the loop variant (bench/RESULTS.md, "FPS: subgroup reduction", has both
-    // measured on lavapipe). GPUs take the subgroup variant where they have its operations: NOT
-    // YET MEASURED on a GPU; scripts/gpu-check.sh runs its conformance cases there and times it
-    // inside the full network.
+    // The subgroup variant wherever the device has its operations: on lavapipe it was faster
+    // than the loop variant on Mesa 22.3 (21.4 against 27.3 ms at N = 12288, npoint = 2048) and
+    // slightly faster on Mesa 25.0 (19.3 against 21.0 ms; bench/RESULTS.md, "FPS: subgroup
+    // reduction"). On GPUs this choice is NOT YET MEASURED; scripts/gpu-check.sh runs its
+    // conformance cases there and times it inside the full network.
     if (per > kMaxLoopPer)
       v = FpsVariant::kStep;
-    else if (!device.is_cpu() && fps_subgroup_supported(device))
+    else if (fps_subgroup_supported(device))
       v = FpsVariant::kSubgroup;
     else
       v = FpsVariant::kLoop;

@@ -15,16 +15,16 @@
 //   - kLoop (shaders/furthest_point_sample.comp): one workgroup loops over the picks with the
 //     points in registers and reduces each pick through a radix-8 tree in shared memory, one
 //     barrier per level (3 per pick at 64 invocations, 5 at 1024). 4-5x faster than kStep on
-//     lavapipe at N = 12288; auto picks it on CPU devices whenever the cloud fits (at most 256
-//     points per invocation), and on GPUs without subgroup arithmetic.
+//     lavapipe at N = 12288; auto picks it where the cloud fits (at most 256 points per
+//     invocation) on devices without subgroup arithmetic in compute shaders.
 //   - kSubgroup (shaders/furthest_point_sample_subgroup.comp): the same loop, each pick reduced
 //     with subgroupMax / subgroupMin within each subgroup, one shared slot per subgroup and ONE
 //     barrier per pick, for any subgroup size. Needs subgroup basic + arithmetic operations in
 //     compute shaders (DeviceLimits::subgroup_compute_ops); forcing it on a device without them
-//     is an error naming what is missing. Auto picks it on GPUs that have them when the cloud
-//     fits: NOT YET MEASURED on a GPU; scripts/gpu-check.sh runs its conformance cases there and
-//     times it inside the full network (pvn3d-bench's per-node profile). On lavapipe auto keeps
-//     kLoop (see bench/RESULTS.md).
+//     is an error naming what is missing. Auto picks it where the cloud fits and the device has
+//     them: on lavapipe 1.3x faster than kLoop at N = 12288 on Mesa 22.3, 1.1x on Mesa 25.0. On
+//     GPUs NOT YET MEASURED: scripts/gpu-check.sh runs its conformance cases there and times it
+//     inside the full network (pvn3d-bench's per-node profile).
 //   - kStep (shaders/furthest_point_sample_step.comp): one dispatch per pick over several
 //     workgroups, for any N; auto picks it for larger clouds.
 // PVN3D_FPS=loop|subgroup|step (ContextOptions::variant_overrides["fps"]) forces a variant where

@@ -102,11 +102,11 @@ void main() {
 
   // Every slot starts as a candidate that never wins (distance -1 loses to any usable point's,
   // index kNoIndex to index 0 at -1), so slots no subgroup writes are harmless. The final
-  // reduction reads max(gl_NumSubgroups, ceil(LOCAL / gl_SubgroupSize)) slots: Mesa 22.3's
-  // lavapipe reports gl_NumSubgroups without the last, partial subgroup (measured: at 12 and 36
-  // invocations, 8-wide subgroups, the partial subgroup's candidates were missed; Mesa 25.0
-  // counts it), and a driver that packs invocations differently may have more subgroups than
-  // the ceiling.
+  // reduction reads max(gl_NumSubgroups, ceil(LOCAL / gl_SubgroupSize)) slots: on Mesa 22.3's
+  // lavapipe gl_NumSubgroups falls short when LOCAL is not a multiple of its 8-wide subgroups
+  // (measured: bounded by it, the loop missed the partial subgroup's candidates at 12 and 36
+  // invocations; Mesa 25.0 was right), and a driver that packs invocations differently may
+  // have more subgroups than the ceiling.
   [[unroll]] for (uint s = t; s < 2 * LOCAL; s += LOCAL) {
     s_dist[s] = -1.0;
     s_index[s] = kNoIndex;

@@ -479,7 +479,8 @@ if(PVN3D_BUILD_BENCH)
   endforeach()
   set(points $<TARGET_FILE:pvn3d-bench-points>)
   set(points_rows
-      "fps_loop\;fps --n 1000 --npoint 100 --reps 1"
+      "fps_loop\;fps --n 1000 --npoint 100 --variant loop --reps 1"
+      "fps_auto\;fps --n 1000 --npoint 100 --reps 1"
       "fps_step\;fps --n 1000 --npoint 50 --variant step --reps 1"
       "fps_subgroup\;fps --n 1000 --npoint 100 --variant subgroup --reps 1"
       "ball_query\;ball_query --n 1000 --npoint 100 --reps 1"

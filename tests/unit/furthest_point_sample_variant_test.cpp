@@ -39,13 +39,16 @@ std::string error_of(FpsVariant requested, const std::string& forced, const Devi
   return "";
 }
 
-TEST(FpsVariantChoice, AutoTakesSubgroupOnGpusThatHaveItAndLoopOnCpus) {
+TEST(FpsVariantChoice, AutoTakesSubgroupWhereTheDeviceHasItsOperations) {
   EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "", kGpu, 12288, 1024), FpsVariant::kSubgroup);
-  EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "", kCpu, 12288, 64), FpsVariant::kLoop);
+  EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "", kCpu, 12288, 64), FpsVariant::kSubgroup);
   for (uint32_t ops : {0u, kBasic, kArithmetic}) {
-    const DeviceInfo gpu = device(VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, ops);
-    EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "", gpu, 12288, 1024), FpsVariant::kLoop)
-        << "subgroup ops " << ops;
+    for (VkPhysicalDeviceType type :
+         {VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, VK_PHYSICAL_DEVICE_TYPE_CPU}) {
+      EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "", device(type, ops), 12288, 1024),
+                FpsVariant::kLoop)
+          << "subgroup ops " << ops << ", device type " << type;
+    }
   }
 }
 
@@ -59,8 +62,7 @@ TEST(FpsVariantChoice, AutoTakesStepWhenTheCloudDoesNotFitOneWorkgroup) {
 }
 
 TEST(FpsVariantChoice, TheForcedNameAppliesOnlyWhereTheOptionIsAuto) {
-  EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "subgroup", kCpu, 100, 64),
-            FpsVariant::kSubgroup);
+  EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "loop", kCpu, 100, 64), FpsVariant::kLoop);
   EXPECT_EQ(resolve_fps_variant(FpsVariant::kAuto, "step", kGpu, 100, 64), FpsVariant::kStep);
   EXPECT_EQ(resolve_fps_variant(FpsVariant::kLoop, "subgroup", kGpu, 100, 64), FpsVariant::kLoop);
   const std::string unknown = error_of(FpsVariant::kAuto, "warp", kGpu, 100, 64);
