@@ -496,6 +496,13 @@ if(PVN3D_BUILD_BENCH)
     pvn3d_process_test(bench.points_${name}_smoke EXIT 0 EXPECT "check " COMMAND ${points} ${args})
     set_property(TEST bench.points_${name}_smoke APPEND PROPERTY FAIL_REGULAR_EXPRESSION "${bench_wrong}")
   endforeach()
+  # PVN3D_FPS reaches the FPS op (ContextOptions::from_environment): step runs one dispatch per
+  # pick (the single-workgroup variants 1 here), and a bad value is named.
+  pvn3d_process_test(bench.points_fps_env_forces_step EXIT 0 EXPECT "npoint=10 .* 10 dispatches"
+                     ENV "PVN3D_FPS=step" COMMAND ${points} fps --n 100 --npoint 10 --reps 1)
+  pvn3d_process_test(bench.points_fps_env_variant_checked EXIT 1
+                     EXPECT "unknown FPS variant 'warp' \\(use auto, loop, step or subgroup\\)"
+                     ENV "PVN3D_FPS=warp" COMMAND ${points} fps --n 100 --npoint 10 --reps 1)
   # pvn3d-bench end to end: tiny configuration, 3 frames, the JSON report written.
   pvn3d_process_test(bench.network_smoke EXIT 0
                      EXPECT "FPS +[0-9.]+ \\(median [0-9.]+ ms per frame.*over 3 frames.*top 15 of [0-9]+ nodes.*GFLOP/s.*json-ok"
