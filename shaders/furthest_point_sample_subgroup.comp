@@ -107,12 +107,13 @@ void main() {
   // (measured: bounded by it, the loop missed the partial subgroup's candidates at 12 and 36
   // invocations; Mesa 25.0 was right), and a driver that packs invocations differently may
   // have more subgroups than the ceiling.
-  [[unroll]] for (uint s = t; s < 2 * LOCAL; s += LOCAL) {
-    s_dist[s] = -1.0;
-    s_index[s] = kNoIndex;
+  [[unroll]] for (uint parity = 0; parity < 2; ++parity) {
+    s_dist[parity * LOCAL + t] = -1.0;
+    s_index[parity * LOCAL + t] = kNoIndex;
   }
   const uint slots =
       min(LOCAL, max(gl_NumSubgroups, (LOCAL + gl_SubgroupSize - 1) / gl_SubgroupSize));
+  const uint chunks = (slots + width - 1) / width;
   barrier();
 
   int old = 0;
@@ -149,15 +150,19 @@ void main() {
     barrier();
 
     // The subgroups' candidates, reduced by every subgroup: the index decides ties, so the
-    // result does not depend on the order of the slots.
+    // result does not depend on the order of the slots. The chunk loop's trip count is the same
+    // for every member, so the subgroup operations after it find the whole subgroup there.
     float b = -1.0;
     int bi = kNoIndex;
-    for (uint s = rank; s < slots; s += width) {
-      const float v = s_dist[base + s];
-      const int vi = s_index[base + s];
-      if (v > b || (v == b && vi < bi)) {
-        b = v;
-        bi = vi;
+    for (uint c = 0; c < chunks; ++c) {
+      const uint s = c * width + rank;
+      if (s < slots) {
+        const float v = s_dist[base + s];
+        const int vi = s_index[base + s];
+        if (v > b || (v == b && vi < bi)) {
+          b = v;
+          bi = vi;
+        }
       }
     }
     float pick_best;
