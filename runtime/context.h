@@ -59,8 +59,9 @@ struct ContextOptions {
   bool autotune = false;
 
   // Options with the environment applied (PVN3D_VALIDATION, PVN3D_DEVICE,
-  // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D and PVN3D_CONV into variant_overrides;
-  // pipeline_cache_dir from PVN3D_PIPELINE_CACHE_DIR, XDG_CACHE_HOME or HOME; PVN3D_AUTOTUNE).
+  // PVN3D_KEEP_DRIVERS_LOADED; PVN3D_GEMM, PVN3D_CONV2D, PVN3D_CONV and PVN3D_FPS into
+  // variant_overrides; pipeline_cache_dir from PVN3D_PIPELINE_CACHE_DIR, XDG_CACHE_HOME or HOME;
+  // PVN3D_AUTOTUNE).
   // The environment is read here and nowhere else.
   static ContextOptions from_environment();
 };

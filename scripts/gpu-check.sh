@@ -18,7 +18,8 @@
 # Environment: PVN3D_DEVICE picks the device (default: discrete > integrated > CPU);
 # GPU_CHECK_FILTER narrows the conformance cases (a gtest filter, e.g. for a quick look on
 # lavapipe); GPU_CHECK_FRAMES sets the timed frames per bench run (10); GPU_CHECK_BENCH the bench
-# runs ("full full_fp16 compact"); GPU_CHECK_BUNDLE the bundle folder (build/gpu-check); GPU_CHECK_BUILD
+# runs ("fps full full_fp16 compact": FPS alone in its loop and subgroup variants, the full
+# configuration in fp32 and fp16, the compact model); GPU_CHECK_BUNDLE the bundle folder (build/gpu-check); GPU_CHECK_BUILD
 # the build tree `pack` takes the binaries from (build); GPU_CHECK_DOWNLOAD=0 packs no loader
 # packages (for a machine known to have them, and for the test of this script).
 set -uo pipefail
@@ -28,7 +29,7 @@ bundle=${GPU_CHECK_BUNDLE:-$root/build/gpu-check}
 pack() {
   set -e
   local built=${GPU_CHECK_BUILD:-$root/build}
-  local binaries=(tests/pvn3d_conformance_tests bench/pvn3d-bench)
+  local binaries=(tests/pvn3d_conformance_tests bench/pvn3d-bench bench/pvn3d-bench-points)
   for b in "${binaries[@]}"; do
     if [[ ! -x "$built/$b" ]]; then
       echo "gpu-check: $built/$b is missing; run scripts/build.sh first" >&2
@@ -106,22 +107,26 @@ run() {
   local python
   python=$(command -v python3 || true)
   if [[ -n "$python" ]]; then
-    step conformance 240 "$python" "$root/tools/conformance_report.py" --binary "$conformance" \
+    step conformance 210 "$python" "$root/tools/conformance_report.py" --binary "$conformance" \
       --json "$out/conformance.json" -- --gtest_filter="$filter"
   else
-    step conformance 240 "$conformance" --gtest_filter="$filter" \
+    step conformance 210 "$conformance" --gtest_filter="$filter" \
       --gtest_output="json:$out/conformance.json"
   fi
   local bench="$bundle/bin/pvn3d-bench"
-  for name in ${GPU_CHECK_BENCH:-full full_fp16 compact}; do
+  for name in ${GPU_CHECK_BENCH:-fps full full_fp16 compact}; do
     case $name in
+      fps) for variant in loop subgroup; do
+          step "bench_fps_$variant" 15 "$bundle/bin/pvn3d-bench-points" fps --n 12288 \
+            --npoint 2048 --variant "$variant" --reps 7
+        done ;;
       full) step bench_full 90 "$bench" --config full --precision fp32 --frames "$frames" \
         --warmup 2 --json "$out/bench_full.json" ;;
       full_fp16) step bench_full_fp16 90 "$bench" --config full --precision fp16 \
         --frames "$frames" --warmup 2 --json "$out/bench_full_fp16.json" ;;
       compact) step bench_compact 60 "$bench" --model "$root/models/compact.pvn3d" \
         --frames "$frames" --warmup 2 --json "$out/bench_compact.json" ;;
-      *) echo "gpu-check: GPU_CHECK_BENCH: unknown run '$name' (full, full_fp16, compact)" >&2 &&
+      *) echo "gpu-check: GPU_CHECK_BENCH: unknown run '$name' (fps, full, full_fp16, compact)" >&2 &&
         exit 2 ;;
     esac
   done
@@ -155,6 +160,10 @@ summarize() {
     printf '%s\n' "${steps[@]}"
     echo
     sed -n '/| op /,$p' "$out/conformance.log"
+    for variant in loop subgroup; do
+      [[ -e "$out/bench_fps_$variant.log" ]] &&
+        echo "== FPS $variant: $(grep -E '^time' "$out/bench_fps_$variant.log")"
+    done
     for name in full full_fp16 compact; do
       echo
       echo "== pvn3d-bench ($name)"

@@ -625,10 +625,10 @@ endif()
 # lavapipes, not under the sanitizers).
 if(PVN3D_BUILD_BENCH)
   pvn3d_process_test(gpu_check.pack_and_run EXIT 0
-                     EXPECT "conformance +passed.*bench_compact +passed.*wrote .*summary.json"
+                     EXPECT "conformance +passed.*bench_fps_loop +passed.*bench_fps_subgroup +passed.*bench_compact +passed.*wrote .*summary.json"
                      ENV "GPU_CHECK_BUNDLE=${out}/gpu_check_bundle" "GPU_CHECK_BUILD=${CMAKE_BINARY_DIR}"
                          "GPU_CHECK_DOWNLOAD=0" "GPU_CHECK_FILTER=table/Argmax*" "GPU_CHECK_FRAMES=1"
-                         "GPU_CHECK_BENCH=compact"
+                         "GPU_CHECK_BENCH=fps compact"
                      COMMAND sh -c "${PROJECT_SOURCE_DIR}/scripts/gpu-check.sh pack && ${PROJECT_SOURCE_DIR}/scripts/gpu-check.sh run ${out}/gpu_check_out && grep -q '\"steps\"' ${out}/gpu_check_out/summary.json")
   set_tests_properties(gpu_check.pack_and_run PROPERTIES LABELS slow)
 endif()
