@@ -25,6 +25,33 @@ constexpr uint32_t kTexelLocalX = 8;
 constexpr uint32_t kTexelLocalY = 8;
 // gemm_tiled: fixed in the shader.
 constexpr uint32_t kTiledBlock = 64;
+// gemm_subgroup: a workgroup computes 8 rows x 64 invocations x 4 columns (fixed in the shader).
+constexpr uint32_t kSubgroupLocal = 64;
+constexpr uint32_t kSubgroupRows = 8;
+constexpr uint32_t kSubgroupColumns = 4;
+// gemm_coopmat: a tile is 2 x 2 matrices, one per subgroup.
+constexpr uint32_t kCoopMatSubgroups = 4;
+
+// Shared memory of gemm_coopmat for a shape: the fp16 A and B slices and the fp32 C tile.
+uint64_t coopmat_shared_bytes(const CoopMatShape& s) {
+  return 2ull * s.k * (2 * s.m + 2 * s.n) + 4ull * (2 * s.m) * (2 * s.n);
+}
+
+bool fp16_fp32_subgroup_shape(const CoopMatShape& s) {
+  return s.scope == VK_SCOPE_SUBGROUP_NV && s.a == VK_COMPONENT_TYPE_FLOAT16_NV &&
+         s.b == VK_COMPONENT_TYPE_FLOAT16_NV && s.c == VK_COMPONENT_TYPE_FLOAT32_NV &&
+         s.d == VK_COMPONENT_TYPE_FLOAT32_NV && s.m > 0 && s.n > 0 && s.k > 0;
+}
+
+std::string hex(uint32_t v) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  do {
+    out.insert(out.begin(), digits[v % 16]);
+    v /= 16;
+  } while (v != 0);
+  return "0x" + out;
+}
 
 struct TexelBlock {
   int64_t rows, cols;
@@ -56,6 +83,79 @@ const char* gemm_variant_name(GemmVariant v) {
 
 GemmVariant parse_gemm_variant(const std::string& name) {
   return parse_enum(kGemmVariantNames, name, "GEMM variant");
+}
+
+uint32_t gemm_coopmat_workgroup(const DeviceInfo& device) {
+  const uint64_t wanted =
+      uint64_t{kCoopMatSubgroups} * std::max<uint32_t>(device.limits.subgroup_size, 1);
+  const uint64_t limit = std::min(device.limits.max_compute_workgroup_invocations,
+                                  device.limits.max_compute_workgroup_size[0]);
+  // Fewer subgroups than 4 still compute every matrix (the shader takes them in passes).
+  return static_cast<uint32_t>(
+      wanted <= limit ? wanted : std::max<uint32_t>(device.limits.subgroup_size, 1));
+}
+
+std::optional<CoopMatShape> gemm_coopmat_shape(const DeviceInfo& device) {
+  auto fits = [&](const CoopMatShape& s) {
+    return fp16_fp32_subgroup_shape(s) &&
+           coopmat_shared_bytes(s) <= device.limits.max_compute_shared_memory_size &&
+           device.limits.subgroup_size <= std::min(device.limits.max_compute_workgroup_invocations,
+                                                   device.limits.max_compute_workgroup_size[0]);
+  };
+  for (const std::array<uint32_t, 3> preferred :
+       {std::array<uint32_t, 3>{16, 16, 16}, std::array<uint32_t, 3>{16, 8, 16}})
+    for (const CoopMatShape& s : device.coopmat_shapes)
+      if (s.m == preferred[0] && s.n == preferred[1] && s.k == preferred[2] && fits(s)) return s;
+  for (const CoopMatShape& s : device.coopmat_shapes)
+    if (fits(s)) return s;
+  return std::nullopt;
+}
+
+std::string gemm_variant_unavailable(GemmVariant variant, const DeviceInfo& device,
+                                     bool allow_fp16_operands) {
+  const std::string named = std::string("GEMM variant '") + gemm_variant_name(variant) + "'";
+  const std::string on = " on device '" + device.name + "'";
+  if (variant == GemmVariant::kSubgroup) {
+    if (!device.has_subgroup_ops(kGemmSubgroupOps))
+      return named + " needs the subgroup basic and shuffle operations in compute shaders, which" +
+             " are not offered" + on + " (subgroup size " +
+             std::to_string(device.limits.subgroup_size) + ", compute ops " +
+             hex(device.limits.subgroup_compute_ops) + ")";
+  } else if (variant == GemmVariant::kCoopMat) {
+    if (!allow_fp16_operands)
+      return named + " rounds X and W to fp16, which this GEMM's precision does not allow " +
+             "(GemmOptions::allow_fp16_operands is off)";
+    if (!device.features.cooperative_matrix_nv)
+      return named + " needs VK_NV_cooperative_matrix for compute shaders, which is not offered" +
+             on;
+    if (!device.features.shader_float16)
+      return named + " needs the shaderFloat16 feature, which is not offered" + on;
+    if (!device.features.vulkan_memory_model)
+      return named + " needs the vulkanMemoryModel feature, which is not offered" + on;
+    if (!device.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT))
+      return named + " needs the subgroup basic operations in compute shaders, which are not " +
+             "offered" + on;
+    if (!gemm_coopmat_shape(device)) {
+      std::string listed;
+      for (const CoopMatShape& s : device.coopmat_shapes)
+        listed += (listed.empty() ? "" : ", ") + s.str();
+      return named + " needs an fp16 x fp16 + fp32 -> fp32 subgroup cooperative-matrix shape " +
+             "that fits the device's shared memory; device '" + device.name + "' lists " +
+             (listed.empty() ? std::string("none") : listed);
+    }
+  }
+  return {};
+}
+
+std::vector<GemmVariant> gemm_tuning_candidates(const DeviceInfo& device, bool texel_ok,
+                                                bool allow_fp16_operands) {
+  std::vector<GemmVariant> candidates;
+  if (texel_ok) candidates.assign(std::begin(kGemmTexelVariants), std::end(kGemmTexelVariants));
+  if (device.is_cpu()) return candidates;
+  candidates.push_back(GemmVariant::kTiled);
+  for (GemmVariant v : {GemmVariant::kSubgroup, GemmVariant::kCoopMat})
+    if (gemm_variant_unavailable(v, device, allow_fp16_operands).empty()) candidates.push_back(v);
+  return candidates;
 }
 
 int64_t gemm_padded_rows(int64_t m) {
@@ -99,24 +199,31 @@ GemmVariant GemmOp::resolve(const OpRecorder& rec, int64_t n) const {
       rec.texel_buffer_fits(x_vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT,
                             static_cast<uint64_t>(k_ * n / (x_vec4 ? 4 : 1))) &&
       rec.texel_buffer_fits(VK_FORMAT_R32G32B32A32_SFLOAT, static_cast<uint64_t>(k_ * mpad_ / 4));
-  if (v == GemmVariant::kAuto && rec.tuner() && texel_ok) v = tuned(rec, n);
+  if (v == GemmVariant::kAuto && rec.tuner()) v = tuned(rec, n, texel_ok);
   if (v == GemmVariant::kAuto)
     v = rec.device().is_cpu() && texel_ok ? GemmVariant::kTexel : GemmVariant::kTiled;
   if (is_texel_variant(v) && !texel_ok)
     throw GraphError("the texel GEMM cannot read x [" + std::to_string(k_) + ", " +
                      std::to_string(n) + "] as a texel buffer on this device; use the tiled one");
+  const std::string missing =
+      gemm_variant_unavailable(v, rec.device(), options_.allow_fp16_operands);
+  if (!missing.empty()) throw GraphError(missing);
   return v;
 }
 
-// Candidates: every texel block, and on GPUs the shared-memory tiled GEMM as well (on lavapipe
-// it runs about 10x slower than the texel GEMM, bench/RESULTS.md, so it is not timed there).
-GemmVariant GemmOp::tuned(const OpRecorder& rec, int64_t n) const {
+// Candidates: gemm_tuning_candidates(); a single one is used without timing.
+GemmVariant GemmOp::tuned(const OpRecorder& rec, int64_t n, bool texel_ok) const {
+  const std::vector<GemmVariant> variants =
+      gemm_tuning_candidates(rec.device(), texel_ok, options_.allow_fp16_operands);
+  if (variants.empty()) return GemmVariant::kAuto;
+  if (variants.size() == 1) return variants.front();
   std::vector<std::string> candidates;
-  for (GemmVariant v : kGemmTexelVariants)
+  for (GemmVariant v : variants)
     candidates.emplace_back(gemm_variant_name(v));
-  if (!rec.device().is_cpu()) candidates.emplace_back(gemm_variant_name(GemmVariant::kTiled));
-  const std::string shape =
-      "M=" + std::to_string(m_) + " K=" + std::to_string(k_) + " N=" + std::to_string(n);
+  // fp16 operands widen the candidate set: such plans have their own choice.
+  const std::string shape = "M=" + std::to_string(m_) + " K=" + std::to_string(k_) +
+                            " N=" + std::to_string(n) +
+                            (options_.allow_fp16_operands ? " fp16" : "");
   const int64_t columns = tuning_columns(n);
   return parse_gemm_variant(
       rec.tuner()->choose("gemm", shape, candidates, [&](const std::string& name) {
@@ -133,12 +240,10 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
   } push{checked_u32(m_, "M"), checked_u32(n, "N"), checked_u32(k_, "K"),
          checked_u32(mpad_, "Mpad")};
 
-  // gemm_texel: the K loop and the bias and store loops (8 + 1, 8 x (2 + 1)); gemm_tiled: per
-  // 16-deep slice of K the slice loop, its staging loop (2 + 1) and its product loop (16 + 1).
-  expect_within_loop_budget(
-      rec, static_cast<uint64_t>(std::max<int64_t>(k_ + 40, 21 * int64_t{ceil_div(k_, 16)} + 50)),
-      "gemm with K = " + std::to_string(k_));
   const GemmVariant variant = resolve(rec, n);
+  expect_within_loop_budget(
+      rec, loop_worst_case(rec, variant),
+      std::string("gemm_") + gemm_variant_name(variant) + " with K = " + std::to_string(k_));
   if (is_texel_variant(variant)) {
     const bool x_vec4 = n % 4 == 0;
     const TexelBlock block = texel_block(variant);
@@ -157,6 +262,29 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     const std::array<uint32_t, 3> groups{group_count(ceil_div(n, block.cols), kTexelLocalX),
                                          group_count(ceil_div(m_, block.rows), kTexelLocalY), 1};
     rec.dispatch(pipe, bindings, push, groups);
+  } else if (variant == GemmVariant::kSubgroup) {
+    const Pipeline& pipe =
+        rec.pipeline(shaders::gemm_subgroup, SpecConstants().set_bool(0, options_.relu));
+    const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
+                                Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{
+        group_count(ceil_div(n, int64_t{kSubgroupColumns}), kSubgroupLocal),
+        group_count(m_, kSubgroupRows), 1};
+    rec.dispatch(pipe, bindings, push, groups);
+  } else if (variant == GemmVariant::kCoopMat) {
+    const CoopMatShape shape = *gemm_coopmat_shape(rec.device());  // resolve() checked it
+    SpecConstants spec;
+    spec.set(0, gemm_coopmat_workgroup(rec.device()))
+        .set_bool(1, options_.relu)
+        .set(2, shape.m)
+        .set(3, shape.n)
+        .set(4, shape.k);
+    const Pipeline& pipe = rec.pipeline(shaders::gemm_coopmat, spec);
+    const Binding bindings[] = {Binding::read(in[0]), Binding::read(in[1]), Binding::read(in[2]),
+                                Binding::write(out[0])};
+    const std::array<uint32_t, 3> groups{group_count(n, int64_t{2} * shape.n),
+                                         group_count(m_, int64_t{2} * shape.m), 1};
+    rec.dispatch(pipe, bindings, push, groups);
   } else {
     const Pipeline& pipe =
         rec.pipeline(shaders::gemm_tiled, SpecConstants().set_bool(0, options_.relu));
@@ -165,6 +293,31 @@ void GemmOp::record(OpRecorder& rec, const std::vector<BoundTensor>& in,
     const std::array<uint32_t, 3> groups{group_count(n, kTiledBlock), group_count(m_, kTiledBlock),
                                          1};
     rec.dispatch(pipe, bindings, push, groups);
+  }
+}
+
+// Loop runs per SIMD group and dispatch, counted as docs/developing.md "The loop budget" says.
+uint64_t GemmOp::loop_worst_case(const OpRecorder& rec, GemmVariant variant) const {
+  const uint64_t k = static_cast<uint64_t>(k_);
+  switch (variant) {
+    case GemmVariant::kTiled:  // per 16-deep slice: the slice loop, staging (2 + 1), product (17)
+      return 21 * ceil_div(k, uint64_t{16}) + 50;
+    case GemmVariant::kSubgroup:  // both K loops run (gemm_subgroup.comp): 3K + 1 and K + 1
+      return 4 * k + 10;
+    case GemmVariant::kCoopMat: {  // only on GPUs, which have no loop budget; counted anyway
+      const CoopMatShape s = *gemm_coopmat_shape(rec.device());
+      const uint64_t wg = gemm_coopmat_workgroup(rec.device());
+      const uint64_t subgroups =
+          std::max<uint64_t>(wg / std::max<uint32_t>(rec.device().limits.subgroup_size, 1), 1);
+      const uint64_t passes = ceil_div(uint64_t{kCoopMatSubgroups}, subgroups);
+      const uint64_t slices = ceil_div(k, uint64_t{s.k});
+      const uint64_t staging =
+          ceil_div(uint64_t{2} * s.m * s.k, wg) + 1 + ceil_div(uint64_t{2} * s.n * s.k, wg) + 1;
+      return passes + 1 + passes * (slices + 1 + slices * staging) +
+             ceil_div(uint64_t{4} * s.m * s.n, wg) + 1;
+    }
+    default:  // gemm_texel: the K loop and the bias and store loops (8 + 1, 8 x (2 + 1))
+      return k + 40;
   }
 }
 

@@ -23,10 +23,12 @@ double time_gemm_variant(Context& ctx, int64_t m, int64_t k, int64_t n, GemmVari
   const std::vector<float> bias(static_cast<size_t>(m), 0.5f);
   Graph g;
   const TensorId x = g.input("x", f32({k, n}));
-  g.output("y", add_gemm(g, "gemm", x, w, bias, m, k, {.relu = true, .variant = variant}));
-  PlanOptions options;
-  options.profile = true;
-  Plan plan(ctx, std::move(g), options);
+  const GemmOptions options{
+      .relu = true, .variant = variant, .allow_fp16_operands = variant == GemmVariant::kCoopMat};
+  g.output("y", add_gemm(g, "gemm", x, w, bias, m, k, options));
+  PlanOptions plan_options;
+  plan_options.profile = true;
+  Plan plan(ctx, std::move(g), plan_options);
   plan.set_input("x", std::vector<float>(static_cast<size_t>(k * n), 0.25f));
   double best = std::numeric_limits<double>::infinity();
   for (int r = 0; r <= reps; ++r) {

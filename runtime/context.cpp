@@ -215,6 +215,9 @@ void Context::adopt_device(const ExternalDevice& ext, const ContextOptions& opti
   if (ext.push_descriptors && !info_.has_push_descriptor)
     throw Error("the application says VK_KHR_push_descriptor is enabled, but device '" +
                 info_.name + "' does not offer it");
+  // Which optional features the application enabled is not known: the variants that need them
+  // are not offered on its device.
+  info_.features = DeviceFeatures{};
   queue_family_ = ext.queue_family;
   info_.compute_queue_family = static_cast<int>(ext.queue_family);
   info_.timestamp_valid_bits = family.timestampValidBits;
@@ -324,8 +327,28 @@ void Context::create_device(const ContextOptions& options) {
   queue.queueCount = 1;
   queue.pQueuePriorities = &priority;
 
+  // The optional features the device has are enabled (enabling costs nothing), so that
+  // info_.features says what shaders may use. VK_NV_cooperative_matrix (gemm_coopmat) only with
+  // what its shader needs besides: fp16 arithmetic and the Vulkan memory model
+  // (GL_KHR_memory_scope_semantics); without them it stays off and the variant is not offered.
+  DeviceFeatures& features = info_.features;
+  features.cooperative_matrix_nv =
+      features.cooperative_matrix_nv && features.shader_float16 && features.vulkan_memory_model;
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV coopmat{};
+  coopmat.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV;
+  coopmat.cooperativeMatrix = VK_TRUE;
+  VkPhysicalDeviceVulkan12Features v12{};
+  v12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
+  v12.shaderFloat16 = features.shader_float16 ? VK_TRUE : VK_FALSE;
+  v12.vulkanMemoryModel = features.vulkan_memory_model ? VK_TRUE : VK_FALSE;
+  if (features.cooperative_matrix_nv) {
+    extensions.push_back(VK_NV_COOPERATIVE_MATRIX_EXTENSION_NAME);
+    v12.pNext = &coopmat;
+  }
+
   VkDeviceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+  info.pNext = &v12;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue;
   info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());

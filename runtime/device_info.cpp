@@ -47,7 +47,74 @@ std::string device_list(const std::vector<DeviceInfo>& devices) {
   return out.str();
 }
 
+const char* component_type_name(VkComponentTypeNV t) {
+  switch (t) {
+    case VK_COMPONENT_TYPE_FLOAT16_NV:
+      return "f16";
+    case VK_COMPONENT_TYPE_FLOAT32_NV:
+      return "f32";
+    case VK_COMPONENT_TYPE_FLOAT64_NV:
+      return "f64";
+    case VK_COMPONENT_TYPE_SINT8_NV:
+      return "s8";
+    case VK_COMPONENT_TYPE_UINT8_NV:
+      return "u8";
+    case VK_COMPONENT_TYPE_SINT32_NV:
+      return "s32";
+    case VK_COMPONENT_TYPE_UINT32_NV:
+      return "u32";
+    default:
+      return "?";
+  }
+}
+
+// The optional features (DeviceFeatures) and, with VK_NV_cooperative_matrix, its shapes.
+void query_features(VkPhysicalDevice device, bool has_coopmat_ext, DeviceInfo& info) {
+  if (info.api_version < VK_API_VERSION_1_2) return;  // Vulkan12Features needs 1.2
+  VkPhysicalDeviceVulkan12Features v12{};
+  v12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV coopmat{};
+  coopmat.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV;
+  VkPhysicalDeviceFeatures2 features{};
+  features.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+  features.pNext = &v12;
+  // Only chained where the device lists the extension.
+  if (has_coopmat_ext) v12.pNext = &coopmat;
+  vkGetPhysicalDeviceFeatures2(device, &features);
+  info.features.shader_float16 = v12.shaderFloat16 == VK_TRUE;
+  info.features.vulkan_memory_model = v12.vulkanMemoryModel == VK_TRUE;
+  if (!has_coopmat_ext || coopmat.cooperativeMatrix != VK_TRUE ||
+      vkGetPhysicalDeviceCooperativeMatrixPropertiesNV == nullptr)
+    return;
+
+  VkPhysicalDeviceCooperativeMatrixPropertiesNV props{};
+  props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_PROPERTIES_NV;
+  VkPhysicalDeviceProperties2 props2{};
+  props2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+  props2.pNext = &props;
+  vkGetPhysicalDeviceProperties2(device, &props2);
+  info.features.cooperative_matrix_nv =
+      (props.cooperativeMatrixSupportedStages & VK_SHADER_STAGE_COMPUTE_BIT) != 0;
+
+  uint32_t count = 0;
+  vkGetPhysicalDeviceCooperativeMatrixPropertiesNV(device, &count, nullptr);
+  std::vector<VkCooperativeMatrixPropertiesNV> shapes(count);
+  for (auto& shape : shapes)
+    shape.sType = VK_STRUCTURE_TYPE_COOPERATIVE_MATRIX_PROPERTIES_NV;
+  if (count > 0) vkGetPhysicalDeviceCooperativeMatrixPropertiesNV(device, &count, shapes.data());
+  shapes.resize(count);
+  for (const auto& p : shapes)
+    info.coopmat_shapes.push_back(
+        {p.MSize, p.NSize, p.KSize, p.AType, p.BType, p.CType, p.DType, p.scope});
+}
+
 }  // namespace
+
+std::string CoopMatShape::str() const {
+  return std::to_string(m) + "x" + std::to_string(n) + "x" + std::to_string(k) + " " +
+         component_type_name(a) + "*" + component_type_name(b) + "+" + component_type_name(c) +
+         "->" + component_type_name(d) + (scope == VK_SCOPE_SUBGROUP_NV ? "" : " (not subgroup)");
+}
 
 const char* device_type_name(VkPhysicalDeviceType type) {
   switch (type) {
@@ -133,9 +200,12 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   vkEnumerateDeviceExtensionProperties(device, nullptr, &ext_count, nullptr);
   std::vector<VkExtensionProperties> exts(ext_count);
   vkEnumerateDeviceExtensionProperties(device, nullptr, &ext_count, exts.data());
+  bool has_coopmat_ext = false;
   for (const auto& e : exts) {
     if (std::strcmp(e.extensionName, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME) == 0)
       info.has_push_descriptor = true;
+    if (std::strcmp(e.extensionName, VK_NV_COOPERATIVE_MATRIX_EXTENSION_NAME) == 0)
+      has_coopmat_ext = true;
   }
 
   VkPhysicalDeviceProperties basic{};
@@ -192,6 +262,7 @@ DeviceInfo query_device_info(VkPhysicalDevice device, uint32_t index) {
   if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)
     lim.subgroup_compute_ops = subgroup.supportedOperations;
   lim.timestamp_period_ns = l.timestampPeriod;
+  query_features(device, has_coopmat_ext, info);
 
   VkPhysicalDeviceMemoryProperties mem{};
   vkGetPhysicalDeviceMemoryProperties(device, &mem);
@@ -291,7 +362,14 @@ std::string describe_device(const DeviceInfo& d) {
       << l.max_compute_workgroup_size[0] << "x" << l.max_compute_workgroup_size[1] << "x"
       << l.max_compute_workgroup_size[2] << ", count " << l.max_compute_workgroup_count[0] << "x"
       << l.max_compute_workgroup_count[1] << "x" << l.max_compute_workgroup_count[2] << "\n"
-      << "   subgroup size   " << l.subgroup_size << "\n"
+      << "   subgroup size   " << l.subgroup_size << ", compute ops 0x" << std::hex
+      << l.subgroup_compute_ops << std::dec << "\n"
+      << "   float16         " << (d.features.shader_float16 ? "yes" : "no")
+      << ", Vulkan memory model " << (d.features.vulkan_memory_model ? "yes" : "no") << "\n"
+      << "   coop matrix     " << (d.features.cooperative_matrix_nv ? "" : "no");
+  for (size_t i = 0; d.features.cooperative_matrix_nv && i < d.coopmat_shapes.size(); ++i)
+    out << (i ? ", " : "") << d.coopmat_shapes[i].str();
+  out << "\n"
       << "   push constants  " << l.max_push_constants_size << " B\n"
       << "   push descriptor " << (d.has_push_descriptor ? "yes" : "no") << "\n"
       << "   timestamps      " << d.timestamp_valid_bits << " valid bits, " << l.timestamp_period_ns

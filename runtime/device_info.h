@@ -33,6 +33,29 @@ struct DeviceLimits {
   float timestamp_period_ns = 0;
 };
 
+// One shape the device's cooperative-matrix units multiply at subgroup scope, as
+// vkGetPhysicalDeviceCooperativeMatrixPropertiesNV lists it: D (M x N) = A (M x K) B (K x N) + C.
+struct CoopMatShape {
+  uint32_t m = 0, n = 0, k = 0;
+  VkComponentTypeNV a = VK_COMPONENT_TYPE_FLOAT16_NV;
+  VkComponentTypeNV b = VK_COMPONENT_TYPE_FLOAT16_NV;
+  VkComponentTypeNV c = VK_COMPONENT_TYPE_FLOAT32_NV;
+  VkComponentTypeNV d = VK_COMPONENT_TYPE_FLOAT32_NV;
+  VkScopeNV scope = VK_SCOPE_SUBGROUP_NV;
+  // "16x16x16 f16*f16+f32->f32"
+  std::string str() const;
+};
+
+// Optional device features some shader variants need, as the device reports them (and, once a
+// Context opened the device, only those it enabled: runtime/context.cpp).
+struct DeviceFeatures {
+  bool shader_float16 = false;       // VkPhysicalDeviceVulkan12Features::shaderFloat16
+  bool vulkan_memory_model = false;  // VkPhysicalDeviceVulkan12Features::vulkanMemoryModel
+  // VK_NV_cooperative_matrix is listed, its cooperativeMatrix feature is on and compute shaders
+  // may use it (cooperativeMatrixSupportedStages).
+  bool cooperative_matrix_nv = false;
+};
+
 struct DeviceInfo {
   uint32_t index = 0;  // position in vkEnumeratePhysicalDevices
   std::string name;
@@ -57,9 +80,16 @@ struct DeviceInfo {
   uint64_t device_local_bytes = 0;
   DeviceLimits limits;
   bool has_push_descriptor = false;
+  DeviceFeatures features;
+  // Every shape VK_NV_cooperative_matrix lists (empty without it), in the driver's order.
+  std::vector<CoopMatShape> coopmat_shapes;
   int compute_queue_family = -1;  // -1: no queue family can run compute
   uint32_t timestamp_valid_bits = 0;
 
+  // Whether compute shaders have every VkSubgroupFeatureFlagBits in `ops`.
+  bool has_subgroup_ops(uint32_t ops) const {
+    return limits.subgroup_size > 0 && (limits.subgroup_compute_ops & ops) == ops;
+  }
   // Why this device cannot be used, or empty when it can.
   std::string unusable_reason() const;
   bool is_cpu() const { return type == VK_PHYSICAL_DEVICE_TYPE_CPU; }

@@ -14,6 +14,7 @@ namespace pvn3d::vkfn {
 PVN3D_VK_DEFINE(vkGetInstanceProcAddr)
 PVN3D_VK_GLOBAL_FUNCTIONS(PVN3D_VK_DEFINE)
 PVN3D_VK_INSTANCE_FUNCTIONS(PVN3D_VK_DEFINE)
+PVN3D_VK_OPTIONAL_INSTANCE_FUNCTIONS(PVN3D_VK_DEFINE)
 #undef PVN3D_VK_DEFINE
 
 namespace {
@@ -74,6 +75,10 @@ void load_instance_functions(VkInstance instance) {
   if (name == nullptr) missing += std::string(missing.empty() ? "" : ", ") + #name;
     PVN3D_VK_INSTANCE_FUNCTIONS(PVN3D_VK_LOAD_INSTANCE)
 #undef PVN3D_VK_LOAD_INSTANCE
+#define PVN3D_VK_LOAD_OPTIONAL(name) \
+  name = reinterpret_cast<PFN_##name>(vkGetInstanceProcAddr(instance, #name));
+    PVN3D_VK_OPTIONAL_INSTANCE_FUNCTIONS(PVN3D_VK_LOAD_OPTIONAL)
+#undef PVN3D_VK_LOAD_OPTIONAL
     if (!missing.empty()) {
       instance_error = "the Vulkan loader does not provide: " + missing +
                        " (a Vulkan 1.2 loader is needed: install libvulkan1)";

@@ -85,10 +85,15 @@ namespace pvn3d::vkfn {
   X(vkGetFenceStatus)                         \
   X(vkResetFences)
 
+// Extension commands a device may lack: nullptr when the loader does not provide them (callers
+// check, and use them only for devices that list the extension).
+#define PVN3D_VK_OPTIONAL_INSTANCE_FUNCTIONS(X) X(vkGetPhysicalDeviceCooperativeMatrixPropertiesNV)
+
 #define PVN3D_VK_DECLARE(name) extern PFN_##name name;
 PVN3D_VK_DECLARE(vkGetInstanceProcAddr)
 PVN3D_VK_GLOBAL_FUNCTIONS(PVN3D_VK_DECLARE)
 PVN3D_VK_INSTANCE_FUNCTIONS(PVN3D_VK_DECLARE)
+PVN3D_VK_OPTIONAL_INSTANCE_FUNCTIONS(PVN3D_VK_DECLARE)
 #undef PVN3D_VK_DECLARE
 
 // Opens the loader and fetches the global commands. Thread-safe, runs once; throws

@@ -581,6 +581,24 @@ pvn3d_process_test(conformance.report_table_and_json EXIT 0
                            --binary ${conformance} --json ${out}/conformance_report.json --
                            --gtest_filter=table/ArgmaxConformance.*:table/GemmConformance.*)
 
+# gemm_subgroup at subgroup size 4 (llvmpipe with 128-bit vectors): narrower than the shader's 8
+# rows, the path where each lane reads its W values itself. The size is checked, not assumed.
+pvn3d_process_test(conformance.gemm_subgroup_at_subgroup_size_4 EXIT 0
+                   EXPECT "\\[  PASSED  \\] 13 tests"
+                   ENV "PVN3D_DEVICE=llvmpipe" "LP_NATIVE_VECTOR_WIDTH=128" "PVN3D_EXPECT_SUBGROUP_SIZE=4"
+                   COMMAND ${conformance} --gtest_filter=table/GpuGemmConformance.MatchesReference/gemm_subgroup*:*.GemmSubgroupRunsAtTheExpectedSubgroupSize)
+set_property(TEST conformance.gemm_subgroup_at_subgroup_size_4 APPEND PROPERTY
+             FAIL_REGULAR_EXPRESSION "SKIPPED")
+
+# Every compiled shader through spirv-val for the build's target (cmake/shaders.cmake: vulkan1.2),
+# the cooperative-matrix and subgroup GEMMs among them by name.
+find_program(PVN3D_SPIRV_VAL spirv-val)
+pvn3d_require(PVN3D_SPIRV_VAL "spirv-val" spirv-tools)
+pvn3d_process_test(shaders.spirv_val EXIT 0 NO_VALIDATION
+                   EXPECT "spirv_val_shaders: [0-9]+ shaders valid for vulkan1.2"
+                   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/spirv_val_shaders.sh ${PVN3D_SPIRV_VAL}
+                           ${PROJECT_BINARY_DIR}/shaders vulkan1.2 gemm_coopmat gemm_subgroup)
+
 # The sanitizer stage's own check (scripts/test-sanitizers.sh): a leak of ours in a binary that
 # uses the device must still be reported by LeakSanitizer and fail, now that the drivers stay
 # mapped (runtime/driver_pinning.h); the same binary without the leak must pass clean.
