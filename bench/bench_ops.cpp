@@ -1,7 +1,7 @@
 // pvn3d-bench-ops: times single ops on the device with GPU timestamps.
 //
 //   pvn3d-bench-ops gemm [--m 1024] [--k 1792] [--n 12288] [--variant
-//   auto|texel|texel8x4|texel4x8|texel4x4|tiled]
+//   auto|texel|texel8x4|texel4x8|texel4x4|tiled|subgroup|coopmat]
 //                        [--relu] [--reps 5] [--warmup 1] [--json]
 //   pvn3d-bench-ops conv2d [--cin 256] [--cout 256] [--h 60] [--w 80] [--k 3] ... (see
 //                        bench/conv2d_bench.cpp)
@@ -57,8 +57,11 @@ int bench_gemm(const Args& a) {
 
   Graph g;
   TensorId xt = g.input("x", f32({a.k, a.n}));
+  // gemm_coopmat rounds X and W to fp16 (kernels/gemm.h): only it is allowed to.
+  const bool fp16 = a.variant == kernels::GemmVariant::kCoopMat;
   TensorId y =
-      kernels::add_gemm(g, "gemm", xt, w, b, a.m, a.k, {.relu = a.relu, .variant = a.variant});
+      kernels::add_gemm(g, "gemm", xt, w, b, a.m, a.k,
+                        {.relu = a.relu, .variant = a.variant, .allow_fp16_operands = fp16});
   g.output("y", y);
   Plan plan(ctx, std::move(g), {.profile = true});
   plan.set_input("x", x);
@@ -80,7 +83,9 @@ int bench_gemm(const Args& a) {
     const double err = std::fabs(out[i * a.n + j] - ref) / std::max(1.0, std::fabs(ref));
     worst = std::max(worst, std::isnan(out[i * a.n + j]) ? INFINITY : err);
   }
-  if (!(worst <= 1e-3)) {
+  // fp16 operands: each product off by up to 2^-10 relative, of random sign over K terms; 1e-2
+  // still catches a wrong kernel (wrong tiles are off by O(1)).
+  if (!(worst <= (fp16 ? 1e-2 : 1e-3))) {
     std::cerr << "pvn3d-bench-ops: gemm result is wrong (relative error " << worst << ")\n";
     return 1;
   }
@@ -126,7 +131,8 @@ int main(int argc, char** argv) {
   gemm->add_option("--n", a.n, "columns of X and Y (12288)")
       ->transform(cli::integer_in(1, 1 << 24));
   gemm->add_option("--variant", a.variant_name,
-                   "auto, texel, texel8x4, texel4x8, texel4x4 or tiled (auto)")
+                   "auto, texel, texel8x4, texel4x8, texel4x4, tiled, subgroup or coopmat "
+                   "(coopmat: fp16 operands) (auto)")
       ->check(cli::accepted_by(kernels::parse_gemm_variant));
   gemm->add_flag("--relu", a.relu, "fuse a ReLU");
   gemm->add_option("--reps", a.reps, "timed repetitions (5)")

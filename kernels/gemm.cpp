@@ -25,10 +25,10 @@ constexpr uint32_t kTexelLocalX = 8;
 constexpr uint32_t kTexelLocalY = 8;
 // gemm_tiled: fixed in the shader.
 constexpr uint32_t kTiledBlock = 64;
-// gemm_subgroup: a workgroup computes 8 rows x 64 invocations x 4 columns (fixed in the shader).
+// gemm_subgroup: a workgroup computes 8 rows x 64 invocations x 8 columns (fixed in the shader).
 constexpr uint32_t kSubgroupLocal = 64;
 constexpr uint32_t kSubgroupRows = 8;
-constexpr uint32_t kSubgroupColumns = 4;
+constexpr uint32_t kSubgroupColumns = 8;
 // gemm_coopmat: a tile is 2 x 2 matrices, one per subgroup.
 constexpr uint32_t kCoopMatSubgroups = 4;
 
@@ -97,7 +97,8 @@ uint32_t gemm_coopmat_workgroup(const DeviceInfo& device) {
 
 std::optional<CoopMatShape> gemm_coopmat_shape(const DeviceInfo& device) {
   auto fits = [&](const CoopMatShape& s) {
-    return fp16_fp32_subgroup_shape(s) &&
+    // Dimensions in multiples of 8 keep every matrix load and store of the shader 16-byte aligned.
+    return fp16_fp32_subgroup_shape(s) && s.m % 8 == 0 && s.n % 8 == 0 && s.k % 8 == 0 &&
            coopmat_shared_bytes(s) <= device.limits.max_compute_shared_memory_size &&
            device.limits.subgroup_size <= std::min(device.limits.max_compute_workgroup_invocations,
                                                    device.limits.max_compute_workgroup_size[0]);
@@ -130,8 +131,9 @@ std::string gemm_variant_unavailable(GemmVariant variant, const DeviceInfo& devi
              on;
     if (!device.features.shader_float16)
       return named + " needs the shaderFloat16 feature, which is not offered" + on;
-    if (!device.features.vulkan_memory_model)
-      return named + " needs the vulkanMemoryModel feature, which is not offered" + on;
+    if (!device.features.vulkan_memory_model || !device.features.vulkan_memory_model_device_scope)
+      return named + " needs the vulkanMemoryModel and vulkanMemoryModelDeviceScope features, " +
+             "which are not both offered" + on;
     if (!device.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT))
       return named + " needs the subgroup basic operations in compute shaders, which are not " +
              "offered" + on;

@@ -70,8 +70,8 @@ inline constexpr uint32_t kGemmSubgroupOps =
 std::string gemm_variant_unavailable(GemmVariant variant, const DeviceInfo& device,
                                      bool allow_fp16_operands);
 // The matrix shape gemm_coopmat uses on `device`: an fp16 x fp16 + fp32 -> fp32 subgroup shape
-// the device lists, 16x16x16 first, then 16x8x16, else the first listed whose workgroup and shared
-// memory fit the device; nullopt when there is none.
+// the device lists, 16x16x16 first, then 16x8x16, else the first listed with dimensions in
+// multiples of 8 whose workgroup and shared memory fit the device; nullopt when there is none.
 std::optional<CoopMatShape> gemm_coopmat_shape(const DeviceInfo& device);
 // Invocations in a gemm_coopmat workgroup on `device`: 4 subgroups where the device allows it.
 uint32_t gemm_coopmat_workgroup(const DeviceInfo& device);

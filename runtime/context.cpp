@@ -327,28 +327,29 @@ void Context::create_device(const ContextOptions& options) {
   queue.queueCount = 1;
   queue.pQueuePriorities = &priority;
 
-  // The optional features the device has are enabled (enabling costs nothing), so that
-  // info_.features says what shaders may use. VK_NV_cooperative_matrix (gemm_coopmat) only with
-  // what its shader needs besides: fp16 arithmetic and the Vulkan memory model
-  // (GL_KHR_memory_scope_semantics); without them it stays off and the variant is not offered.
+  // VK_NV_cooperative_matrix (gemm_coopmat) with what its shader needs: fp16 arithmetic and the
+  // Vulkan memory model (GL_KHR_memory_scope_semantics), whose device scope must be enabled with it
+  // or every shader with device-scope barriers becomes invalid (VUID-RuntimeSpirv-
+  // vulkanMemoryModel-06265). Enabled only where the device has all of it; otherwise none of these
+  // features is enabled and info_.features says so, so the variant is not offered.
   DeviceFeatures& features = info_.features;
-  features.cooperative_matrix_nv =
-      features.cooperative_matrix_nv && features.shader_float16 && features.vulkan_memory_model;
-  VkPhysicalDeviceCooperativeMatrixFeaturesNV coopmat{};
-  coopmat.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV;
-  coopmat.cooperativeMatrix = VK_TRUE;
+  const bool coopmat = features.cooperative_matrix_nv && features.shader_float16 &&
+                       features.vulkan_memory_model && features.vulkan_memory_model_device_scope;
+  if (!coopmat) features = DeviceFeatures{};
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV coopmat_features{};
+  coopmat_features.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV;
+  coopmat_features.cooperativeMatrix = VK_TRUE;
   VkPhysicalDeviceVulkan12Features v12{};
   v12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
-  v12.shaderFloat16 = features.shader_float16 ? VK_TRUE : VK_FALSE;
-  v12.vulkanMemoryModel = features.vulkan_memory_model ? VK_TRUE : VK_FALSE;
-  if (features.cooperative_matrix_nv) {
-    extensions.push_back(VK_NV_COOPERATIVE_MATRIX_EXTENSION_NAME);
-    v12.pNext = &coopmat;
-  }
+  v12.shaderFloat16 = VK_TRUE;
+  v12.vulkanMemoryModel = VK_TRUE;
+  v12.vulkanMemoryModelDeviceScope = VK_TRUE;
+  v12.pNext = &coopmat_features;
+  if (coopmat) extensions.push_back(VK_NV_COOPERATIVE_MATRIX_EXTENSION_NAME);
 
   VkDeviceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  info.pNext = &v12;
+  if (coopmat) info.pNext = &v12;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue;
   info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());

@@ -83,6 +83,7 @@ void query_features(VkPhysicalDevice device, bool has_coopmat_ext, DeviceInfo& i
   vkGetPhysicalDeviceFeatures2(device, &features);
   info.features.shader_float16 = v12.shaderFloat16 == VK_TRUE;
   info.features.vulkan_memory_model = v12.vulkanMemoryModel == VK_TRUE;
+  info.features.vulkan_memory_model_device_scope = v12.vulkanMemoryModelDeviceScope == VK_TRUE;
   if (!has_coopmat_ext || coopmat.cooperativeMatrix != VK_TRUE ||
       vkGetPhysicalDeviceCooperativeMatrixPropertiesNV == nullptr)
     return;
@@ -365,7 +366,11 @@ std::string describe_device(const DeviceInfo& d) {
       << "   subgroup size   " << l.subgroup_size << ", compute ops 0x" << std::hex
       << l.subgroup_compute_ops << std::dec << "\n"
       << "   float16         " << (d.features.shader_float16 ? "yes" : "no")
-      << ", Vulkan memory model " << (d.features.vulkan_memory_model ? "yes" : "no") << "\n"
+      << ", Vulkan memory model "
+      << (d.features.vulkan_memory_model
+              ? (d.features.vulkan_memory_model_device_scope ? "yes (device scope)" : "yes")
+              : "no")
+      << "\n"
       << "   coop matrix     " << (d.features.cooperative_matrix_nv ? "" : "no");
   for (size_t i = 0; d.features.cooperative_matrix_nv && i < d.coopmat_shapes.size(); ++i)
     out << (i ? ", " : "") << d.coopmat_shapes[i].str();

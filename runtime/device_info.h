@@ -51,6 +51,9 @@ struct CoopMatShape {
 struct DeviceFeatures {
   bool shader_float16 = false;       // VkPhysicalDeviceVulkan12Features::shaderFloat16
   bool vulkan_memory_model = false;  // VkPhysicalDeviceVulkan12Features::vulkanMemoryModel
+  // ...::vulkanMemoryModelDeviceScope: with the memory model enabled, the shaders that use device
+  // scope (barriers and atomics across workgroups) are valid only when this is enabled too.
+  bool vulkan_memory_model_device_scope = false;
   // VK_NV_cooperative_matrix is listed, its cooperativeMatrix feature is on and compute shaders
   // may use it (cooperativeMatrixSupportedStages).
   bool cooperative_matrix_nv = false;

@@ -9,23 +9,27 @@
 //
 // The matrix shape TM x TN x TK comes from specialisation constants, one the device lists
 // (16 x 16 x 16 or 16 x 8 x 16 on NVIDIA). A workgroup of WORKGROUP invocations (4 subgroups)
-// computes a (2 TM) x (2 TN) tile of Y as 2 x 2 matrices, one per subgroup. For each TK-deep slice of K, every
-// invocation stages the slice of W (as A, TM-row blocks, column-major in shared memory) and of X
-// (as B, row-major) converted to fp16, with zeros past M, N and K, so that edge tiles need no
-// special case; then each subgroup multiplies and accumulates. At the end the accumulators go
-// through shared memory (fp32) so that only the M x N part is written, with the bias and ReLU.
+// computes a (2 TM) x (2 TN) tile of Y as 2 x 2 matrices, one per subgroup (a device that makes
+// fewer subgroups of it takes the matrices in passes). For each TK-deep slice of K, every
+// invocation stages the slice of W (as A, column-major in shared memory) and of X (as B,
+// row-major) converted to fp16, with zeros past M, N and K, so that edge tiles need no special
+// case; then each subgroup multiplies and accumulates. At the end the accumulators go through
+// shared memory (fp32) so that only the M x N part is written, with the bias and ReLU.
+// Loads and stores are at offsets and strides that are multiples of 16 bytes for every shape the
+// host picks (multiples of 8 fp16 or 4 fp32 elements), as VK_NV_cooperative_matrix requires.
 #version 450
 #extension GL_NV_cooperative_matrix : require
 #extension GL_KHR_memory_scope_semantics : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
 
-layout(local_size_x_id = 0) in;
+// The host sets local_size_x (4 subgroups: kernels/gemm.cpp gemm_coopmat_workgroup).
+layout(local_size_x = 128, local_size_x_id = 0) in;
 layout(constant_id = 1) const bool RELU = false;
 layout(constant_id = 2) const uint TM = 16;
 layout(constant_id = 3) const uint TN = 16;
 layout(constant_id = 4) const uint TK = 16;
-layout(constant_id = 0) const uint WORKGROUP = 128;  // the host sets local_size_x to it
+const uint WORKGROUP = gl_WorkGroupSize.x;
 
 layout(binding = 0) readonly buffer X { float x[]; };
 layout(binding = 1) readonly buffer Wt { float wt[]; };

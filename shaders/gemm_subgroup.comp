@@ -1,9 +1,10 @@
 // Y = act(W X + b), the contract of gemm_tiled.comp (X: K x N, Wt: K x Mpad packed, bias: Mpad,
 // Y: M x N), with no shared memory: the W fragment is shared between lanes by subgroup shuffles.
 //
-// A workgroup of 64 invocations computes 8 rows x 256 columns of Y; each invocation owns 8 rows x
-// 4 columns (a vec4 of X per k, read straight from memory, consecutive lanes on consecutive
-// columns). All lanes of a subgroup need the same 8 W values per k, so instead of each lane
+// A workgroup of 64 invocations computes 8 rows x 512 columns of Y; each invocation owns 8 rows x
+// 8 columns (two vec4 of X per k, read straight from memory, consecutive lanes on consecutive
+// columns), so that each shuffled W value feeds 8 FMAs: on NVIDIA a shuffle issues at a quarter
+// of the FMA rate, fewer columns per lane would make the shuffles the bound. All lanes of a subgroup need the same 8 W values per k, so instead of each lane
 // loading them (or staging them in shared memory behind barriers), a subgroup of S lanes loads the
 // 8 x (S / 8) values of the next S / 8 k's with one float per lane, and each lane reads the value
 // for (k, row) from the lane that loaded it with subgroupShuffle.
@@ -40,6 +41,7 @@ layout(push_constant) uniform Push {
 
 const uint WORKGROUP = 64;
 const uint TM = 8;  // rows of Y per workgroup (and per invocation)
+const uint TN = 8;  // columns of Y per invocation
 
 vec4 load_x(uint k, uint n) {
   const uint base = k * p.N + n;
@@ -53,14 +55,17 @@ vec4 load_x(uint k, uint n) {
 
 void main() {
   const uint m_base = gl_WorkGroupID.y * TM;  // < M <= Mpad, a multiple of 8: rows all in Wt
-  const uint n = gl_GlobalInvocationID.x * 4;
+  const uint n = gl_GlobalInvocationID.x * TN;
   const uint segment = min(gl_SubgroupSize, WORKGROUP);
   const uint lane = gl_SubgroupInvocationID & (segment - 1);
   const uint first = gl_SubgroupInvocationID - lane;  // the segment's first lane
 
-  vec4 acc[TM];  // row m_base + i, columns n..n+3
-  [[unroll]] for (uint i = 0; i < TM; ++i)
-    acc[i] = vec4(bias[m_base + i]);
+  vec4 acc0[TM];  // row m_base + i, columns n..n+3
+  vec4 acc1[TM];  // columns n+4..n+7
+  [[unroll]] for (uint i = 0; i < TM; ++i) {
+    acc0[i] = vec4(bias[m_base + i]);
+    acc1[i] = acc0[i];
+  }
 
   if (segment >= TM) {
     const uint kstep = segment / TM;  // k's per shuffle round, a power of two >= 1
@@ -70,29 +75,40 @@ void main() {
       const float w_mine = kl < p.K ? wt[kl * p.Mpad + m_base + lane % TM] : 0.0;
       const uint kend = min(kstep, p.K - k0);  // the same in every lane: uniform control flow
       for (uint kk = 0; kk < kend; ++kk) {
-        const vec4 xv = load_x(k0 + kk, n);
-        [[unroll]] for (uint i = 0; i < TM; ++i)
-          acc[i] += subgroupShuffle(w_mine, first + kk * TM + i) * xv;
+        const vec4 x0 = load_x(k0 + kk, n);
+        const vec4 x1 = load_x(k0 + kk, n + 4);
+        [[unroll]] for (uint i = 0; i < TM; ++i) {
+          const float w = subgroupShuffle(w_mine, first + kk * TM + i);
+          acc0[i] += w * x0;
+          acc1[i] += w * x1;
+        }
       }
     }
   } else {
     for (uint k = 0; k < p.K; ++k) {
-      const vec4 xv = load_x(k, n);
+      const vec4 x0 = load_x(k, n);
+      const vec4 x1 = load_x(k, n + 4);
       const uint wbase = k * p.Mpad + m_base;
-      [[unroll]] for (uint i = 0; i < TM; ++i)
-        acc[i] += wt[wbase + i] * xv;
+      [[unroll]] for (uint i = 0; i < TM; ++i) {
+        const float w = wt[wbase + i];
+        acc0[i] += w * x0;
+        acc1[i] += w * x1;
+      }
     }
   }
 
   [[unroll]] for (uint i = 0; i < TM; ++i) {
     const uint m = m_base + i;
     if (m >= p.M) break;
-    vec4 v = acc[i];
-    if (RELU) v = max(v, vec4(0.0));
+    vec4 v0 = acc0[i], v1 = acc1[i];
+    if (RELU) {
+      v0 = max(v0, vec4(0.0));
+      v1 = max(v1, vec4(0.0));
+    }
     const uint row = m * p.N;
-    if (n + 0 < p.N) y[row + n + 0] = v.x;
-    if (n + 1 < p.N) y[row + n + 1] = v.y;
-    if (n + 2 < p.N) y[row + n + 2] = v.z;
-    if (n + 3 < p.N) y[row + n + 3] = v.w;
+    [[unroll]] for (uint c = 0; c < 4; ++c) {
+      if (n + c < p.N) y[row + n + c] = v0[c];
+      if (n + 4 + c < p.N) y[row + n + 4 + c] = v1[c];
+    }
   }
 }

@@ -35,7 +35,7 @@ void PrintTo(const GpuGemmCase& c, std::ostream* os) {
   *os << c.name();
 }
 
-// Round and odd in every dimension, against the 8-row blocks and 256-column workgroups of
+// Round and odd in every dimension, against the 8-row blocks and 512-column workgroups of
 // gemm_subgroup and the 16 x 16 (or 16 x 8) matrices and 16-deep slices of gemm_coopmat: one row
 // or column, fewer than a block, one past a block, K shorter and longer than a slice, and a K
 // that is not a multiple of the k's one subgroup round covers.

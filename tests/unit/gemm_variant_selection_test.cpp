@@ -54,6 +54,7 @@ DeviceInfo nvidia(bool coopmat) {
   d.limits.max_compute_workgroup_size = {1024, 1024, 64};
   d.features.shader_float16 = true;
   d.features.vulkan_memory_model = true;
+  d.features.vulkan_memory_model_device_scope = true;
   if (coopmat) {
     d.features.cooperative_matrix_nv = true;
     d.coopmat_shapes = {
@@ -135,7 +136,9 @@ TEST(GemmVariantSelection, CoopmatFallsBackTo16x8x16ThenToAnyFittingShape) {
   EXPECT_EQ(kernels::gemm_coopmat_shape(d)->str(), "16x8x16 f16*f16+f32->f32");
   // Only 16x8x8 and a 64x64x64 too large for 48 KiB of shared memory (2 x 64 x 256 B of fp16
   // slices + 128 x 128 x 4 B of fp32 tile = 96 KiB): the 16x8x8 one.
-  d.coopmat_shapes = {shape(64, 64, 64, VK_COMPONENT_TYPE_FLOAT16_NV, VK_COMPONENT_TYPE_FLOAT32_NV),
+  // A 4-row shape (loads not 16-byte aligned) is passed over as well.
+  d.coopmat_shapes = {shape(4, 8, 8, VK_COMPONENT_TYPE_FLOAT16_NV, VK_COMPONENT_TYPE_FLOAT32_NV),
+                      shape(64, 64, 64, VK_COMPONENT_TYPE_FLOAT16_NV, VK_COMPONENT_TYPE_FLOAT32_NV),
                       shape(16, 8, 8, VK_COMPONENT_TYPE_FLOAT16_NV, VK_COMPONENT_TYPE_FLOAT32_NV)};
   EXPECT_EQ(kernels::gemm_coopmat_shape(d)->str(), "16x8x8 f16*f16+f32->f32");
 }
@@ -160,6 +163,8 @@ TEST(GemmVariantSelection, CoopmatNamesTheMissingFeature) {
       {[](DeviceInfo& d) { d.features.cooperative_matrix_nv = false; }, "VK_NV_cooperative_matrix"},
       {[](DeviceInfo& d) { d.features.shader_float16 = false; }, "shaderFloat16"},
       {[](DeviceInfo& d) { d.features.vulkan_memory_model = false; }, "vulkanMemoryModel"},
+      {[](DeviceInfo& d) { d.features.vulkan_memory_model_device_scope = false; },
+       "vulkanMemoryModelDeviceScope"},
       {[](DeviceInfo& d) { d.limits.subgroup_compute_ops = 0; }, "subgroup basic"},
   };
   for (const Missing& c : cases) {
