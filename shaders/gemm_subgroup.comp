@@ -3,17 +3,19 @@
 //
 // A workgroup of 64 invocations computes 8 rows x 512 columns of Y; each invocation owns 8 rows x
 // 8 columns (two vec4 of X per k, read straight from memory, consecutive lanes on consecutive
-// columns), so that each shuffled W value feeds 8 FMAs: on NVIDIA a shuffle issues at a quarter
-// of the FMA rate, fewer columns per lane would make the shuffles the bound. All lanes of a subgroup need the same 8 W values per k, so instead of each lane
+// columns). All lanes of a subgroup need the same 8 W values per k, so instead of each lane
 // loading them (or staging them in shared memory behind barriers), a subgroup of S lanes loads the
 // 8 x (S / 8) values of the next S / 8 k's with one float per lane, and each lane reads the value
-// for (k, row) from the lane that loaded it with subgroupShuffle.
+// for (k, row) from the lane that loaded it with subgroupShuffle. Each shuffled value feeds 8
+// FMAs: a shuffle issues at a quarter to a half of the fp32 FMA rate on NVIDIA GPUs (CUDA C++
+// Programming Guide, arithmetic instruction throughput: 32 shuffles against 64 to 128 FMAs per
+// clock and SM), so fewer columns per lane would make the shuffles the bound.
 //
 // The subgroup size is read from gl_SubgroupSize, never assumed (8 on lavapipe, 4 with
-// LP_NATIVE_VECTOR_WIDTH=128, 32 on NVIDIA, 32 or 64 on AMD, up to 128 on Adreno). Every size is a
-// power of two; one lane segment is min(S, 64) lanes: a subgroup wider than the workgroup holds the
-// whole workgroup. Below 8 lanes one load per lane cannot cover the 8 rows, so there each lane reads
-// its W values itself (the same loop, no shuffles). The host offers this shader only where
+// LP_NATIVE_VECTOR_WIDTH=128, 32 on NVIDIA, 32 or 64 on AMD, up to 128 on Adreno). Every size is
+// a power of two; one lane segment is min(S, 64) lanes: a subgroup wider than the workgroup holds
+// the whole workgroup. Below 8 lanes one load per lane cannot cover the 8 rows, so there each lane
+// reads its W values itself (a second K loop, no shuffles). The host offers this shader only where
 // compute shaders have the basic and shuffle subgroup operations (kernels/gemm.cpp).
 //
 // Every lane runs the K loop, also lanes past N: a shuffle must not read an inactive lane.

@@ -584,11 +584,11 @@ pvn3d_process_test(conformance.report_table_and_json EXIT 0
 # gemm_subgroup at subgroup size 4 (llvmpipe with 128-bit vectors): narrower than the shader's 8
 # rows, the path where each lane reads its W values itself. The size is checked, not assumed.
 pvn3d_process_test(conformance.gemm_subgroup_at_subgroup_size_4 EXIT 0
-                   EXPECT "\\[  PASSED  \\] 13 tests"
-                   ENV "PVN3D_DEVICE=llvmpipe" "LP_NATIVE_VECTOR_WIDTH=128" "PVN3D_EXPECT_SUBGROUP_SIZE=4"
-                   COMMAND ${conformance} --gtest_filter=table/GpuGemmConformance.MatchesReference/gemm_subgroup*:*.GemmSubgroupRunsAtTheExpectedSubgroupSize)
+                   EXPECT "\\[gemm_subgroup\\] subgroup size 4.*\\[  PASSED  \\] 12 tests"
+                   ENV "PVN3D_DEVICE=llvmpipe" "LP_NATIVE_VECTOR_WIDTH=128"
+                   COMMAND ${conformance} --gtest_filter=table/GpuGemmConformance.MatchesReference/gemm_subgroup*)
 set_property(TEST conformance.gemm_subgroup_at_subgroup_size_4 APPEND PROPERTY
-             FAIL_REGULAR_EXPRESSION "SKIPPED")
+             FAIL_REGULAR_EXPRESSION "SKIPPED|subgroup size [^4]")
 
 # Every compiled shader through spirv-val for the build's target (cmake/shaders.cmake: vulkan1.2),
 # the cooperative-matrix and subgroup GEMMs among them by name.

@@ -5,7 +5,7 @@
 // gemm_reference on aligned and odd shapes.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
+#include <cstdio>
 #include <string>
 
 #include "kernels/gemm.h"
@@ -85,6 +85,8 @@ TEST_P(GpuGemmConformance, MatchesReference) {
   const auto got = run_graph(ctx(), g, {{"x", x}}, "y");
   const auto want = kernels::gemm_reference(x, c.k, c.n, w, b, c.m, c.relu);
   if (!fp16) {
+    // The size the shader ran at, for the run at subgroup size 4 (tests/CMakeLists.txt) to check.
+    std::printf("[gemm_subgroup] subgroup size %u\n", ctx().info().limits.subgroup_size);
     PVN3D_EXPECT_CONFORMS(c.name(), got, want);
     return;
   }
@@ -102,16 +104,6 @@ TEST_P(GpuGemmConformance, MatchesReference) {
 
 INSTANTIATE_TEST_SUITE_P(table, GpuGemmConformance, ::testing::ValuesIn(cases()),
                          [](const auto& info) { return info.param.name(); });
-
-// Where the subgroup cases are meant to run at a given subgroup size (the ctest run with
-// LP_NATIVE_VECTOR_WIDTH=128 sets PVN3D_EXPECT_SUBGROUP_SIZE=4), the device really has that size,
-// so that the shader's path for subgroups narrower than its 8 rows is the one tested.
-TEST_F(DeviceTest, GemmSubgroupRunsAtTheExpectedSubgroupSize) {
-  const char* expected = std::getenv("PVN3D_EXPECT_SUBGROUP_SIZE");
-  if (expected == nullptr) GTEST_SKIP() << "PVN3D_EXPECT_SUBGROUP_SIZE is not set";
-  EXPECT_EQ(std::to_string(ctx().info().limits.subgroup_size), expected);
-  EXPECT_EQ(kernels::gemm_variant_unavailable(GemmVariant::kSubgroup, ctx().info(), false), "");
-}
 
 // lavapipe has the subgroup operations gemm_subgroup needs: its cases above must run there, not
 // skip. (Its lack of VK_NV_cooperative_matrix is why the coopmat cases skip.)
