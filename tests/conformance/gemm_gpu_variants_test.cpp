@@ -5,7 +5,10 @@
 // gemm_reference on aligned and odd shapes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "kernels/gemm.h"
@@ -55,15 +58,38 @@ std::vector<GpuGemmCase> cases() {
   return all;
 }
 
-// x rounded to the nearest fp16 (round to nearest even), as gemm_coopmat stages its operands.
+// v rounded to the nearest fp16 value (ties to even), as gemm_coopmat stages its operands. By
+// hand, not through _Float16, which clang 14 (the sanitizer build) lacks on x86-64: an fp16 value
+// of magnitude in [2^e, 2^(e+1)) is a multiple of 2^(e - 10), below 2^-14 of 2^-24; 65520 and
+// more round to infinity.
 float round_to_fp16(float v) {
-  return static_cast<float>(static_cast<_Float16>(v));
+  const float a = std::fabs(v);
+  if (!std::isfinite(a)) return v;
+  if (a >= 65520.0f) return std::copysign(std::numeric_limits<float>::infinity(), v);
+  int e = 0;
+  std::frexp(a, &e);  // a = m 2^e, m in [0.5, 1)
+  const float ulp = std::ldexp(1.0f, std::max(e - 1, -14) - 10);
+  return std::copysign(std::nearbyint(a / ulp) * ulp, v);  // nearest, ties to even
 }
 
 std::vector<float> rounded_to_fp16(std::vector<float> v) {
   for (float& e : v)
     e = round_to_fp16(e);
   return v;
+}
+
+// The rounding itself, on values worked out by hand (fp16 has 10 fraction bits; numpy.float16
+// gives the same).
+TEST(RoundToFp16, MatchesHandWorkedValues) {
+  EXPECT_EQ(round_to_fp16(1.0f), 1.0f);
+  EXPECT_EQ(round_to_fp16(1.0f + 1.0f / 4096), 1.0f);                // below half an ulp (2^-10)
+  EXPECT_EQ(round_to_fp16(1.0f + 1.0f / 2048), 1.0f);                // a tie, to even
+  EXPECT_EQ(round_to_fp16(1.0f + 3.0f / 2048), 1.0f + 2.0f / 1024);  // a tie, to even (up)
+  EXPECT_EQ(round_to_fp16(-0.1f), -0.0999755859375f);                // 1638 x 2^-14
+  EXPECT_EQ(round_to_fp16(65504.0f), 65504.0f);                      // the largest finite
+  EXPECT_TRUE(std::isinf(round_to_fp16(65520.0f)));
+  EXPECT_EQ(round_to_fp16(std::ldexp(1.0f, -24)), std::ldexp(1.0f, -24));  // smallest subnormal
+  EXPECT_EQ(round_to_fp16(std::ldexp(1.0f, -26)), 0.0f);
 }
 
 class GpuGemmConformance : public DeviceTest, public ::testing::WithParamInterface<GpuGemmCase> {};
