@@ -215,6 +215,9 @@ void Context::adopt_device(const ExternalDevice& ext, const ContextOptions& opti
   if (ext.push_descriptors && !info_.has_push_descriptor)
     throw Error("the application says VK_KHR_push_descriptor is enabled, but device '" +
                 info_.name + "' does not offer it");
+  // Which optional features the application enabled is not known: the variants that need them
+  // are not offered on its device.
+  info_.features = DeviceFeatures{};
   queue_family_ = ext.queue_family;
   info_.compute_queue_family = static_cast<int>(ext.queue_family);
   info_.timestamp_valid_bits = family.timestampValidBits;
@@ -324,19 +327,38 @@ void Context::create_device(const ContextOptions& options) {
   queue.queueCount = 1;
   queue.pQueuePriorities = &priority;
 
-  // fp16 plans store activations and weights as float16_t (shaders/include/precision.glsl);
-  // enabled wherever the device has them, so a plan's precision needs no new device.
-  VkPhysicalDeviceVulkan12Features f12{};
-  f12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
-  f12.shaderFloat16 = info_.shader_float16 ? VK_TRUE : VK_FALSE;
-  VkPhysicalDeviceVulkan11Features f11{};
-  f11.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES;
-  f11.storageBuffer16BitAccess = info_.storage_buffer_16bit ? VK_TRUE : VK_FALSE;
-  f11.pNext = &f12;
+  // VK_NV_cooperative_matrix (gemm_coopmat) with what its shader needs: fp16 arithmetic and the
+  // Vulkan memory model (GL_KHR_memory_scope_semantics), whose device scope must be enabled with it
+  // or every shader with device-scope barriers becomes invalid (VUID-RuntimeSpirv-
+  // vulkanMemoryModel-06265). Enabled only where the device has all of it; otherwise none of these
+  // features is enabled and info_.features says so, so the variant is not offered.
+  DeviceFeatures& features = info_.features;
+  const bool coopmat = features.cooperative_matrix_nv && features.shader_float16 &&
+                       features.vulkan_memory_model && features.vulkan_memory_model_device_scope;
+  if (!coopmat) features = DeviceFeatures{};
+  VkPhysicalDeviceCooperativeMatrixFeaturesNV coopmat_features{};
+  coopmat_features.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_NV;
+  coopmat_features.cooperativeMatrix = VK_TRUE;
+  VkPhysicalDeviceVulkan12Features v12{};
+  v12.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES;
+  if (coopmat) {
+    v12.shaderFloat16 = VK_TRUE;
+    v12.vulkanMemoryModel = VK_TRUE;
+    v12.vulkanMemoryModelDeviceScope = VK_TRUE;
+    v12.pNext = &coopmat_features;
+    extensions.push_back(VK_NV_COOPERATIVE_MATRIX_EXTENSION_NAME);
+  }
+  // fp16 plans store activations and weights as float16_t (shaders/include/precision.glsl):
+  // 16-bit storage is enabled wherever the device has it, so a plan's precision needs no new
+  // device.
+  VkPhysicalDeviceVulkan11Features v11{};
+  v11.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES;
+  v11.storageBuffer16BitAccess = info_.storage_buffer_16bit ? VK_TRUE : VK_FALSE;
+  v11.pNext = &v12;
 
   VkDeviceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  info.pNext = &f11;
+  info.pNext = &v11;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue;
   info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());

@@ -113,9 +113,17 @@ struct GemmShape {
 TEST_F(Fp16Features, GemmEveryVariant) {
   const GemmShape shapes[] = {{1, 1, 1},     {3, 17, 129},  {17, 129, 1000}, {64, 64, 256},
                               {24, 1000, 3}, {40, 72, 130}, {129, 3, 17}};
-  for (kernels::GemmVariant v : {kernels::GemmVariant::kTexel, kernels::GemmVariant::kTexel8x4,
-                                 kernels::GemmVariant::kTexel4x8, kernels::GemmVariant::kTexel4x4,
-                                 kernels::GemmVariant::kTiled}) {
+  using kernels::GemmVariant;
+  for (GemmVariant v :
+       {GemmVariant::kTexel, GemmVariant::kTexel8x4, GemmVariant::kTexel4x8, GemmVariant::kTexel4x4,
+        GemmVariant::kTiled, GemmVariant::kSubgroup, GemmVariant::kCoopMat}) {
+    // The GPU variants run where the device has what they need (coopmat: not on lavapipe).
+    const std::string missing = kernels::gemm_variant_unavailable(v, ctx().info(), true);
+    if (!missing.empty()) {
+      std::printf("[conformance] fp16_gemm_%s skipped: %s\n", kernels::gemm_variant_name(v),
+                  missing.c_str());
+      continue;
+    }
     for (const GemmShape& s : shapes) {
       const std::string tag = std::string("fp16_gemm_") + kernels::gemm_variant_name(v) + "_M" +
                               std::to_string(s.m) + "_K" + std::to_string(s.k) + "_N" +
