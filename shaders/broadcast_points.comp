@@ -21,5 +21,7 @@ layout(push_constant) uniform Push {
 void main() {
   const uint e = flat_index();
   if (e >= p.count) return;
-  o[e] = BROADCAST ? x[e / p.n] : x[e];  // a copy: no conversion
+  // A copy: the index is chosen, not the value (a select of two float16_t values would need
+  // fp16 arithmetic, which fp16 plans do not require).
+  o[e] = x[BROADCAST ? e / p.n : e];
 }
