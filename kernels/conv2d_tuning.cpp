@@ -1,11 +1,11 @@
 #include "kernels/conv2d_tuning.h"
 
 #include <algorithm>
-#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include "kernels/variant_timing.h"
 #include "runtime/plan.h"
 
 namespace pvn3d::kernels {
@@ -44,16 +44,7 @@ double time_conv2d_variant(Context& ctx, const Conv2dParams& p, int64_t h, int64
   if (p.residual)
     plan.set_input("residual",
                    std::vector<float>(static_cast<size_t>(p.out_channels * ho * wo), 0.125f));
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r <= reps; ++r) {
-    plan.run();
-    if (r == 0) continue;  // the warm-up: first-dispatch compilation and cold caches
-    double ms = 0;
-    for (const NodeProfile& n : plan.profile())
-      ms += n.ms;
-    best = std::min(best, ms);
-  }
-  return best;
+  return fastest_profiled_run_ms(plan, reps);
 }
 
 }  // namespace pvn3d::kernels

@@ -1,10 +1,10 @@
 #include "kernels/gemm_tuning.h"
 
 #include <algorithm>
-#include <limits>
 #include <stdexcept>
 #include <vector>
 
+#include "kernels/variant_timing.h"
 #include "runtime/plan.h"
 
 namespace pvn3d::kernels {
@@ -30,16 +30,7 @@ double time_gemm_variant(Context& ctx, int64_t m, int64_t k, int64_t n, GemmVari
   plan_options.profile = true;
   Plan plan(ctx, std::move(g), plan_options);
   plan.set_input("x", std::vector<float>(static_cast<size_t>(k * n), 0.25f));
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r <= reps; ++r) {
-    plan.run();
-    if (r == 0) continue;  // the warm-up: first-dispatch compilation and cold caches
-    double ms = 0;
-    for (const NodeProfile& p : plan.profile())
-      ms += p.ms;
-    best = std::min(best, ms);
-  }
-  return best;
+  return fastest_profiled_run_ms(plan, reps);
 }
 
 }  // namespace pvn3d::kernels
