@@ -209,9 +209,7 @@ int network_only(const BenchArgs& a, bool frames_given, bool warmup_given) {
   const TensorId cloud = g.input("cloud", f32({3 + c.pointnet.input_features, c.num_points}));
   const TensorId choose = g.input("choose", i32({c.num_points}));
   const NetworkOptions net_options =
-      network_options_for(ctx, a.precision == "fp16"   ? kernels::Precision::kFp16
-                               : a.precision == "fp32" ? kernels::Precision::kFp32
-                                                       : kernels::Precision::kAuto);
+      network_options_for(ctx, kernels::parse_precision(a.precision));
   const NetworkTensors net = build_network(g, c, model.weights, rgb, cloud, choose, net_options);
   g.output("seg", net.heads.seg);
   Plan plan(ctx, std::move(g), {.profile = true});

@@ -308,6 +308,7 @@ TEST_F(Fp16Features, PointOps) {
   }
 }
 
+// ConvertFeaturesOp's shaders, features_to_f16 and features_to_f32.
 // f32 -> f16 must round exactly as the host's float_to_half (to nearest, ties to even), over
 // normal values, subnormals, overflow and the ties themselves; f16 -> f32 must be exact.
 TEST_F(Fp16Features, ConversionRoundsToNearestEven) {
